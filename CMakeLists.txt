@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.25)
+project(fitbench VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+# Sanitizers instrument the code; they never change the mathematics.
+option(FITBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(FITBENCH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Ceres 2.1 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+find_package(UDUNITS2 REQUIRED)
+find_package(OpenSSL REQUIRED)   # SHA-256 of datasets for provenance
+find_package(GTest REQUIRED)
+
+configure_file(include/fitbench/version.h.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/fitbench/version.h @ONLY)
+
+file(GLOB_RECURSE FITBENCH_CORE_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/models/*.cc)
+add_library(fitbench_core ${FITBENCH_CORE_SOURCES})
+add_library(fitbench::core ALIAS fitbench_core)
+target_include_directories(fitbench_core PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(fitbench_core PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json
+                      PRIVATE UDUNITS2::UDUNITS2 OpenSSL::Crypto NLopt::nlopt)
+target_compile_options(fitbench_core PRIVATE -Wall -Wextra)
+
+file(GLOB_RECURSE FITBENCH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cc)
+add_executable(fitbench ${FITBENCH_CLI_SOURCES})
+target_link_libraries(fitbench PRIVATE fitbench::core CLI11::CLI11)
+target_compile_options(fitbench PRIVATE -Wall -Wextra)
+
+enable_testing()
+file(GLOB_RECURSE FITBENCH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cc)
+add_executable(fitbench_tests ${FITBENCH_TEST_SOURCES})
+target_link_libraries(fitbench_tests PRIVATE fitbench::core GTest::gtest GTest::gtest_main)
+target_compile_definitions(fitbench_tests PRIVATE
+  FITBENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  FITBENCH_EXECUTABLE="$<TARGET_FILE:fitbench>")
+add_dependencies(fitbench_tests fitbench)
+include(GoogleTest)
+gtest_discover_tests(fitbench_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                     DISCOVERY_TIMEOUT 60)

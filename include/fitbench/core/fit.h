@@ -1,0 +1,111 @@
+#pragma once
+// The local fit: a bounded Ceres trust-region least-squares solve of a model against a dataset,
+// with covariance, identifiability check, statistics and derived quantities.
+//
+// Statistics (model and result are separate objects; the result is all a report needs):
+//   residual r_i = prediction − observation (SI of the output); weight w_i = 1/σ² when the card
+//   gives the output's sigma, else 1.
+//   ssr   = Σ r_i²,  chi2 = Σ w_i r_i²,  n rows, k free parameters, dof = n − k
+//   rmse  = √(ssr/n) [output unit]           r2 = 1 − ssr / Σ (y_i − ȳ)²
+//   reduced_chi2 = chi2/dof                  (≈ 1 when the sigma is right; without sigma: the residual variance)
+//   aic   = n ln(chi2/n) + 2k,  aicc = aic + 2k(k+1)/(n−k−1),  bic = n ln(chi2/n) + k ln n
+//   covariance: Ceres' (JᵀWJ)⁻¹ at the solution, multiplied by reduced_chi2 when there is no sigma;
+//   stderr = √diag, ci95 = value ± t(0.975, dof)·stderr (Student t, Boost.Math).
+// Identifiability: the singular values of the weighted Jacobian with unit-norm columns. When the
+// reciprocal condition number falls below kMinReciprocalCondition, the covariance is NOT reported;
+// instead the parameters that dominate the near-null directions are named as not identifiable.
+//
+// The solver's outcome is a status, never an exception:
+//   converged      Ceres reports convergence (function, gradient or parameter tolerance reached)
+//   not_converged  iteration or time budget exhausted: the values are the last iterate, not a minimum
+//   failed         the solve broke down (non-finite cost, numerical failure): values are not usable
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "fitbench/core/dataset.h"
+#include "fitbench/core/parameter_table.h"
+#include "fitbench/models/model.h"
+
+namespace fitbench::core {
+
+inline constexpr double kMinReciprocalCondition = 1e-10;
+
+struct FitOptions {
+  int max_iterations = 500;
+  double function_tolerance = 1e-14;
+  double gradient_tolerance = 1e-16;
+  double parameter_tolerance = 1e-12;
+  nlohmann::json to_json() const;
+};
+
+enum class FitStatus { kConverged, kNotConverged, kFailed };
+const char* to_string(FitStatus status);
+
+struct ParameterEstimate {
+  Parameter parameter;                 // name, unit, initial, best value, bounds, fixed
+  std::optional<double> stderr_value;  // absent for fixed parameters or without a covariance
+  std::optional<double> ci95_low, ci95_high;
+  bool at_bound = false;
+};
+
+struct DerivedEstimate {
+  std::string name, unit, description;
+  double value = 0.0;
+  std::optional<double> stderr_value;
+};
+
+struct FitMetrics {
+  std::size_t n = 0, k = 0, dof = 0;
+  double ssr = 0.0, chi2 = 0.0, rmse = 0.0, max_abs_error = 0.0, r2 = 0.0;
+  double reduced_chi2 = 0.0, aic = 0.0, aicc = 0.0, bic = 0.0;
+  bool weighted = false;
+};
+
+struct FitResult {
+  std::string model;
+  std::string title;
+  std::string output_variable;  // e.g. "F"
+  std::string output_unit;      // SI unit of the output, residuals and rmse, e.g. "N"
+  FitStatus status = FitStatus::kFailed;
+  std::string solver_message;
+  int iterations = 0;
+  int residual_evaluations = 0;
+  int jacobian_evaluations = 0;
+  FitOptions options;
+
+  std::vector<ParameterEstimate> parameters;
+  std::vector<std::string> free_names;  // order of the covariance/correlation rows
+  bool covariance_available = false;
+  std::string covariance_message;       // why it is not available
+  Eigen::MatrixXd covariance;           // free × free, SI
+  Eigen::MatrixXd correlation;          // free × free
+  double reciprocal_condition = 0.0;
+  std::vector<std::string> not_identifiable;
+
+  FitMetrics metrics;
+  std::vector<double> residuals;        // prediction − observation, SI, per row
+  std::vector<DerivedEstimate> derived;
+  std::vector<std::string> warnings;
+  nlohmann::json provenance = nlohmann::json::object();
+
+  bool converged() const { return status == FitStatus::kConverged; }
+  std::vector<double> values() const;
+  // The parameter set for simulators (documented in README.md, "The parameter JSON").
+  nlohmann::json to_json() const;
+  // The human report (plain text with units).
+  std::string report() const;
+};
+
+// Fits `model` to `dataset` starting from `table`. Never throws for solver outcomes.
+FitResult fit(const models::Model& model, const Dataset& dataset, const ParameterTable& table,
+              const FitOptions& options = {});
+
+// Provenance block: dataset path and SHA-256, card path and SHA-256, the card's provenance,
+// fitbench version, solver settings.
+nlohmann::json make_provenance(const Dataset& dataset, const FitOptions& options);
+
+}  // namespace fitbench::core

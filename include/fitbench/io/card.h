@@ -1,0 +1,80 @@
+#pragma once
+// The dataset card: a JSON file describing a data file — which model to fit, which column is which
+// model variable and in what unit, the constants the model needs, and where the data came from.
+//
+// By default the card of `data/run1.csv` is `data/run1.json`. A card may also name its data file
+// itself with "data" (a path relative to the card), so `fitbench fit card.json` works for data kept
+// elsewhere (for example measurements that may not be copied into this repository).
+//
+//   {
+//     "model": "drag",                                   required: a registered model name
+//     "title": "Drag of the 000 fish body",              optional, one line
+//     "data": "../elsewhere/run1.csv",                   optional, see above
+//     "columns": {                                       required: model variable -> column
+//       "U": {"column": "speed", "unit": "m/s"},
+//       "F": {"column": "force", "unit": "mN", "sigma": 0.5}   sigma: std. dev., in that unit, > 0
+//     },
+//     "constants": {"S": {"value": 218, "unit": "cm^2"}, "rho": {"value": 1000, "unit": "kg/m^3"}},
+//     "parameters": {"C_D": {"initial": 0.1, "min": 0, "max": 2, "fixed": false, "unit": "1"}},
+//     "csv": {"delimiter": ",", "skip_rows": 0},         optional (delimiter: ",", ";", "\t", " ")
+//     "range": {"U": [0.01, null]},                      optional window, in the column's unit
+//     "provenance": {"kind": "synthetic", "source": "...", "generator": "fitbench synth ...", "seed": 1}
+//   }
+//
+// Parameter overrides are in the parameter's SI unit unless they give "unit".
+// read_card() checks the card's own rules (types, known fields, sigma > 0, min <= max, provenance);
+// rules that need the model or the data file (variable names, units' dimensions, columns present)
+// are checked where the card meets them (fitbench/core/dataset.h).
+// Every error is a fitbench::InputError whose where() is "card <path>: <field>", e.g.
+// "card d.json: columns.F.sigma" with problem "must be > 0 (got -1)".
+#include <map>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "fitbench/io/table.h"
+
+namespace fitbench::io {
+
+struct ColumnMapping {
+  std::string column;           // header name in the data file
+  std::string unit;             // unit string of the column ("" or "1": dimensionless)
+  std::optional<double> sigma;  // measurement std. dev. in `unit`
+};
+
+struct ConstantValue {
+  double value = 0.0;
+  std::string unit;
+};
+
+struct ParameterOverride {
+  std::optional<double> initial, min, max;
+  std::optional<bool> fixed;
+  std::string unit;  // empty: the parameter's SI unit
+};
+
+struct Card {
+  std::string path;       // the card file
+  std::string data_path;  // the data file it describes
+  std::string model;
+  std::string title;
+  std::map<std::string, ColumnMapping> columns;
+  std::map<std::string, ConstantValue> constants;
+  std::map<std::string, ParameterOverride> parameters;
+  CsvOptions csv;
+  // variable -> [min, max] in the column's unit; nullopt for an open end.
+  std::map<std::string, std::pair<std::optional<double>, std::optional<double>>> range;
+  nlohmann::json provenance = nlohmann::json::object();
+  nlohmann::json raw;     // the card exactly as read
+};
+
+// "dir/run1.csv" -> "dir/run1.json".
+std::string default_card_path(const std::string& data_path);
+
+// Reads and checks the card at `card_path`. `data_path` is the data file given on the command line;
+// when empty, the card's "data" field (relative to the card's folder) is used, and its absence is
+// an error. Throws InputError: a missing card names the expected path and the --card option.
+Card read_card(const std::string& card_path, const std::string& data_path);
+
+}  // namespace fitbench::io

@@ -1,0 +1,129 @@
+#pragma once
+// What a model is, as the rest of fitbench sees it.
+//
+// A model is written as ONE header under include/fitbench/models/ holding a plain struct: the
+// struct's fields are one observation (its input and output values, in SI) plus the constants the
+// equation needs; its templated `operator()(const T* p, T* residual)` computes
+//     residual = prediction(inputs; p, constants) - observed output
+// for Ceres autodiff, with all parameters in ONE block `p` in the order the spec lists them.
+// The struct also provides, as static members:
+//     static ModelSpec spec();                                        // names, units, bounds, example
+//     static Drag observation(const Observations& data, std::size_t i); // row i of a dataset
+// and optionally
+//     static std::vector<double> initial_guess(const Observations&);  // data-driven start, SI
+//                                                                      // (empty: no estimate found)
+//     static void canonicalize(std::vector<double>& p);               // e.g. wrap a phase
+//     static std::vector<DerivedValue> derived(const std::vector<double>& p, const Observations&);
+// One line in src/models/registry.cc registers it (`registry.add<Drag>()`); the conformance test
+// then covers it automatically.
+//
+// Physics only: a residual functor knows nothing of weights, sigmas, robust losses or solvers.
+// The fitting layer (fitbench/core) applies those.
+#include <cstddef>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ceres {
+class CostFunction;
+}
+
+namespace fitbench::models {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A data variable of the model (a column of the data file).
+struct VariableSpec {
+  std::string name;         // e.g. "U"
+  std::string si_unit;      // e.g. "m/s"; empty: any unit, converted to its coherent SI unit on load
+  std::string description;  // e.g. "towing speed"
+};
+
+// A parameter to identify. Bounds encode the physics (signs, ranges); the card may narrow them.
+struct ParameterSpec {
+  std::string name;         // e.g. "C_D"
+  std::string unit;         // SI unit; "{y}" stands for the SI unit of variable y (free-dimension models)
+  double default_initial;   // used when the model has no data-driven guess and the card gives none
+  double lower = -kInf;
+  double upper = kInf;
+  std::string description;
+};
+
+// A known constant the equation needs, given in the card (`constants`), converted to SI.
+struct ConstantSpec {
+  std::string name;         // e.g. "rho"
+  std::string si_unit;      // e.g. "kg/m^3"
+  bool required = true;     // optional constants enable derived quantities only
+  std::string description;
+};
+
+// A typical configuration, used by `fitbench synth` defaults and by the conformance tests.
+struct ExampleSpec {
+  std::vector<double> parameters;           // SI, in parameter order
+  std::map<std::string, double> constants;  // SI
+  double input_min = 0.0, input_max = 1.0;  // range of the (first) input variable, SI
+  std::size_t points = 50;
+  std::string output_unit;                  // SI unit of the output for free-dimension models
+};
+
+struct ModelSpec {
+  std::string name;       // registry key, used in cards: "model": "<name>"
+  std::string title;      // one line
+  std::string equation;   // plain-text equation
+  std::string reference;  // paper and equation number
+  std::vector<VariableSpec> inputs;
+  VariableSpec output;    // one response per row
+  std::vector<ParameterSpec> parameters;
+  std::vector<ConstantSpec> constants;
+  ExampleSpec example;
+};
+
+// A dataset in SI, as models see it: variables by name (all the same length) and constants.
+struct Observations {
+  std::map<std::string, std::vector<double>> variables;
+  std::map<std::string, double> constants;
+  std::map<std::string, std::string> units;  // SI unit of each variable (resolves "{y}")
+
+  std::size_t size() const { return variables.empty() ? 0 : variables.begin()->second.size(); }
+  const std::vector<double>& variable(const std::string& name) const { return variables.at(name); }
+  double constant(const std::string& name) const { return constants.at(name); }
+  bool has_constant(const std::string& name) const { return constants.count(name) != 0; }
+};
+
+// A quantity derived from the fitted parameters (and constants). Uncertainty is propagated by the
+// fitting layer (delta method through the covariance); the model only computes the value.
+struct DerivedValue {
+  std::string name;
+  double value;
+  std::string unit;
+  std::string description;
+};
+
+// The type-erased model the registry holds. Built from a model struct by make_model<M>().
+struct Model {
+  ModelSpec spec;
+  // Residual block for row i: one residual, one parameter block of size spec.parameters.size().
+  // The caller owns the returned object (or hands it to a ceres::Problem).
+  std::function<ceres::CostFunction*(const Observations&, std::size_t)> make_cost;
+  // Data-driven initial values (SI, parameter order); empty function when the model has none.
+  std::function<std::vector<double>(const Observations&)> initial_guess;
+  // Derived quantities; returns an empty vector when the constants they need are absent.
+  std::function<std::vector<DerivedValue>(const std::vector<double>&, const Observations&)> derived;
+
+  // Maps parameters to their canonical representative (e.g. a phase into (−π, π]) without
+  // changing any prediction; empty function when the model has no such symmetry.
+  std::function<void(std::vector<double>&)> canonicalize;
+
+  std::size_t num_parameters() const { return spec.parameters.size(); }
+  // The model's prediction for row i (residual + observed output; the output column must exist,
+  // with any values, e.g. zeros when synthesising data).
+  double predict(const Observations& data, std::size_t i, const std::vector<double>& p) const;
+  // Index of a parameter by name, or -1.
+  int parameter_index(const std::string& name) const;
+};
+
+}  // namespace fitbench::models

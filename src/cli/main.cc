@@ -1,0 +1,340 @@
+// fitbench command line. Exit codes: 0 success, 1 a fit ran but failed or did not converge,
+// 2 bad input, configuration or usage (nothing written), 3 internal error.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "fitbench/core/dataset.h"
+#include "fitbench/core/fit.h"
+#include "fitbench/core/synth.h"
+#include "fitbench/errors.h"
+#include "fitbench/io/card.h"
+#include "fitbench/io/files.h"
+#include "fitbench/io/units.h"
+#include "fitbench/models/registry.h"
+#include "fitbench/version.h"
+
+namespace fs = std::filesystem;
+using fitbench::InputError;
+
+namespace {
+
+const fitbench::models::Model& find_model(const std::string& name, const std::string& where) {
+  const auto& registry = fitbench::models::Registry::instance();
+  const auto* model = registry.find(name);
+  if (!model) throw InputError(where, "unknown model '" + name + "' (known models: " + registry.names() + ")");
+  return *model;
+}
+
+// Resolves DATA [--card CARD] into (card path, data path). DATA may itself be a card (.json) that
+// names its data file.
+std::pair<std::string, std::string> locate(const std::string& data, const std::string& card) {
+  if (!card.empty()) return {card, data};
+  if (fs::path(data).extension() == ".json") return {data, ""};
+  return {fitbench::io::default_card_path(data), data};
+}
+
+struct FitOutcome {
+  fitbench::core::FitResult result;
+  std::string json_text;
+};
+
+FitOutcome run_fit(const std::string& card_path, const std::string& data_path,
+                   const fitbench::core::FitOptions& options) {
+  const fitbench::io::Card card = fitbench::io::read_card(card_path, data_path);
+  const auto& model = find_model(card.model, "card " + card.path + ": model");
+  fitbench::core::Dataset ds = fitbench::core::load_dataset(card, model);
+  const fitbench::core::ParameterTable table = fitbench::core::make_parameter_table(model, ds);
+  FitOutcome out{fitbench::core::fit(model, ds, table, options), ""};
+  out.json_text = out.result.to_json().dump(2) + "\n";
+  return out;
+}
+
+int cmd_fit(const std::string& data, const std::string& card, const std::string& output, bool quiet,
+            const fitbench::core::FitOptions& options) {
+  const auto [card_path, data_path] = locate(data, card);
+  const FitOutcome out = run_fit(card_path, data_path, options);
+  if (!output.empty()) fitbench::io::write_file_atomically(output, out.json_text);
+  if (!quiet) {
+    std::cout << out.result.report();
+    if (!output.empty()) std::cout << "\nwrote " << output << "\n";
+  }
+  if (!out.result.converged()) {
+    std::cerr << "fitbench: the fit " << (out.result.status == fitbench::core::FitStatus::kFailed ? "failed" : "did not converge")
+              << ": " << out.result.solver_message << "\n";
+    return fitbench::kExitFitFailed;
+  }
+  return fitbench::kExitSuccess;
+}
+
+std::string fmt(double v, int digits = 5) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+// Fits every card under `dir`, writes <out>/<relative name>.json and .txt, prints a summary table.
+int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::core::FitOptions& options) {
+  if (!fs::is_directory(dir)) throw InputError(dir, "not a folder of datasets");
+  std::vector<fs::path> cards;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".json") cards.push_back(entry.path());
+  }
+  std::sort(cards.begin(), cards.end());
+  if (cards.empty()) throw InputError(dir, "no dataset cards (*.json) found");
+
+  struct Row {
+    std::string name, model, status, headline, rmse;
+  };
+  std::vector<Row> rows;
+  int exit_code = fitbench::kExitSuccess;
+  for (const auto& card_file : cards) {
+    const std::string rel = fs::relative(card_file, dir).replace_extension("").string();
+    Row row{rel, "", "", "", ""};
+    // The data file sits next to the card, or the card names it with "data" (for example
+    // measurements under ../shared/realdata); the latter is skipped, visibly, when absent.
+    std::string data_path;
+    {
+      fs::path sibling;
+      for (const char* ext : {".csv", ".tsv", ".txt", ".dat"}) {
+        fs::path candidate = card_file;
+        candidate.replace_extension(ext);
+        if (fs::exists(candidate)) {
+          sibling = candidate;
+          break;
+        }
+      }
+      data_path = sibling.string();
+    }
+    try {
+      if (data_path.empty()) {
+        const auto card = fitbench::io::read_card(card_file.string(), "");
+        if (!fs::exists(card.data_path)) {
+          row.status = "skipped";
+          row.headline = "data absent: " + card.data_path;
+          std::cerr << "fitbench run: SKIPPED " << rel << ": its data file " << card.data_path
+                    << " is not on this machine\n";
+          rows.push_back(row);
+          continue;
+        }
+      }
+      const FitOutcome out = run_fit(card_file.string(), data_path, options);
+      const auto& r = out.result;
+      row.model = r.model;
+      row.status = fitbench::core::to_string(r.status);
+      std::string headline;
+      for (const auto& e : r.parameters) {
+        if (e.parameter.fixed || e.parameter.name == "phi" || e.parameter.name == "offset" || e.parameter.name == "y0") continue;
+        headline += (headline.empty() ? "" : ", ") + e.parameter.name + " = " + fmt(e.parameter.value) +
+                    (e.stderr_value ? " ± " + fmt(*e.stderr_value, 2) : "") +
+                    (e.parameter.unit == "1" ? "" : " " + e.parameter.unit);
+      }
+      for (const auto& d : r.derived) {
+        if (d.name == "T_d") headline += ", T_d = " + fmt(d.value) + " s";
+      }
+      row.headline = headline;
+      row.rmse = fmt(r.metrics.rmse, 3) + " " + r.output_unit;
+      const fs::path base = fs::path(out_dir) / rel;
+      fitbench::io::write_file_atomically(base.string() + ".json", out.json_text);
+      fitbench::io::write_file_atomically(base.string() + ".txt", r.report());
+      if (!r.converged()) exit_code = std::max(exit_code, fitbench::kExitFitFailed);
+    } catch (const InputError& e) {
+      row.status = "bad input";
+      row.headline = e.what();
+      std::cerr << "fitbench run: " << rel << ": " << e.what() << "\n";
+      exit_code = fitbench::kExitBadInput;
+    }
+    rows.push_back(row);
+  }
+
+  std::ostringstream table;
+  std::size_t wn = 7, wm = 5, ws = 6, wr = 4;
+  for (const auto& r : rows) {
+    wn = std::max(wn, r.name.size());
+    wm = std::max(wm, r.model.size());
+    ws = std::max(ws, r.status.size());
+    wr = std::max(wr, r.rmse.size());
+  }
+  auto cell = [](const std::string& s, std::size_t w) { return s + std::string(w + 2 - std::min(w, s.size()), ' '); };
+  table << cell("dataset", wn) << cell("model", wm) << cell("status", ws) << cell("rmse", wr) << "parameters (SI)\n";
+  table << std::string(wn + wm + ws + wr + 8 + 15, '-') << "\n";
+  for (const auto& r : rows) {
+    table << cell(r.name, wn) << cell(r.model, wm) << cell(r.status, ws) << cell(r.rmse, wr) << r.headline << "\n";
+  }
+  std::cout << table.str();
+  fitbench::io::write_file_atomically((fs::path(out_dir) / "summary.txt").string(), table.str());
+  std::cout << "\nwrote " << out_dir << "/ (one .json parameter set and one .txt report per dataset, summary.txt)\n";
+  return exit_code;
+}
+
+int cmd_models(bool as_json) {
+  const auto& registry = fitbench::models::Registry::instance();
+  nlohmann::json j = nlohmann::json::array();
+  std::ostringstream o;
+  for (const auto& m : registry.all()) {
+    const auto& s = m.spec;
+    nlohmann::json mj = {{"name", s.name}, {"title", s.title}, {"equation", s.equation}, {"reference", s.reference}};
+    o << s.name << ": " << s.title << "\n  " << s.equation << "   (" << s.reference << ")\n";
+    o << "  variables:";
+    for (const auto& v : s.inputs) {
+      o << " " << v.name << " [" << v.si_unit << "] (input, " << v.description << ");";
+      mj["variables"].push_back({{"name", v.name}, {"unit", v.si_unit}, {"role", "input"}, {"description", v.description}});
+    }
+    o << " " << s.output.name << " [" << (s.output.si_unit.empty() ? "any" : s.output.si_unit) << "] (output, "
+      << s.output.description << ")\n";
+    mj["variables"].push_back({{"name", s.output.name}, {"unit", s.output.si_unit.empty() ? "any" : s.output.si_unit},
+                               {"role", "output"}, {"description", s.output.description}});
+    o << "  parameters:\n";
+    for (const auto& p : s.parameters) {
+      const std::string unit = p.unit == "{" + s.output.name + "}" ? "unit of " + s.output.name : p.unit;
+      o << "    " << p.name << " [" << unit << "] " << p.description << ", bounds [" << fmt(p.lower) << ", "
+        << fmt(p.upper) << "]\n";
+      mj["parameters"].push_back({{"name", p.name}, {"unit", unit}, {"description", p.description},
+                                  {"min", std::isfinite(p.lower) ? nlohmann::json(p.lower) : nlohmann::json(nullptr)},
+                                  {"max", std::isfinite(p.upper) ? nlohmann::json(p.upper) : nlohmann::json(nullptr)}});
+    }
+    if (!s.constants.empty()) {
+      o << "  constants:\n";
+      for (const auto& c : s.constants) {
+        o << "    " << c.name << " [" << c.si_unit << "] " << c.description << (c.required ? " (required)" : " (optional)")
+          << "\n";
+        mj["constants"].push_back({{"name", c.name}, {"unit", c.si_unit}, {"required", c.required}, {"description", c.description}});
+      }
+    }
+    o << "\n";
+    j.push_back(mj);
+  }
+  std::cout << (as_json ? j.dump(2) + "\n" : o.str());
+  return fitbench::kExitSuccess;
+}
+
+// "name=value" or "name=value unit" pairs.
+std::pair<std::string, double> parse_assignment(const std::string& text, const std::string& option,
+                                                const std::string& si_unit_hint = "") {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) throw InputError(option + " " + text, "expected NAME=VALUE");
+  const std::string name = text.substr(0, eq), rest = text.substr(eq + 1);
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(rest, &used);
+  } catch (...) {
+    throw InputError(option + " " + text, "the value '" + rest + "' is not a number");
+  }
+  std::string unit = rest.substr(used);
+  unit.erase(0, unit.find_first_not_of(' '));
+  if (!unit.empty() && !si_unit_hint.empty()) {
+    v = fitbench::io::Units::instance().to_si(unit, si_unit_hint, option + " " + text)(v);
+  } else if (!unit.empty()) {
+    throw InputError(option + " " + text, "give the value in SI (no unit)");
+  }
+  return {name, v};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fitbench: identify the parameters of physical models of biomimetic swimming robots"};
+  app.set_version_flag("--version", std::string(fitbench::kVersion));
+  app.require_subcommand(1);
+
+  fitbench::core::FitOptions fit_options;
+  auto add_solver_options = [&](CLI::App* sub) {
+    sub->add_option("--max-iterations", fit_options.max_iterations, "Ceres iteration budget")->capture_default_str();
+  };
+
+  std::string data, card, output;
+  bool quiet = false;
+  auto* fit = app.add_subcommand("fit", "fit the model a card names to its data file; print a report, write JSON");
+  fit->add_option("DATA", data, "data file (CSV/TSV; its card is DATA with extension .json) or a card naming its data")
+      ->required();
+  fit->add_option("--card", card, "card file (default: DATA with extension .json)");
+  fit->add_option("-o,--output", output, "write the JSON parameter set here (atomically)");
+  fit->add_flag("-q,--quiet", quiet, "no report on stdout");
+  add_solver_options(fit);
+
+  std::string run_dir = "datasets", run_out = "fits";
+  auto* run = app.add_subcommand("run", "fit every dataset card under a folder; write one JSON and report each");
+  run->add_option("DIR", run_dir, "folder of datasets")->capture_default_str();
+  run->add_option("-o,--output", run_out, "output folder")->capture_default_str();
+  add_solver_options(run);
+
+  bool models_json = false;
+  auto* models = app.add_subcommand("models", "list the models: variables, parameters, constants and units");
+  models->add_flag("--json", models_json, "as JSON");
+
+  std::string synth_model, synth_out, synth_title, synth_source;
+  std::vector<std::string> synth_params, synth_consts, synth_units;
+  std::vector<double> synth_range;
+  fitbench::core::SynthOptions synth_options;
+  auto* synth = app.add_subcommand("synth", "write a synthetic dataset (CSV + card) from any registered model");
+  synth->add_option("MODEL", synth_model, "model name (see fitbench models)")->required();
+  synth->add_option("-o,--output", synth_out, "CSV file to write; the card goes next to it as .json")->required();
+  synth->add_option("--param", synth_params, "NAME=VALUE (SI), default: the model's example")->take_all();
+  synth->add_option("--const", synth_consts, "NAME=VALUE [UNIT], default: the model's example");
+  synth->add_option("--range", synth_range, "MIN MAX of the input variable (SI)")->expected(2);
+  synth->add_option("--points", synth_options.points, "number of rows");
+  synth->add_option("--noise", synth_options.noise_sigma, "output noise std. dev. (SI)");
+  synth->add_option("--seed", synth_options.seed, "random seed")->capture_default_str();
+  synth->add_option("--unit", synth_units, "VAR=UNIT: write a column in this unit (e.g. F=mN)");
+  synth->add_option("--output-unit", synth_options.output_unit, "SI unit of a free-dimension output (e.g. m, V)");
+  synth->add_option("--title", synth_title, "card title");
+  synth->add_option("--source", synth_source, "what the data imitates (recorded in the card)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? fitbench::kExitSuccess : fitbench::kExitBadInput;
+  }
+
+  try {
+    if (*fit) return cmd_fit(data, card, output, quiet, fit_options);
+    if (*run) return cmd_run(run_dir, run_out, fit_options);
+    if (*models) return cmd_models(models_json);
+    if (*synth) {
+      const auto& model = find_model(synth_model, "synth MODEL");
+      for (const auto& s : synth_params) synth_options.parameters.insert(parse_assignment(s, "--param"));
+      for (const auto& s : synth_consts) {
+        const auto name = s.substr(0, s.find('='));
+        std::string si;
+        for (const auto& c : model.spec.constants) if (c.name == name) si = c.si_unit;
+        synth_options.constants.insert(parse_assignment(s, "--const", si));
+      }
+      for (const auto& s : synth_units) {
+        const auto eq = s.find('=');
+        if (eq == std::string::npos) throw InputError("--unit " + s, "expected VAR=UNIT");
+        synth_options.units[s.substr(0, eq)] = s.substr(eq + 1);
+      }
+      if (synth_range.size() == 2) {
+        synth_options.input_min = synth_range[0];
+        synth_options.input_max = synth_range[1];
+      }
+      synth_options.title = synth_title;
+      synth_options.source = synth_source;
+      std::string command = "fitbench";
+      for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        if (a.find(' ') != std::string::npos) a = "'" + a + "'";
+        command += " " + a;
+      }
+      synth_options.command_line = command;
+      const auto out = fitbench::core::synthesize(model, synth_options, fs::path(synth_out).filename().string());
+      fitbench::io::write_file_atomically(synth_out, out.csv);
+      fitbench::io::write_file_atomically(fitbench::io::default_card_path(synth_out), out.card.dump(2) + "\n");
+      std::cout << "wrote " << synth_out << " and " << fitbench::io::default_card_path(synth_out) << "\n";
+      return fitbench::kExitSuccess;
+    }
+  } catch (const InputError& e) {
+    std::cerr << "fitbench: error: " << e.what() << "\n";
+    return fitbench::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "fitbench: internal error: " << e.what() << " (please report this)\n";
+    return fitbench::kExitInternal;
+  }
+  return fitbench::kExitBadInput;
+}

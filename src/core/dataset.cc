@@ -1,0 +1,264 @@
+#include "fitbench/core/dataset.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "fitbench/errors.h"
+#include "fitbench/io/table.h"
+#include "fitbench/io/units.h"
+
+namespace fitbench::core {
+namespace {
+
+std::string format_number(double v) {
+  std::ostringstream s;
+  s.precision(12);
+  s << v;
+  return s.str();
+}
+
+std::string card_where(const io::Card& card, const std::string& field) { return "card " + card.path + ": " + field; }
+
+}  // namespace
+
+const Parameter* ParameterTable::find(const std::string& name) const {
+  for (const auto& p : rows_) {
+    if (p.name == name) return &p;
+  }
+  return nullptr;
+}
+
+std::size_t ParameterTable::num_free() const {
+  return static_cast<std::size_t>(std::count_if(rows_.begin(), rows_.end(), [](const Parameter& p) { return !p.fixed; }));
+}
+
+std::vector<double> ParameterTable::values() const {
+  std::vector<double> v;
+  for (const auto& p : rows_) v.push_back(p.value);
+  return v;
+}
+
+std::vector<double> ParameterTable::initial_values() const {
+  std::vector<double> v;
+  for (const auto& p : rows_) v.push_back(p.initial);
+  return v;
+}
+
+std::string resolve_unit(const std::string& unit, const models::Observations& data) {
+  if (unit.size() > 2 && unit.front() == '{' && unit.back() == '}') {
+    const auto it = data.units.find(unit.substr(1, unit.size() - 2));
+    if (it != data.units.end()) return it->second;
+  }
+  return unit;
+}
+
+Dataset load_dataset(const io::Card& card, const models::Model& model) {
+  const auto& spec = model.spec;
+  const io::Units& units = io::Units::instance();
+  Dataset ds;
+  ds.card = card;
+
+  std::vector<models::VariableSpec> variables = spec.inputs;
+  variables.push_back(spec.output);
+  std::set<std::string> variable_names;
+  std::string variable_list;
+  for (const auto& v : variables) {
+    variable_names.insert(v.name);
+    variable_list += (variable_list.empty() ? "" : ", ") + v.name;
+  }
+  for (const auto& [name, mapping] : card.columns) {
+    if (variable_names.count(name) == 0) {
+      throw InputError(card_where(card, "columns." + name),
+                       "the model " + spec.name + " has no variable '" + name + "' (its variables: " + variable_list + ")");
+    }
+  }
+  for (const auto& v : variables) {
+    if (card.columns.count(v.name) == 0) {
+      throw InputError(card_where(card, "columns." + v.name),
+                       "missing: map the model variable " + v.name + " (" + v.description +
+                           (v.si_unit.empty() ? "" : ", [" + v.si_unit + "]") + ") to a column of the data file");
+    }
+  }
+  for (const auto& [name, window] : card.range) {
+    if (variable_names.count(name) == 0) {
+      throw InputError(card_where(card, "range." + name),
+                       "the model " + spec.name + " has no variable '" + name + "' (its variables: " + variable_list + ")");
+    }
+  }
+
+  // Constants.
+  std::set<std::string> constant_names;
+  std::string constant_list;
+  for (const auto& c : spec.constants) {
+    constant_names.insert(c.name);
+    constant_list += (constant_list.empty() ? "" : ", ") + c.name + " [" + c.si_unit + "]";
+  }
+  for (const auto& [name, value] : card.constants) {
+    if (constant_names.count(name) == 0) {
+      throw InputError(card_where(card, "constants." + name),
+                       "the model " + spec.name + " uses no constant '" + name + "' (it uses: " +
+                           (constant_list.empty() ? "none" : constant_list) + ")");
+    }
+  }
+  for (const auto& c : spec.constants) {
+    const auto it = card.constants.find(c.name);
+    if (it == card.constants.end()) {
+      if (c.required) {
+        throw InputError(card_where(card, "constants." + c.name),
+                         "missing: the model " + spec.name + " needs " + c.name + " (" + c.description + ") in " +
+                             c.si_unit + " or a compatible unit");
+      }
+      continue;
+    }
+    const auto conv = units.to_si(it->second.unit, c.si_unit, card_where(card, "constants." + c.name + ".unit"));
+    const double v = conv(it->second.value);
+    if (!std::isfinite(v)) {
+      throw InputError(card_where(card, "constants." + c.name + ".value"), "must be finite");
+    }
+    ds.data.constants[c.name] = v;
+  }
+
+  // Data file.
+  const io::Table table = io::read_table(card.data_path, card.csv);
+  ds.rows_in_file = table.rows();
+  std::string header_list;
+  for (const auto& h : table.headers) header_list += (header_list.empty() ? "'" : ", '") + h + "'";
+
+  std::map<std::string, const std::vector<double>*> raw;
+  std::map<std::string, io::UnitConversion> conversions;
+  for (const auto& v : variables) {
+    const auto& mapping = card.columns.at(v.name);
+    const int index = table.column_index(mapping.column);
+    if (index < 0) {
+      throw InputError(card_where(card, "columns." + v.name + ".column"),
+                       "column '" + mapping.column + "' not found in " + card.data_path + " (its columns: " +
+                           header_list + ")");
+    }
+    raw[v.name] = &table.columns[static_cast<std::size_t>(index)];
+    const std::string where = card_where(card, "columns." + v.name + ".unit");
+    const std::string si = v.si_unit.empty() ? units.si_unit_for(mapping.unit, where) : v.si_unit;
+    conversions[v.name] = units.to_si(mapping.unit, si, where);
+    ds.data.units[v.name] = si;
+    if (mapping.sigma) {
+      if (v.name == spec.output.name) {
+        ds.output_sigma = conversions[v.name].difference(*mapping.sigma);
+      } else {
+        ds.warnings.push_back("columns." + v.name + ".sigma is recorded but not used: only the output's sigma (" +
+                              spec.output.name + ") weights the fit; errors in the inputs are not modelled");
+      }
+    }
+  }
+
+  // Rows inside the window.
+  for (std::size_t i = 0; i < table.rows(); ++i) {
+    bool keep = true;
+    for (const auto& [name, window] : card.range) {
+      const double x = (*raw[name])[i];
+      if ((window.first && x < *window.first) || (window.second && x > *window.second)) keep = false;
+    }
+    if (!keep) continue;
+    for (const auto& v : variables) ds.data.variables[v.name].push_back(conversions[v.name]((*raw[v.name])[i]));
+    ds.line_numbers.push_back(table.line_numbers[i]);
+  }
+  if (ds.line_numbers.empty()) {
+    throw InputError(card_where(card, "range"), "no rows of " + card.data_path + " (" + std::to_string(table.rows()) +
+                                                    " rows) fall inside the window: widen it");
+  }
+  return ds;
+}
+
+ParameterTable make_parameter_table(const models::Model& model, Dataset& ds) {
+  const auto& spec = model.spec;
+  const io::Card& card = ds.card;
+  ParameterTable table;
+  std::vector<double> guess;
+  if (model.initial_guess) {
+    guess = model.initial_guess(ds.data);
+    if (guess.empty()) {
+      ds.warnings.push_back("the data-driven initial guess of " + spec.name +
+                            " found nothing to start from; the fit starts from the model's defaults");
+    }
+  }
+  std::string parameter_list;
+  for (const auto& p : spec.parameters) parameter_list += (parameter_list.empty() ? "" : ", ") + p.name;
+  for (const auto& [name, o] : card.parameters) {
+    if (model.parameter_index(name) < 0) {
+      throw InputError(card_where(card, "parameters." + name),
+                       "the model " + spec.name + " has no parameter '" + name + "' (its parameters: " + parameter_list + ")");
+    }
+  }
+  const io::Units& units = io::Units::instance();
+  for (std::size_t k = 0; k < spec.parameters.size(); ++k) {
+    const auto& ps = spec.parameters[k];
+    Parameter p;
+    p.name = ps.name;
+    p.unit = resolve_unit(ps.unit, ds.data);
+    p.description = ps.description;
+    p.lower = ps.lower;
+    p.upper = ps.upper;
+    if (!guess.empty()) {
+      // Our own estimate: keep it strictly inside the physical bounds.
+      p.initial = std::min(std::max(guess[k], ps.lower), ps.upper);
+      p.initial_source = "data";
+    } else {
+      p.initial = ps.default_initial;
+      p.initial_source = "default";
+    }
+    const auto it = card.parameters.find(ps.name);
+    if (it != card.parameters.end()) {
+      const auto& o = it->second;
+      const std::string f = "parameters." + ps.name;
+      io::UnitConversion conv;
+      if (!o.unit.empty()) conv = units.to_si(o.unit, p.unit, card_where(card, f + ".unit"));
+      const std::string range = "[" + format_number(ps.lower) + ", " + format_number(ps.upper) + "] " + p.unit;
+      if (o.min) {
+        const double lo = conv(*o.min);
+        if (lo < ps.lower || lo > ps.upper) {
+          throw InputError(card_where(card, f + ".min"), "= " + format_number(lo) + " " + p.unit +
+                                                             " is outside the model's physical range " + range);
+        }
+        p.lower = lo;
+      }
+      if (o.max) {
+        const double hi = conv(*o.max);
+        if (hi < ps.lower || hi > ps.upper) {
+          throw InputError(card_where(card, f + ".max"), "= " + format_number(hi) + " " + p.unit +
+                                                             " is outside the model's physical range " + range);
+        }
+        p.upper = hi;
+      }
+      if (p.lower > p.upper) {
+        throw InputError(card_where(card, f), "min > max after unit conversion (" + format_number(p.lower) + " > " +
+                                                  format_number(p.upper) + " " + p.unit + ")");
+      }
+      if (o.initial) {
+        p.initial = conv(*o.initial);
+        p.initial_source = "card";
+        if (p.initial < p.lower || p.initial > p.upper) {
+          throw InputError(card_where(card, f + ".initial"),
+                           "= " + format_number(p.initial) + " " + p.unit + " is outside the bounds [" +
+                               format_number(p.lower) + ", " + format_number(p.upper) + "]");
+        }
+      } else {
+        p.initial = std::min(std::max(p.initial, p.lower), p.upper);
+      }
+      if (o.fixed) p.fixed = *o.fixed;
+    }
+    p.value = p.initial;
+    table.rows().push_back(p);
+  }
+  const std::size_t free = table.num_free();
+  if (free == 0) {
+    throw InputError(card_where(card, "parameters"), "every parameter is fixed: nothing to fit (free at least one)");
+  }
+  if (ds.size() < free) {
+    throw InputError(card.data_path, "only " + std::to_string(ds.size()) + " rows" +
+                                         (card.range.empty() ? "" : " inside the range window") + " for " +
+                                         std::to_string(free) + " free parameters: add data or fix parameters");
+  }
+  return table;
+}
+
+}  // namespace fitbench::core

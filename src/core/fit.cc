@@ -1,0 +1,313 @@
+#include "fitbench/core/fit.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <memory>
+
+#include <boost/math/distributions/students_t.hpp>
+#include <ceres/ceres.h>
+#include <Eigen/SVD>
+
+#include "fitbench/io/files.h"
+#include "fitbench/version.h"
+
+namespace fitbench::core {
+namespace {
+
+// Weighted Jacobian (n × free) and residuals evaluated directly from the model's cost functions.
+void evaluate(const models::Model& model, const Dataset& ds, const std::vector<double>& p,
+              const std::vector<int>& free_index, double weight_sqrt, Eigen::MatrixXd* jacobian,
+              std::vector<double>* residuals) {
+  const std::size_t n = ds.size(), P = p.size();
+  jacobian->resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(free_index.size()));
+  residuals->assign(n, 0.0);
+  std::vector<double> row(P);
+  const double* blocks[] = {p.data()};
+  double* jacobians[] = {row.data()};
+  for (std::size_t i = 0; i < n; ++i) {
+    std::unique_ptr<ceres::CostFunction> cost(model.make_cost(ds.data, i));
+    double r = 0.0;
+    if (!cost->Evaluate(blocks, &r, jacobians)) {
+      r = std::numeric_limits<double>::quiet_NaN();
+      std::fill(row.begin(), row.end(), std::numeric_limits<double>::quiet_NaN());
+    }
+    (*residuals)[i] = r;
+    for (std::size_t c = 0; c < free_index.size(); ++c) {
+      (*jacobian)(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) =
+          weight_sqrt * row[static_cast<std::size_t>(free_index[c])];
+    }
+  }
+}
+
+double student_t_975(std::size_t dof) {
+  if (dof == 0) return std::numeric_limits<double>::quiet_NaN();
+  boost::math::students_t dist(static_cast<double>(dof));
+  return boost::math::quantile(dist, 0.975);
+}
+
+}  // namespace
+
+const char* to_string(FitStatus status) {
+  switch (status) {
+    case FitStatus::kConverged: return "converged";
+    case FitStatus::kNotConverged: return "not_converged";
+    case FitStatus::kFailed: return "failed";
+  }
+  return "failed";
+}
+
+nlohmann::json FitOptions::to_json() const {
+  return {{"method", "ceres trust region, Levenberg-Marquardt, dense QR, Jacobi scaling"},
+          {"max_iterations", max_iterations},
+          {"function_tolerance", function_tolerance},
+          {"gradient_tolerance", gradient_tolerance},
+          {"parameter_tolerance", parameter_tolerance}};
+}
+
+std::vector<double> FitResult::values() const {
+  std::vector<double> v;
+  for (const auto& e : parameters) v.push_back(e.parameter.value);
+  return v;
+}
+
+FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTable& table, const FitOptions& options) {
+  assert(table.size() == model.num_parameters());
+  FitResult result;
+  result.model = model.spec.name;
+  result.title = ds.card.title;
+  result.output_variable = model.spec.output.name;
+  result.output_unit = ds.output_unit(model);
+  result.options = options;
+  result.warnings = ds.warnings;
+
+  const std::size_t P = table.size();
+  std::vector<double> p = table.initial_values();
+  std::vector<int> fixed_index, free_index;
+  for (std::size_t k = 0; k < P; ++k) (table[k].fixed ? fixed_index : free_index).push_back(static_cast<int>(k));
+
+  const double weight = ds.output_sigma ? 1.0 / (*ds.output_sigma * *ds.output_sigma) : 1.0;
+  ceres::Problem::Options problem_options;
+  ceres::Problem problem(problem_options);
+  for (std::size_t i = 0; i < ds.size(); ++i) {
+    ceres::LossFunction* loss =
+        ds.output_sigma ? new ceres::ScaledLoss(nullptr, weight, ceres::TAKE_OWNERSHIP) : nullptr;
+    problem.AddResidualBlock(model.make_cost(ds.data, i), loss, p.data());
+  }
+  if (!fixed_index.empty()) problem.SetManifold(p.data(), new ceres::SubsetManifold(static_cast<int>(P), fixed_index));
+  for (int k : free_index) {
+    if (std::isfinite(table[k].lower)) problem.SetParameterLowerBound(p.data(), k, table[k].lower);
+    if (std::isfinite(table[k].upper)) problem.SetParameterUpperBound(p.data(), k, table[k].upper);
+  }
+
+  ceres::Solver::Options so;
+  so.minimizer_type = ceres::TRUST_REGION;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = options.max_iterations;
+  so.function_tolerance = options.function_tolerance;
+  so.gradient_tolerance = options.gradient_tolerance;
+  so.parameter_tolerance = options.parameter_tolerance;
+  so.num_threads = 1;  // same bytes out for the same input
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+
+  result.solver_message = summary.message;
+  result.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  result.residual_evaluations = summary.num_residual_evaluations;
+  result.jacobian_evaluations = summary.num_jacobian_evaluations;
+  switch (summary.termination_type) {
+    case ceres::CONVERGENCE: result.status = FitStatus::kConverged; break;
+    case ceres::NO_CONVERGENCE: result.status = FitStatus::kNotConverged; break;
+    default: result.status = FitStatus::kFailed; break;
+  }
+  if (!std::isfinite(summary.final_cost)) result.status = FitStatus::kFailed;
+  if (model.canonicalize) model.canonicalize(p);
+
+  // Residuals, Jacobian, statistics.
+  Eigen::MatrixXd J;
+  evaluate(model, ds, p, free_index, std::sqrt(weight), &J, &result.residuals);
+  FitMetrics& m = result.metrics;
+  m.n = ds.size();
+  m.k = free_index.size();
+  m.dof = m.n > m.k ? m.n - m.k : 0;
+  m.weighted = ds.output_sigma.has_value();
+  const auto& y = ds.data.variable(model.spec.output.name);
+  double mean_y = 0.0;
+  for (double v : y) mean_y += v / static_cast<double>(y.size());
+  double sst = 0.0;
+  for (std::size_t i = 0; i < m.n; ++i) {
+    const double r = result.residuals[i];
+    m.ssr += r * r;
+    m.max_abs_error = std::max(m.max_abs_error, std::abs(r));
+    sst += (y[i] - mean_y) * (y[i] - mean_y);
+  }
+  m.chi2 = m.ssr * weight;
+  const double n = static_cast<double>(m.n), k = static_cast<double>(m.k);
+  m.rmse = std::sqrt(m.ssr / n);
+  m.r2 = sst > 0.0 ? 1.0 - m.ssr / sst : std::numeric_limits<double>::quiet_NaN();
+  m.reduced_chi2 = m.dof > 0 ? m.chi2 / static_cast<double>(m.dof) : std::numeric_limits<double>::quiet_NaN();
+  const double log_term = n * std::log(std::max(m.chi2, std::numeric_limits<double>::min()) / n);
+  m.aic = log_term + 2.0 * k;
+  m.aicc = (n - k - 1.0) > 0.0 ? m.aic + 2.0 * k * (k + 1.0) / (n - k - 1.0) : std::numeric_limits<double>::quiet_NaN();
+  m.bic = log_term + k * std::log(n);
+  if (!std::isfinite(m.ssr)) result.status = FitStatus::kFailed;
+
+  // Parameters.
+  for (std::size_t k2 = 0; k2 < P; ++k2) {
+    ParameterEstimate e;
+    e.parameter = table[k2];
+    e.parameter.value = p[k2];
+    if (!e.parameter.fixed) {
+      const double span = std::max({1.0, std::abs(e.parameter.lower), std::abs(e.parameter.upper)});
+      const double tol = 1e-10 * (std::isfinite(span) ? span : std::max(1.0, std::abs(p[k2])));
+      e.at_bound = (std::isfinite(e.parameter.lower) && std::abs(p[k2] - e.parameter.lower) <= tol) ||
+                   (std::isfinite(e.parameter.upper) && std::abs(p[k2] - e.parameter.upper) <= tol);
+      if (e.at_bound) {
+        result.warnings.push_back("parameter " + e.parameter.name + " ended at a bound: its uncertainty assumes an "
+                                  "interior minimum and is not reliable; widen the bound or fix the parameter");
+      }
+    }
+    result.parameters.push_back(e);
+  }
+  for (int kf : free_index) result.free_names.push_back(table[kf].name);
+
+  // Identifiability from the column-normalised Jacobian.
+  if (result.status != FitStatus::kFailed && J.allFinite()) {
+    Eigen::MatrixXd Js = J;
+    std::vector<int> dead;
+    for (Eigen::Index c = 0; c < Js.cols(); ++c) {
+      const double norm = Js.col(c).norm();
+      if (norm > 0.0) Js.col(c) /= norm; else dead.push_back(static_cast<int>(c));
+    }
+    Eigen::BDCSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeThinV);
+    const auto& s = svd.singularValues();
+    result.reciprocal_condition = (s.size() > 0 && s(0) > 0.0) ? s(s.size() - 1) / s(0) : 0.0;
+    std::vector<bool> flagged(free_index.size(), false);
+    for (int c : dead) flagged[static_cast<std::size_t>(c)] = true;
+    for (Eigen::Index j = 0; j < s.size(); ++j) {
+      if (s(0) > 0.0 && s(j) / s(0) >= kMinReciprocalCondition) continue;
+      for (Eigen::Index c = 0; c < svd.matrixV().rows(); ++c) {
+        if (std::abs(svd.matrixV()(c, j)) > 0.3) flagged[static_cast<std::size_t>(c)] = true;
+      }
+    }
+    for (std::size_t c = 0; c < flagged.size(); ++c) {
+      if (flagged[c]) result.not_identifiable.push_back(result.free_names[c]);
+    }
+    if (!result.not_identifiable.empty()) {
+      std::string names;
+      for (const auto& nm : result.not_identifiable) names += (names.empty() ? "" : ", ") + nm;
+      result.covariance_message = "covariance not reported: the Jacobian is rank-deficient (reciprocal condition " +
+                                  std::to_string(result.reciprocal_condition) + "); not identifiable from these data: " +
+                                  names + ". Fix one of them in the card or add data that separates them";
+      result.warnings.push_back(result.covariance_message);
+    } else if (m.dof == 0 && !m.weighted) {
+      result.covariance_message = "covariance not reported: no degrees of freedom left (n = k) and no sigma in the card";
+      result.warnings.push_back(result.covariance_message);
+    } else {
+      ceres::Covariance::Options co;
+      co.algorithm_type = ceres::DENSE_SVD;
+      co.min_reciprocal_condition_number = 1e-14;
+      co.num_threads = 1;
+      ceres::Covariance covariance(co);
+      std::vector<std::pair<const double*, const double*>> blocks = {{p.data(), p.data()}};
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> full(P, P);
+      if (covariance.Compute(blocks, &problem) && covariance.GetCovarianceBlock(p.data(), p.data(), full.data())) {
+        const double scale = m.weighted ? 1.0 : m.reduced_chi2;
+        const Eigen::Index F = static_cast<Eigen::Index>(free_index.size());
+        result.covariance.resize(F, F);
+        for (Eigen::Index a = 0; a < F; ++a) {
+          for (Eigen::Index b = 0; b < F; ++b) result.covariance(a, b) = scale * full(free_index[a], free_index[b]);
+        }
+        result.correlation = result.covariance;
+        for (Eigen::Index a = 0; a < F; ++a) {
+          for (Eigen::Index b = 0; b < F; ++b) {
+            result.correlation(a, b) /= std::sqrt(result.covariance(a, a) * result.covariance(b, b));
+          }
+        }
+        result.covariance_available = result.covariance.allFinite();
+      }
+      if (!result.covariance_available) {
+        result.covariance_message = "covariance not reported: Ceres could not invert the normal matrix";
+        result.warnings.push_back(result.covariance_message);
+      }
+    }
+  } else if (result.status == FitStatus::kFailed) {
+    result.covariance_message = "covariance not reported: the fit failed";
+  }
+
+  if (result.covariance_available) {
+    const double t = student_t_975(m.dof);
+    for (std::size_t c = 0; c < free_index.size(); ++c) {
+      auto& e = result.parameters[static_cast<std::size_t>(free_index[c])];
+      const double se = std::sqrt(result.covariance(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(c)));
+      e.stderr_value = se;
+      e.ci95_low = e.parameter.value - t * se;
+      e.ci95_high = e.parameter.value + t * se;
+    }
+    for (Eigen::Index a = 0; a < result.correlation.rows(); ++a) {
+      for (Eigen::Index b = a + 1; b < result.correlation.cols(); ++b) {
+        if (std::abs(result.correlation(a, b)) > 0.999) {
+          result.warnings.push_back("parameters " + result.free_names[a] + " and " + result.free_names[b] +
+                                    " are almost fully correlated (" + std::to_string(result.correlation(a, b)) +
+                                    "): the data barely separate them");
+        }
+      }
+    }
+  }
+
+  // Derived quantities, with the delta method through the covariance.
+  if (model.derived && result.status != FitStatus::kFailed) {
+    const auto base = model.derived(p, ds.data);
+    std::vector<std::vector<double>> gradient(base.size(), std::vector<double>(free_index.size(), 0.0));
+    if (result.covariance_available) {
+      for (std::size_t c = 0; c < free_index.size(); ++c) {
+        const int kf = free_index[c];
+        const double se = std::sqrt(result.covariance(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(c)));
+        const double h = std::max(1e-6 * se, 1e-9 * std::max(1.0, std::abs(p[kf])));
+        std::vector<double> up = p, down = p;
+        up[kf] += h;
+        down[kf] -= h;
+        const auto fu = model.derived(up, ds.data), fd = model.derived(down, ds.data);
+        for (std::size_t d = 0; d < base.size() && d < fu.size() && d < fd.size(); ++d) {
+          gradient[d][c] = (fu[d].value - fd[d].value) / (2 * h);
+        }
+      }
+    }
+    for (std::size_t d = 0; d < base.size(); ++d) {
+      DerivedEstimate de{base[d].name, base[d].unit, base[d].description, base[d].value, std::nullopt};
+      if (result.covariance_available) {
+        const Eigen::Map<const Eigen::VectorXd> g(gradient[d].data(), static_cast<Eigen::Index>(gradient[d].size()));
+        const double var = g.dot(result.covariance * g);
+        if (std::isfinite(var) && var >= 0.0) de.stderr_value = std::sqrt(var);
+      }
+      result.derived.push_back(de);
+    }
+  }
+  result.provenance = make_provenance(ds, options);
+  return result;
+}
+
+nlohmann::json make_provenance(const Dataset& ds, const FitOptions& options) {
+  nlohmann::json p;
+  p["dataset"] = ds.card.data_path;
+  p["dataset_sha256"] = io::sha256_file(ds.card.data_path);
+  p["card"] = ds.card.path;
+  p["card_sha256"] = io::sha256_file(ds.card.path);
+  p["data_provenance"] = ds.card.provenance;
+  p["fitbench_version"] = kVersion;
+  p["solver"] = options.to_json();
+  p["rows_in_file"] = ds.rows_in_file;
+  p["rows_used"] = ds.size();
+  nlohmann::json range = nlohmann::json::object();
+  for (const auto& [name, w] : ds.card.range) {
+    range[name] = {w.first ? nlohmann::json(*w.first) : nlohmann::json(nullptr),
+                   w.second ? nlohmann::json(*w.second) : nlohmann::json(nullptr)};
+  }
+  p["range"] = range;
+  return p;
+}
+
+}  // namespace fitbench::core

@@ -1,0 +1,165 @@
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "fitbench/core/fit.h"
+
+namespace fitbench::core {
+namespace {
+
+using nlohmann::json;
+
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json optional_number(const std::optional<double>& v) { return v ? number_or_null(*v) : json(nullptr); }
+
+std::string fmt(double v, int digits = 6) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "-" : (v > 0 ? "inf" : "-inf");
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+std::string pad(const std::string& s, std::size_t width) {
+  return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');
+}
+
+}  // namespace
+
+json FitResult::to_json() const {
+  json j;
+  j["fitbench_version"] = provenance.value("fitbench_version", "");
+  j["model"] = model;
+  j["title"] = title;
+  j["status"] = to_string(status);
+  j["solver"] = {{"message", solver_message},
+                 {"iterations", iterations},
+                 {"residual_evaluations", residual_evaluations},
+                 {"jacobian_evaluations", jacobian_evaluations},
+                 {"settings", options.to_json()}};
+  json params = json::object();
+  for (const auto& e : parameters) {
+    const auto& p = e.parameter;
+    json ci = nullptr;
+    if (e.ci95_low && e.ci95_high) ci = {*e.ci95_low, *e.ci95_high};
+    params[p.name] = {{"value", number_or_null(p.value)},
+                      {"stderr", optional_number(e.stderr_value)},
+                      {"ci95", ci},
+                      {"unit", p.unit},
+                      {"fixed", p.fixed},
+                      {"at_bound", e.at_bound},
+                      {"initial", number_or_null(p.initial)},
+                      {"initial_source", p.initial_source},
+                      {"min", number_or_null(p.lower)},
+                      {"max", number_or_null(p.upper)},
+                      {"description", p.description}};
+  }
+  j["parameters"] = params;
+  json cov = {{"available", covariance_available},
+              {"parameters", free_names},
+              {"reciprocal_condition", number_or_null(reciprocal_condition)},
+              {"not_identifiable", not_identifiable},
+              {"message", covariance_message}};
+  if (covariance_available) {
+    json c = json::array(), r = json::array();
+    for (Eigen::Index a = 0; a < covariance.rows(); ++a) {
+      json crow = json::array(), rrow = json::array();
+      for (Eigen::Index b = 0; b < covariance.cols(); ++b) {
+        crow.push_back(covariance(a, b));
+        rrow.push_back(correlation(a, b));
+      }
+      c.push_back(crow);
+      r.push_back(rrow);
+    }
+    cov["covariance"] = c;
+    cov["correlation"] = r;
+  } else {
+    cov["covariance"] = nullptr;
+    cov["correlation"] = nullptr;
+  }
+  j["covariance"] = cov;
+  j["metrics"] = {{"n", metrics.n},
+                  {"k", metrics.k},
+                  {"dof", metrics.dof},
+                  {"ssr", number_or_null(metrics.ssr)},
+                  {"chi2", number_or_null(metrics.chi2)},
+                  {"rmse", number_or_null(metrics.rmse)},
+                  {"max_abs_error", number_or_null(metrics.max_abs_error)},
+                  {"r2", number_or_null(metrics.r2)},
+                  {"reduced_chi2", number_or_null(metrics.reduced_chi2)},
+                  {"aic", number_or_null(metrics.aic)},
+                  {"aicc", number_or_null(metrics.aicc)},
+                  {"bic", number_or_null(metrics.bic)},
+                  {"weighted", metrics.weighted},
+                  {"output", output_variable},
+                  {"unit", output_unit}};
+  json derived_json = json::object();
+  for (const auto& d : derived) {
+    derived_json[d.name] = {{"value", number_or_null(d.value)},
+                            {"stderr", optional_number(d.stderr_value)},
+                            {"unit", d.unit},
+                            {"description", d.description}};
+  }
+  j["derived"] = derived_json;
+  j["warnings"] = warnings;
+  j["provenance"] = provenance;
+  return j;
+}
+
+std::string FitResult::report() const {
+  std::ostringstream o;
+  o << "fitbench fit: model " << model << (title.empty() ? "" : "  (" + title + ")") << "\n";
+  o << "  data   " << provenance.value("dataset", "") << "  (" << metrics.n << " of "
+    << provenance.value("rows_in_file", 0) << " rows used)\n";
+  o << "  card   " << provenance.value("card", "") << "\n";
+  o << "  status " << to_string(status) << " after " << iterations << " iterations, " << residual_evaluations
+    << " residual / " << jacobian_evaluations << " Jacobian evaluations\n";
+  o << "         " << solver_message << "\n\n";
+
+  o << "Parameters (SI)" << (covariance_available ? "" : "  [no uncertainties: see warnings]") << "\n";
+  o << "  " << pad("name", 10) << pad("value", 17) << pad("stderr", 13) << pad("95% interval", 30) << pad("unit", 10)
+    << "note\n";
+  for (const auto& e : parameters) {
+    const auto& p = e.parameter;
+    std::string interval = (e.ci95_low && e.ci95_high) ? "[" + fmt(*e.ci95_low) + ", " + fmt(*e.ci95_high) + "]" : "-";
+    std::string note = p.fixed ? "fixed" : (e.at_bound ? "AT BOUND" : "start " + fmt(p.initial, 4) + " (" + p.initial_source + ")");
+    o << "  " << pad(p.name, 10) << pad(fmt(p.value, 9), 17)
+      << pad(e.stderr_value ? fmt(*e.stderr_value, 3) : "-", 13) << pad(interval, 30) << pad(p.unit, 10) << note
+      << "\n";
+  }
+  if (covariance_available && free_names.size() > 1) {
+    o << "\nCorrelations\n  " << pad("", 10);
+    for (const auto& n : free_names) o << pad(n, 9);
+    o << "\n";
+    for (Eigen::Index a = 0; a < correlation.rows(); ++a) {
+      o << "  " << pad(free_names[static_cast<std::size_t>(a)], 10);
+      for (Eigen::Index b = 0; b < correlation.cols(); ++b) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%+.3f", correlation(a, b));
+        o << pad(buf, 9);
+      }
+      o << "\n";
+    }
+  }
+  if (!derived.empty()) {
+    o << "\nDerived quantities (delta method)\n";
+    for (const auto& d : derived) {
+      o << "  " << pad(d.name, 10) << pad(fmt(d.value, 6), 15) << pad(d.stderr_value ? "± " + fmt(*d.stderr_value, 3) : "", 13)
+        << pad(d.unit, 10) << d.description << "\n";
+    }
+  }
+  o << "\nStatistics\n";
+  o << "  n " << metrics.n << ", free parameters " << metrics.k << ", dof " << metrics.dof
+    << (metrics.weighted ? ", weighted by the card's sigma" : ", unweighted (covariance scaled by the residual variance)")
+    << "\n";
+  o << "  rmse " << fmt(metrics.rmse) << " " << output_unit << ", max |error| " << fmt(metrics.max_abs_error) << " "
+    << output_unit << ", R^2 " << fmt(metrics.r2, 8)
+    << ", reduced chi^2 " << fmt(metrics.reduced_chi2) << "\n";
+  o << "  AICc " << fmt(metrics.aicc, 8) << ", BIC " << fmt(metrics.bic, 8) << "\n";
+  if (!warnings.empty()) {
+    o << "\nWarnings\n";
+    for (const auto& w : warnings) o << "  - " << w << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace fitbench::core

@@ -1,0 +1,116 @@
+#include "fitbench/core/synth.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "fitbench/errors.h"
+#include "fitbench/io/units.h"
+
+namespace fitbench::core {
+
+double NormalSource::next() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  // Uniform in (0, 1] from the top 53 bits; Box–Muller.
+  constexpr double kTwoPi = 6.283185307179586476925;
+  const double u1 = (static_cast<double>(engine_() >> 11) + 1.0) * 0x1.0p-53;
+  const double u2 = static_cast<double>(engine_() >> 11) * 0x1.0p-53;
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  spare_ = r * std::sin(kTwoPi * u2);
+  has_spare_ = true;
+  return r * std::cos(kTwoPi * u2);
+}
+
+SynthData synthesize(const models::Model& model, const SynthOptions& o, const std::string& csv_file_name) {
+  const auto& spec = model.spec;
+  if (spec.inputs.size() != 1) throw InputError("synth", "model " + spec.name + " has several inputs; synth supports one");
+  const auto& input = spec.inputs[0];
+  const auto& output = spec.output;
+
+  std::vector<double> p = spec.example.parameters;
+  for (const auto& [name, v] : o.parameters) {
+    const int k = model.parameter_index(name);
+    if (k < 0) throw InputError("synth: --param " + name, "the model " + spec.name + " has no such parameter");
+    p[static_cast<std::size_t>(k)] = v;
+  }
+  models::Observations data;
+  data.constants = spec.example.constants;
+  for (const auto& [name, v] : o.constants) {
+    bool known = false;
+    for (const auto& c : spec.constants) known = known || c.name == name;
+    if (!known) throw InputError("synth: --const " + name, "the model " + spec.name + " uses no such constant");
+    data.constants[name] = v;
+  }
+  const std::size_t n = o.points ? o.points : spec.example.points;
+  if (n < 2) throw InputError("synth: --points", "need at least 2 points");
+  if (o.noise_sigma < 0.0) throw InputError("synth: --noise", "must be >= 0");
+  const double lo = (o.input_min == 0.0 && o.input_max == 0.0) ? spec.example.input_min : o.input_min;
+  const double hi = (o.input_min == 0.0 && o.input_max == 0.0) ? spec.example.input_max : o.input_max;
+  auto& x = data.variables[input.name];
+  auto& y = data.variables[output.name];
+  for (std::size_t i = 0; i < n; ++i) x.push_back(lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1));
+  y.assign(n, 0.0);
+
+  NormalSource noise(o.seed);
+  std::vector<double> out(n);
+  for (std::size_t i = 0; i < n; ++i) out[i] = model.predict(data, i, p) + o.noise_sigma * noise.next();
+
+  // Units written in the file.
+  const io::Units& units = io::Units::instance();
+  const std::string out_si = !output.si_unit.empty() ? output.si_unit
+                             : !o.output_unit.empty() ? o.output_unit
+                             : !spec.example.output_unit.empty() ? spec.example.output_unit : "1";
+  auto file_unit = [&](const models::VariableSpec& v, const std::string& si) {
+    const auto it = o.units.find(v.name);
+    return it == o.units.end() ? si : it->second;
+  };
+  for (const auto& [name, u] : o.units) {
+    if (name != input.name && name != output.name) throw InputError("synth: --unit " + name, "the model has no such variable");
+  }
+  const std::string in_unit = file_unit(input, input.si_unit), out_unit = file_unit(output, out_si);
+  const auto in_conv = units.to_si(in_unit, input.si_unit, "synth: --unit " + input.name);
+  const auto out_conv = units.to_si(out_unit, out_si, "synth: --unit " + output.name);
+
+  std::ostringstream csv;
+  csv << "# synthetic data from fitbench synth: model " << spec.name << ", seed " << o.seed << "\n";
+  csv << input.name << "," << output.name << "\n";
+  char buf[96];
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xv = (x[i] - in_conv.offset) / in_conv.scale;
+    const double yv = (out[i] - out_conv.offset) / out_conv.scale;
+    std::snprintf(buf, sizeof buf, "%.10g,%.10g\n", xv, yv);
+    csv << buf;
+  }
+
+  nlohmann::json card;
+  card["model"] = spec.name;
+  card["title"] = o.title.empty() ? "Synthetic " + spec.name + " data" : o.title;
+  nlohmann::json out_column = {{"column", output.name}, {"unit", out_unit}};
+  if (o.noise_sigma > 0.0) out_column["sigma"] = o.noise_sigma / out_conv.scale;
+  card["columns"] = {{input.name, {{"column", input.name}, {"unit", in_unit}}}, {output.name, out_column}};
+  nlohmann::json constants = nlohmann::json::object();
+  for (const auto& c : spec.constants) {
+    const auto it = data.constants.find(c.name);
+    if (it != data.constants.end()) constants[c.name] = {{"value", it->second}, {"unit", c.si_unit}};
+  }
+  if (!constants.empty()) card["constants"] = constants;
+  nlohmann::json truth = nlohmann::json::object();
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    std::string unit = spec.parameters[k].unit;
+    if (unit == "{" + output.name + "}") unit = out_si;
+    truth[spec.parameters[k].name] = {{"value", p[k]}, {"unit", unit}};
+  }
+  card["provenance"] = {{"kind", "synthetic"},
+                        {"source", o.source.empty() ? "fitbench synth with the model's example values" : o.source},
+                        {"generator", o.command_line.empty() ? "fitbench synth " + spec.name : o.command_line},
+                        {"seed", o.seed},
+                        {"noise_sigma", {{"value", o.noise_sigma}, {"unit", out_si}}},
+                        {"true_parameters", truth},
+                        {"file", csv_file_name}};
+  return {csv.str(), card};
+}
+
+}  // namespace fitbench::core

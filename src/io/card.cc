@@ -1,0 +1,215 @@
+#include "fitbench/io/card.h"
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "fitbench/errors.h"
+
+namespace fitbench::io {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string type_name(const json& j) { return j.type_name(); }
+
+class CardReader {
+ public:
+  explicit CardReader(std::string path) : path_(std::move(path)) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& problem) const {
+    throw InputError("card " + path_ + (field.empty() ? "" : ": " + field), problem);
+  }
+
+  void only_keys(const json& object, const std::string& field, const std::set<std::string>& allowed) const {
+    for (const auto& [key, value] : object.items()) {
+      if (allowed.count(key) == 0) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(field.empty() ? key : field + "." + key, "unknown field (allowed here: " + list + ")");
+      }
+    }
+  }
+
+  const json& object(const json& parent, const std::string& key, const std::string& field) const {
+    const json& j = parent.at(key);
+    if (!j.is_object()) fail(field, "must be a JSON object (got " + type_name(j) + ")");
+    return j;
+  }
+
+  std::string string(const json& j, const std::string& field) const {
+    if (!j.is_string()) fail(field, "must be a string (got " + type_name(j) + " " + j.dump() + ")");
+    return j.get<std::string>();
+  }
+
+  double number(const json& j, const std::string& field) const {
+    if (!j.is_number()) fail(field, "must be a number (got " + type_name(j) + " " + j.dump() + ")");
+    return j.get<double>();
+  }
+
+  std::optional<double> optional_number(const json& parent, const std::string& key, const std::string& field) const {
+    if (!parent.contains(key) || parent.at(key).is_null()) return std::nullopt;
+    return number(parent.at(key), field);
+  }
+
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace
+
+std::string default_card_path(const std::string& data_path) {
+  fs::path p(data_path);
+  p.replace_extension(".json");
+  return p.string();
+}
+
+Card read_card(const std::string& card_path, const std::string& data_path) {
+  CardReader r(card_path);
+  std::error_code ec;
+  if (!fs::exists(card_path, ec)) {
+    if (!data_path.empty()) {
+      throw InputError(data_path, "no card found: expected " + card_path +
+                                      " next to the data file (or give one with --card CARD.json)");
+    }
+    throw InputError(card_path, "card not found");
+  }
+  if (fs::is_directory(card_path, ec)) r.fail("", "is a directory, not a card file");
+  std::ifstream in(card_path, std::ios::binary);
+  if (!in) r.fail("", "cannot open file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+
+  Card card;
+  card.path = card_path;
+  try {
+    card.raw = json::parse(buffer.str());
+  } catch (const json::parse_error& e) {
+    // nlohmann's message carries the line and column of the syntax error.
+    std::string what = e.what();
+    const auto pos = what.find("parse error");
+    r.fail("", "not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+  }
+  const json& j = card.raw;
+  if (!j.is_object()) r.fail("", std::string("must be a JSON object (got ") + j.type_name() + ")");
+  r.only_keys(j, "", {"model", "title", "data", "columns", "constants", "parameters", "csv", "range",
+                      "provenance", "notes"});
+
+  if (!j.contains("model")) r.fail("model", "missing: name the model to fit (see `fitbench models`)");
+  card.model = r.string(j.at("model"), "model");
+  if (j.contains("title")) card.title = r.string(j.at("title"), "title");
+
+  if (!data_path.empty()) {
+    card.data_path = data_path;
+  } else if (j.contains("data")) {
+    const fs::path rel = r.string(j.at("data"), "data");
+    card.data_path = (fs::path(card_path).parent_path() / rel).lexically_normal().string();
+  } else {
+    r.fail("data", "missing: give the data file on the command line or name it in the card's \"data\" field");
+  }
+
+  if (!j.contains("columns")) r.fail("columns", "missing: map each model variable to a column of the data file");
+  const json& columns = r.object(j, "columns", "columns");
+  for (const auto& [var, spec] : columns.items()) {
+    const std::string f = "columns." + var;
+    if (!spec.is_object()) r.fail(f, "must be an object {\"column\": ..., \"unit\": ...} (got " + std::string(spec.type_name()) + ")");
+    r.only_keys(spec, f, {"column", "unit", "sigma"});
+    ColumnMapping m;
+    if (!spec.contains("column")) r.fail(f + ".column", "missing: the header name of the column in the data file");
+    m.column = r.string(spec.at("column"), f + ".column");
+    if (!spec.contains("unit")) r.fail(f + ".unit", "missing: give the column's unit (\"1\" for dimensionless)");
+    m.unit = r.string(spec.at("unit"), f + ".unit");
+    m.sigma = r.optional_number(spec, "sigma", f + ".sigma");
+    if (m.sigma && !(*m.sigma > 0.0)) r.fail(f + ".sigma", "must be > 0 (got " + spec.at("sigma").dump() + ")");
+    card.columns[var] = m;
+  }
+
+  if (j.contains("constants")) {
+    for (const auto& [name, spec] : r.object(j, "constants", "constants").items()) {
+      const std::string f = "constants." + name;
+      if (!spec.is_object()) r.fail(f, "must be an object {\"value\": ..., \"unit\": ...} (got " + std::string(spec.type_name()) + ")");
+      r.only_keys(spec, f, {"value", "unit", "note"});
+      if (!spec.contains("value")) r.fail(f + ".value", "missing");
+      if (!spec.contains("unit")) r.fail(f + ".unit", "missing: give the constant's unit (\"1\" for dimensionless)");
+      card.constants[name] = {r.number(spec.at("value"), f + ".value"), r.string(spec.at("unit"), f + ".unit")};
+    }
+  }
+
+  if (j.contains("parameters")) {
+    for (const auto& [name, spec] : r.object(j, "parameters", "parameters").items()) {
+      const std::string f = "parameters." + name;
+      if (!spec.is_object()) r.fail(f, "must be an object (got " + std::string(spec.type_name()) + ")");
+      r.only_keys(spec, f, {"initial", "min", "max", "fixed", "unit"});
+      ParameterOverride o;
+      o.initial = r.optional_number(spec, "initial", f + ".initial");
+      o.min = r.optional_number(spec, "min", f + ".min");
+      o.max = r.optional_number(spec, "max", f + ".max");
+      if (spec.contains("fixed")) {
+        if (!spec.at("fixed").is_boolean()) r.fail(f + ".fixed", "must be true or false (got " + spec.at("fixed").dump() + ")");
+        o.fixed = spec.at("fixed").get<bool>();
+      }
+      if (spec.contains("unit")) o.unit = r.string(spec.at("unit"), f + ".unit");
+      if (o.min && o.max && *o.min > *o.max) {
+        r.fail(f, "min > max (" + spec.at("min").dump() + " > " + spec.at("max").dump() + ")");
+      }
+      if (o.initial && o.min && *o.initial < *o.min) {
+        r.fail(f + ".initial", "outside the bounds: " + spec.at("initial").dump() + " < min " + spec.at("min").dump());
+      }
+      if (o.initial && o.max && *o.initial > *o.max) {
+        r.fail(f + ".initial", "outside the bounds: " + spec.at("initial").dump() + " > max " + spec.at("max").dump());
+      }
+      card.parameters[name] = o;
+    }
+  }
+
+  if (j.contains("csv")) {
+    const json& csv = r.object(j, "csv", "csv");
+    r.only_keys(csv, "csv", {"delimiter", "skip_rows"});
+    if (csv.contains("delimiter")) {
+      card.csv.delimiter = parse_delimiter(r.string(csv.at("delimiter"), "csv.delimiter"),
+                                           "card " + card_path + ": csv.delimiter");
+    }
+    if (csv.contains("skip_rows")) {
+      const json& s = csv.at("skip_rows");
+      if (!s.is_number_integer() || s.get<long long>() < 0) {
+        r.fail("csv.skip_rows", "must be a non-negative integer (got " + s.dump() + ")");
+      }
+      card.csv.skip_rows = s.get<int>();
+    }
+  }
+
+  if (j.contains("range")) {
+    for (const auto& [var, window] : r.object(j, "range", "range").items()) {
+      const std::string f = "range." + var;
+      if (!window.is_array() || window.size() != 2) {
+        r.fail(f, "must be [min, max] in the column's unit, null for an open end (got " + window.dump() + ")");
+      }
+      std::optional<double> lo, hi;
+      if (!window[0].is_null()) lo = r.number(window[0], f + "[0]");
+      if (!window[1].is_null()) hi = r.number(window[1], f + "[1]");
+      if (lo && hi && *lo > *hi) r.fail(f, "min > max (" + window.dump() + ")");
+      card.range[var] = {lo, hi};
+    }
+  }
+
+  if (j.contains("provenance")) {
+    const json& p = r.object(j, "provenance", "provenance");
+    card.provenance = p;
+    if (!p.contains("kind")) r.fail("provenance.kind", "missing: \"measured\" or \"synthetic\"");
+    const std::string kind = r.string(p.at("kind"), "provenance.kind");
+    if (kind != "measured" && kind != "synthetic") {
+      r.fail("provenance.kind", "must be \"measured\" or \"synthetic\" (got \"" + kind + "\")");
+    }
+    if (kind == "synthetic") {
+      if (!p.contains("generator")) r.fail("provenance.generator", "missing: synthetic data must say how it was generated");
+      if (!p.contains("seed")) r.fail("provenance.seed", "missing: synthetic data must record its random seed");
+    }
+  }
+  return card;
+}
+
+}  // namespace fitbench::io

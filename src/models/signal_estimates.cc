@@ -1,0 +1,165 @@
+#include "fitbench/models/signal_estimates.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <numeric>
+
+#include <Eigen/Dense>
+#include <unsupported/Eigen/FFT>
+
+namespace fitbench::models {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double mean(const std::vector<double>& v) {
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+bool uniformly_sampled(const std::vector<double>& t, double* dt) {
+  std::vector<double> steps(t.size() - 1);
+  for (std::size_t i = 1; i < t.size(); ++i) steps[i - 1] = t[i] - t[i - 1];
+  std::vector<double> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  *dt = sorted[sorted.size() / 2];
+  if (!(*dt > 0.0)) return false;
+  for (double s : steps) {
+    if (std::abs(s - *dt) > 0.01 * *dt) return false;
+  }
+  return true;
+}
+
+double zero_crossing_frequency(const std::vector<double>& t, const std::vector<double>& y, double level) {
+  std::vector<double> crossings;
+  for (std::size_t i = 1; i < y.size(); ++i) {
+    const double a = y[i - 1] - level, b = y[i] - level;
+    if ((a < 0.0 && b >= 0.0) || (a >= 0.0 && b < 0.0)) {
+      const double f = a / (a - b);
+      crossings.push_back(t[i - 1] + f * (t[i] - t[i - 1]));
+    }
+  }
+  if (crossings.size() < 2) return 0.0;
+  const double span = crossings.back() - crossings.front();
+  return span > 0.0 ? kPi * static_cast<double>(crossings.size() - 1) / span : 0.0;
+}
+
+double spectral_peak_frequency(const std::vector<double>& y, double dt) {
+  const double m = mean(y);
+  std::size_t nfft = 1;
+  while (nfft < 8 * y.size() && nfft < (std::size_t{1} << 22)) nfft <<= 1;
+  if (nfft < y.size()) nfft = y.size();
+  std::vector<double> padded(nfft, 0.0);
+  for (std::size_t i = 0; i < y.size(); ++i) padded[i] = y[i] - m;
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> spectrum;
+  fft.fwd(spectrum, padded);
+  // Skip frequencies below one cycle per record: they are the trend, not an oscillation.
+  const double record = dt * static_cast<double>(y.size());
+  const std::size_t k_min = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::ceil(static_cast<double>(nfft) * dt / record)));
+  const std::size_t k_max = nfft / 2;
+  if (k_min + 1 >= k_max) return 0.0;
+  std::size_t best = k_min;
+  for (std::size_t k = k_min; k < k_max; ++k) {
+    if (std::norm(spectrum[k]) > std::norm(spectrum[best])) best = k;
+  }
+  double k_refined = static_cast<double>(best);
+  if (best > k_min && best + 1 < k_max) {
+    const double a = std::log(std::norm(spectrum[best - 1]) + 1e-300);
+    const double b = std::log(std::norm(spectrum[best]) + 1e-300);
+    const double c = std::log(std::norm(spectrum[best + 1]) + 1e-300);
+    const double denom = a - 2.0 * b + c;
+    if (denom < 0.0) k_refined += 0.5 * (a - c) / denom;
+  }
+  return 2.0 * kPi * k_refined / (static_cast<double>(nfft) * dt);
+}
+
+// Linear least squares of y on [e^{−στ} cos ω τ, e^{−στ} sin ω τ, 1]; returns the SSR.
+double project(const std::vector<double>& tau, const std::vector<double>& y, double sigma, double omega,
+               Eigen::Vector3d* coefficients) {
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  double yy = 0.0;
+  for (std::size_t i = 0; i < tau.size(); ++i) {
+    const double e = std::exp(-sigma * tau[i]);
+    const Eigen::Vector3d row(e * std::cos(omega * tau[i]), e * std::sin(omega * tau[i]), 1.0);
+    normal.noalias() += row * row.transpose();
+    rhs.noalias() += row * y[i];
+    yy += y[i] * y[i];
+  }
+  const Eigen::Vector3d x = normal.ldlt().solve(rhs);
+  if (!x.allFinite()) return std::numeric_limits<double>::infinity();
+  *coefficients = x;
+  // SSR = y'y − 2 x'(A'y) + x'(A'A)x, from the accumulated normal equations.
+  return std::max(0.0, yy - 2.0 * x.dot(rhs) + x.dot(normal * x));
+}
+
+}  // namespace
+
+double dominant_angular_frequency(const std::vector<double>& t, const std::vector<double>& y) {
+  assert(t.size() == y.size() && t.size() >= 4);
+  double dt = 0.0;
+  if (uniformly_sampled(t, &dt)) return spectral_peak_frequency(y, dt);
+  return zero_crossing_frequency(t, y, mean(y));
+}
+
+DampedCosineEstimate estimate_damped_cosine(const std::vector<double>& t, const std::vector<double>& y,
+                                            std::size_t max_points) {
+  assert(t.size() == y.size());
+  DampedCosineEstimate estimate;
+  if (y.empty()) return estimate;
+  estimate.offset = mean(y);
+  if (t.size() < 4) return estimate;
+  const double omega0 = dominant_angular_frequency(t, y);
+  if (!(omega0 > 0.0) || !std::isfinite(omega0)) return estimate;
+
+  const std::size_t stride = std::max<std::size_t>(1, (t.size() + max_points - 1) / max_points);
+  std::vector<double> tau, ys;
+  for (std::size_t i = 0; i < t.size(); i += stride) {
+    tau.push_back(t[i] - t.front());
+    ys.push_back(y[i]);
+  }
+  const double record = tau.back() > 0.0 ? tau.back() : 1.0;
+
+  // Decay rates from "no visible decay over the record" to "gone within a fraction of a period".
+  std::vector<double> sigmas = {0.0};
+  const double sigma_lo = 0.01 / record, sigma_hi = 2.0 * omega0;
+  for (int k = 0; k <= 40; ++k) sigmas.push_back(sigma_lo * std::pow(sigma_hi / sigma_lo, k / 40.0));
+
+  double best_ssr = std::numeric_limits<double>::infinity();
+  double best_sigma = 0.0, best_omega = omega0;
+  Eigen::Vector3d best_x = Eigen::Vector3d::Zero(), x;
+  auto consider = [&](double sigma, double omega) {
+    const double ssr = project(tau, ys, sigma, omega, &x);
+    if (ssr < best_ssr) {
+      best_ssr = ssr;
+      best_sigma = sigma;
+      best_omega = omega;
+      best_x = x;
+    }
+  };
+  for (double sigma : sigmas) {
+    for (int j = -10; j <= 10; ++j) consider(sigma, omega0 * (1.0 + 0.005 * j));
+  }
+  // Local refinement around the winner.
+  for (int pass = 0; pass < 3; ++pass) {
+    const double s0 = best_sigma, w0 = best_omega;
+    const double ds = std::max(0.2 * s0, sigma_lo) / (pass + 1), dw = 0.0025 * w0 / (pass + 1);
+    for (int a = -4; a <= 4; ++a) {
+      for (int b = -4; b <= 4; ++b) consider(std::max(0.0, s0 + 0.25 * a * ds), w0 + 0.25 * b * dw);
+    }
+  }
+  if (!std::isfinite(best_ssr)) return estimate;
+  estimate.found = true;
+  estimate.omega_d_rad_s = best_omega;
+  estimate.sigma_1_s = best_sigma;
+  estimate.amplitude = std::hypot(best_x[0], best_x[1]);
+  estimate.phase_rad = std::atan2(-best_x[1], best_x[0]);
+  estimate.offset = best_x[2];
+  return estimate;
+}
+
+}  // namespace fitbench::models
