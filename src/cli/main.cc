@@ -50,6 +50,7 @@ FitOutcome run_fit(const std::string& card_path, const std::string& data_path,
   fitbench::core::Dataset ds = fitbench::core::load_dataset(card, model);
   const fitbench::core::ParameterTable table = fitbench::core::make_parameter_table(model, ds);
   FitOutcome out{fitbench::core::fit(model, ds, table, options), ""};
+  out.result.provenance = fitbench::core::make_provenance(ds, options);
   out.json_text = out.result.to_json().dump(2) + "\n";
   return out;
 }

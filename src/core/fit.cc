@@ -286,7 +286,6 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
       result.derived.push_back(de);
     }
   }
-  result.provenance = make_provenance(ds, options);
   return result;
 }
 

@@ -66,6 +66,7 @@ double spectral_peak_frequency(const std::vector<double>& y, double dt) {
   for (std::size_t k = k_min; k < k_max; ++k) {
     if (std::norm(spectrum[k]) > std::norm(spectrum[best])) best = k;
   }
+  if (!(std::norm(spectrum[best]) > 0.0)) return 0.0;  // a constant signal: no oscillation
   double k_refined = static_cast<double>(best);
   if (best > k_min && best + 1 < k_max) {
     const double a = std::log(std::norm(spectrum[best - 1]) + 1e-300);

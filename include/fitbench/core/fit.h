@@ -100,7 +100,8 @@ struct FitResult {
   std::string report() const;
 };
 
-// Fits `model` to `dataset` starting from `table`. Never throws for solver outcomes.
+// Fits `model` to `dataset` starting from `table`. Never throws for solver outcomes and does no
+// file I/O: the caller attaches provenance (make_provenance) before writing the result.
 FitResult fit(const models::Model& model, const Dataset& dataset, const ParameterTable& table,
               const FitOptions& options = {});
 

@@ -7,10 +7,14 @@
 // is hard-coded here. The empty string and "1" mean dimensionless.
 //
 // Errors (fitbench::InputError, message starts with `where`):
-//   - a string udunits2 cannot parse:        "unknown unit 'fathoms/fortnight'"  (remedy: the syntax udunits2 accepts)
+//   - a string udunits2 cannot parse:        "unknown unit 'wibble'"  (remedy: the syntax udunits2 accepts)
 //   - a unit that cannot convert to the SI unit the quantity needs:
 //       "unit 'mm' has the wrong dimension: expected a unit convertible to 'N'"
-//   - a non-affine conversion (logarithmic units such as dB): "unit 'dB' is logarithmic ..."
+//   - a non-affine conversion (logarithmic units such as "lg(re 1 mW)"):
+//       "unit 'X' is not a linear (affine) unit: ..."
+// Notes: udunits2 treats rad as dimensionless; si_unit_for() tells angles from pure numbers by their
+// exact base units. "deg" is registered as an alias of the arc degree. Unit strings must not have
+// spaces next to brackets ("(s)" parses, "( s )" does not).
 #include <string>
 
 namespace fitbench::io {

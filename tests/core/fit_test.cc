@@ -1,0 +1,181 @@
+// The local fit: interval coverage over seeded trials, identifiability, bounds, status.
+#include "fitbench/core/fit.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "fitbench/core/synth.h"
+#include "fitbench/models/registry.h"
+
+namespace fitbench::core {
+namespace {
+
+const models::Model& model(const std::string& name) { return *models::Registry::instance().find(name); }
+
+// The model's example grid with seeded Gaussian noise of `sigma` on the output.
+Dataset noisy_example(const models::Model& m, double sigma, std::uint64_t seed, bool tell_sigma,
+                      const std::vector<double>& truth) {
+  Dataset ds;
+  const auto& ex = m.spec.example;
+  ds.data.constants = ex.constants;
+  auto& x = ds.data.variables[m.spec.inputs[0].name];
+  auto& y = ds.data.variables[m.spec.output.name];
+  for (std::size_t i = 0; i < ex.points; ++i) {
+    x.push_back(ex.input_min + (ex.input_max - ex.input_min) * static_cast<double>(i) / static_cast<double>(ex.points - 1));
+  }
+  y.assign(ex.points, 0.0);
+  NormalSource noise(seed);
+  for (std::size_t i = 0; i < ex.points; ++i) y[i] = m.predict(ds.data, i, truth) + sigma * noise.next();
+  ds.data.units[m.spec.output.name] = m.spec.output.si_unit.empty() ? ex.output_unit : m.spec.output.si_unit;
+  if (tell_sigma) ds.output_sigma = sigma;
+  return ds;
+}
+
+ParameterTable table_from_guess(const models::Model& m, Dataset& ds) {
+  ds.card.path = "(memory)";
+  ds.card.data_path = "(memory)";
+  return make_parameter_table(m, ds);
+}
+
+struct CoverageCase {
+  std::string model;
+  double sigma;
+  bool tell_sigma;
+};
+
+class Coverage : public testing::TestWithParam<CoverageCase> {};
+
+// 95% intervals must cover the truth in 90–98% of 200 seeded trials, for every parameter.
+TEST_P(Coverage, NinetyFivePercentIntervalsCoverTheTruth) {
+  const auto& c = GetParam();
+  const auto& m = model(c.model);
+  const auto truth = m.spec.example.parameters;
+  constexpr int kTrials = 200;
+  std::vector<int> covered(truth.size(), 0);
+  for (int trial = 0; trial < kTrials; ++trial) {
+    Dataset ds = noisy_example(m, c.sigma, 1000 + static_cast<std::uint64_t>(trial), c.tell_sigma, truth);
+    const FitResult r = fit(m, ds, table_from_guess(m, ds));
+    ASSERT_TRUE(r.converged()) << "trial " << trial << ": " << r.solver_message;
+    ASSERT_TRUE(r.covariance_available) << "trial " << trial << ": " << r.covariance_message;
+    for (std::size_t k = 0; k < truth.size(); ++k) {
+      const auto& e = r.parameters[k];
+      if (*e.ci95_low <= truth[k] && truth[k] <= *e.ci95_high) ++covered[k];
+    }
+  }
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const double fraction = covered[k] / static_cast<double>(kTrials);
+    EXPECT_GE(fraction, 0.90) << m.spec.parameters[k].name;
+    EXPECT_LE(fraction, 0.98) << m.spec.parameters[k].name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, Coverage,
+                         testing::Values(CoverageCase{"drag", 1e-4, true}, CoverageCase{"drag", 1e-4, false},
+                                         CoverageCase{"decay", 5e-6, true}, CoverageCase{"decay", 5e-6, false}),
+                         [](const testing::TestParamInfo<CoverageCase>& info) {
+                           return info.param.model + (info.param.tell_sigma ? "_known_sigma" : "_scaled_covariance");
+                         });
+
+TEST(Fit, StatisticsFollowTheirDefinitions) {
+  const auto& m = model("drag");
+  Dataset ds = noisy_example(m, 1e-4, 5, false, m.spec.example.parameters);
+  const FitResult r = fit(m, ds, table_from_guess(m, ds));
+  ASSERT_TRUE(r.converged());
+  double ssr = 0.0;
+  for (double e : r.residuals) ssr += e * e;
+  const double n = 12, k = 1;
+  EXPECT_DOUBLE_EQ(r.metrics.ssr, ssr);
+  EXPECT_DOUBLE_EQ(r.metrics.rmse, std::sqrt(ssr / n));
+  EXPECT_EQ(r.metrics.dof, 11u);
+  EXPECT_DOUBLE_EQ(r.metrics.reduced_chi2, ssr / 11);
+  EXPECT_NEAR(r.metrics.aicc, n * std::log(ssr / n) + 2 * k + 2 * k * (k + 1) / (n - k - 1), 1e-9);
+  EXPECT_NEAR(r.metrics.bic, n * std::log(ssr / n) + k * std::log(n), 1e-9);
+  // One linear parameter: the covariance has the closed form s² / Σ q².
+  const auto& U = ds.data.variable("U");
+  double sq = 0.0;
+  for (double u : U) sq += std::pow(0.5 * 1000 * 218e-4 * u * u, 2);
+  EXPECT_NEAR(*r.parameters[0].stderr_value, std::sqrt(ssr / 11 / sq), 1e-9 * std::sqrt(ssr / 11 / sq));
+  EXPECT_EQ(r.output_unit, "N");
+}
+
+TEST(Fit, ReportsNonIdentifiableParametersInsteadOfNumbers) {
+  // With the amplitude fixed at zero, damping, frequency and phase have no effect on the prediction.
+  const auto& m = model("decay");
+  Dataset ds = noisy_example(m, 5e-6, 3, true, m.spec.example.parameters);
+  ParameterTable table = table_from_guess(m, ds);
+  table[0].fixed = true;
+  table[0].initial = table[0].value = 0.0;
+  const FitResult r = fit(m, ds, table);
+  EXPECT_FALSE(r.covariance_available);
+  EXPECT_EQ(r.not_identifiable, (std::vector<std::string>{"zeta", "omega", "phi"}));
+  for (const auto& e : r.parameters) EXPECT_FALSE(e.stderr_value.has_value()) << e.parameter.name;
+  EXPECT_NE(r.covariance_message.find("not identifiable from these data: zeta, omega, phi"), std::string::npos)
+      << r.covariance_message;
+  const auto j = r.to_json();
+  EXPECT_TRUE(j["parameters"]["zeta"]["stderr"].is_null());
+  EXPECT_TRUE(j["covariance"]["correlation"].is_null());
+}
+
+TEST(Fit, FixedParameterStaysAtItsValue) {
+  const auto& m = model("decay");
+  Dataset ds = noisy_example(m, 5e-6, 4, true, m.spec.example.parameters);
+  ParameterTable table = table_from_guess(m, ds);
+  table[4].fixed = true;  // offset
+  table[4].initial = table[4].value = 0.0;
+  const FitResult r = fit(m, ds, table);
+  ASSERT_TRUE(r.converged());
+  EXPECT_EQ(r.parameters[4].parameter.value, 0.0);
+  EXPECT_FALSE(r.parameters[4].stderr_value.has_value());
+  EXPECT_EQ(r.free_names, (std::vector<std::string>{"y0", "zeta", "omega", "phi"}));
+  EXPECT_EQ(r.metrics.k, 4u);
+}
+
+TEST(Fit, ParameterAtABoundIsFlagged) {
+  // Truth C_D = 0.12 but the card allows at most 0.1.
+  const auto& m = model("drag");
+  Dataset ds = noisy_example(m, 1e-5, 9, true, m.spec.example.parameters);
+  ParameterTable table = table_from_guess(m, ds);
+  table[0].upper = 0.1;
+  table[0].initial = table[0].value = 0.05;
+  const FitResult r = fit(m, ds, table);
+  EXPECT_TRUE(r.parameters[0].at_bound);
+  EXPECT_DOUBLE_EQ(r.parameters[0].parameter.value, 0.1);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings.back().find("parameter C_D ended at a bound"), std::string::npos);
+}
+
+TEST(Fit, IterationBudgetExhaustedIsNotConverged) {
+  const auto& m = model("decay");
+  Dataset ds = noisy_example(m, 5e-6, 4, true, m.spec.example.parameters);
+  ParameterTable table = table_from_guess(m, ds);
+  table[2].initial = table[2].value = 50.0;  // omega off by 8 %
+  FitOptions options;
+  options.max_iterations = 1;
+  const FitResult r = fit(m, ds, table, options);
+  EXPECT_EQ(r.status, FitStatus::kNotConverged);
+  EXPECT_FALSE(r.converged());
+  EXPECT_EQ(r.to_json()["status"], "not_converged");
+  EXPECT_FALSE(r.solver_message.empty());
+}
+
+TEST(Fit, DerivedUncertaintyFollowsTheDeltaMethod) {
+  // T_d = 2π / (ω √(1−ζ²)): compare the propagated stderr with the analytic gradient.
+  const auto& m = model("decay");
+  Dataset ds = noisy_example(m, 5e-6, 11, true, m.spec.example.parameters);
+  const FitResult r = fit(m, ds, table_from_guess(m, ds));
+  ASSERT_TRUE(r.covariance_available);
+  const double z = r.parameters[1].parameter.value, w = r.parameters[2].parameter.value;
+  const double s = std::sqrt(1 - z * z);
+  const double dz = 2 * M_PI * z / (w * s * s * s), dw = -2 * M_PI / (w * w * s);
+  const auto& C = r.covariance;  // free order y0, zeta, omega, phi, offset
+  const double var = dz * dz * C(1, 1) + dw * dw * C(2, 2) + 2 * dz * dw * C(1, 2);
+  const DerivedEstimate* T = nullptr;
+  for (const auto& d : r.derived) if (d.name == "T_d") T = &d;
+  ASSERT_NE(T, nullptr);
+  EXPECT_NEAR(T->value, 2 * M_PI / (w * s), 1e-12);
+  EXPECT_NEAR(*T->stderr_value, std::sqrt(var), 1e-4 * std::sqrt(var));
+}
+
+}  // namespace
+}  // namespace fitbench::core
