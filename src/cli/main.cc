@@ -89,7 +89,7 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
   if (cards.empty()) throw InputError(dir, "no dataset cards (*.json) found");
 
   struct Row {
-    std::string name, model, status, headline, rmse;
+    std::string name, model, status, headline, rmse, truth = "-";
   };
   std::vector<Row> rows;
   int exit_code = fitbench::kExitSuccess;
@@ -138,6 +138,20 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
         if (d.name == "T_d") headline += ", T_d = " + fmt(d.value) + " s";
       }
       row.headline = headline;
+      // Synthetic data record the parameters they were generated with: say whether the 95%
+      // intervals cover them.
+      const auto& truth = out.result.provenance["data_provenance"].value("true_parameters", nlohmann::json::object());
+      if (!truth.empty()) {
+        std::string outside;
+        for (const auto& e : r.parameters) {
+          if (e.parameter.fixed || !truth.contains(e.parameter.name)) continue;
+          const double t = truth[e.parameter.name].value("value", 0.0);
+          if (!(e.ci95_low && e.ci95_high && *e.ci95_low <= t && t <= *e.ci95_high)) {
+            outside += (outside.empty() ? "" : ",") + e.parameter.name;
+          }
+        }
+        row.truth = outside.empty() ? "covered" : "MISSED " + outside;
+      }
       row.rmse = fmt(r.metrics.rmse, 3) + " " + r.output_unit;
       const fs::path base = fs::path(out_dir) / rel;
       fitbench::io::write_file_atomically(base.string() + ".json", out.json_text);
@@ -153,19 +167,22 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
   }
 
   std::ostringstream table;
-  std::size_t wn = 7, wm = 5, ws = 6, wr = 4;
+  std::size_t wn = 7, wm = 5, ws = 6, wr = 4, wt = 5;
   for (const auto& r : rows) {
     wn = std::max(wn, r.name.size());
     wm = std::max(wm, r.model.size());
     ws = std::max(ws, r.status.size());
     wr = std::max(wr, r.rmse.size());
+    wt = std::max(wt, r.truth.size());
   }
   auto cell = [](const std::string& s, std::size_t w) { return s + std::string(w + 2 - std::min(w, s.size()), ' '); };
-  table << cell("dataset", wn) << cell("model", wm) << cell("status", ws) << cell("rmse", wr) << "parameters (SI)\n";
-  table << std::string(wn + wm + ws + wr + 8 + 15, '-') << "\n";
+  table << cell("dataset", wn) << cell("model", wm) << cell("status", ws) << cell("rmse", wr) << cell("truth", wt)
+        << "parameters (SI, ± standard error)\n";
+  table << std::string(wn + wm + ws + wr + wt + 10 + 34, '-') << "\n";
   for (const auto& r : rows) {
-    table << cell(r.name, wn) << cell(r.model, wm) << cell(r.status, ws) << cell(r.rmse, wr) << r.headline << "\n";
+    table << cell(r.name, wn) << cell(r.model, wm) << cell(r.status, ws) << cell(r.rmse, wr) << cell(r.truth, wt) << r.headline << "\n";
   }
+  table << "\ntruth: for synthetic datasets, whether the 95% intervals cover the parameters the data were generated with\n";
   std::cout << table.str();
   fitbench::io::write_file_atomically((fs::path(out_dir) / "summary.txt").string(), table.str());
   std::cout << "\nwrote " << out_dir << "/ (one .json parameter set and one .txt report per dataset, summary.txt)\n";

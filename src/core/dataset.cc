@@ -213,22 +213,18 @@ ParameterTable make_parameter_table(const models::Model& model, Dataset& ds) {
       io::UnitConversion conv;
       if (!o.unit.empty()) conv = units.to_si(o.unit, p.unit, card_where(card, f + ".unit"));
       const std::string range = "[" + format_number(ps.lower) + ", " + format_number(ps.upper) + "] " + p.unit;
-      if (o.min) {
-        const double lo = conv(*o.min);
-        if (lo < ps.lower || lo > ps.upper) {
-          throw InputError(card_where(card, f + ".min"), "= " + format_number(lo) + " " + p.unit +
-                                                             " is outside the model's physical range " + range);
+      // A card bound narrows the model's physical range; it may not leave it.
+      auto physical_bound = [&](const std::optional<double>& given, const char* key, double* bound) {
+        if (!given) return;
+        const double v = conv(*given);
+        if (v < ps.lower || v > ps.upper) {
+          throw InputError(card_where(card, f + "." + key), "= " + format_number(v) + " " + p.unit +
+                                                                " is outside the model's physical range " + range);
         }
-        p.lower = lo;
-      }
-      if (o.max) {
-        const double hi = conv(*o.max);
-        if (hi < ps.lower || hi > ps.upper) {
-          throw InputError(card_where(card, f + ".max"), "= " + format_number(hi) + " " + p.unit +
-                                                             " is outside the model's physical range " + range);
-        }
-        p.upper = hi;
-      }
+        *bound = v;
+      };
+      physical_bound(o.min, "min", &p.lower);
+      physical_bound(o.max, "max", &p.upper);
       if (p.lower > p.upper) {
         throw InputError(card_where(card, f), "min > max after unit conversion (" + format_number(p.lower) + " > " +
                                                   format_number(p.upper) + " " + p.unit + ")");

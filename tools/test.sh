@@ -1,0 +1,15 @@
+#!/bin/sh
+# Builds and runs the whole test suite twice: an optimised build, then a build instrumented with
+# AddressSanitizer and UndefinedBehaviorSanitizer. Installs missing dependencies first.
+set -eu
+cd "$(dirname "$0")/.."
+tools/deps.sh
+jobs="$(nproc)"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j"$jobs"
+ctest --test-dir build --output-on-failure -j"$jobs"
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFITBENCH_SANITIZE=ON >/dev/null
+cmake --build build-sanitize -j"$jobs"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --test-dir build-sanitize --output-on-failure -j"$jobs"
+echo "fitbench: all tests passed (optimised and sanitized builds)"
