@@ -14,6 +14,11 @@ option(FITBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 if(FITBENCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan, Eigen switches to its own aligned allocator (Memory.h tests __SANITIZE_ADDRESS__),
+  # while Debian's uninstrumented Ceres uses malloc directly; Eigen objects crossing into Ceres
+  # would then be freed by the wrong allocator. glibc's and ASan's malloc both return 16-byte
+  # aligned memory, which is all Eigen needs here, so keep both sides on malloc.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Ceres 2.1 REQUIRED)

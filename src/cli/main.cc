@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include <CLI/CLI.hpp>
+#include <glog/logging.h>
 
 #include "fitbench/core/dataset.h"
 #include "fitbench/core/fit.h"
@@ -57,6 +58,7 @@ FitOutcome run_fit(const std::string& card_path, const std::string& data_path,
 
 int cmd_fit(const std::string& data, const std::string& card, const std::string& output, bool quiet,
             const fitbench::core::FitOptions& options) {
+  if (!card.empty() && !fs::exists(card)) throw InputError(card, "card not found (given with --card)");
   const auto [card_path, data_path] = locate(data, card);
   const FitOutcome out = run_fit(card_path, data_path, options);
   if (!output.empty()) fitbench::io::write_file_atomically(output, out.json_text);
@@ -256,13 +258,19 @@ std::pair<std::string, double> parse_assignment(const std::string& text, const s
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Ceres logs through glog; its warnings duplicate what the fit status and warnings already say.
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  FLAGS_logtostderr = true;
   CLI::App app{"fitbench: identify the parameters of physical models of biomimetic swimming robots"};
   app.set_version_flag("--version", std::string(fitbench::kVersion));
   app.require_subcommand(1);
 
   fitbench::core::FitOptions fit_options;
   auto add_solver_options = [&](CLI::App* sub) {
-    sub->add_option("--max-iterations", fit_options.max_iterations, "Ceres iteration budget")->capture_default_str();
+    sub->add_option("--max-iterations", fit_options.max_iterations, "Ceres iteration budget")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 100000000));
   };
 
   std::string data, card, output;
@@ -303,6 +311,21 @@ int main(int argc, char** argv) {
   synth->add_option("--title", synth_title, "card title");
   synth->add_option("--source", synth_source, "what the data imitates (recorded in the card)");
 
+  // A misspelt command deserves better than CLI11's "A subcommand is required".
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string command = argv[1];
+    bool known = false;
+    std::string list;
+    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      known = known || sub->get_name() == command;
+      list += (list.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "fitbench: error: unknown command '" << command << "' (commands: " << list
+                << "; see fitbench --help)\n";
+      return fitbench::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -117,6 +117,11 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
     if (!std::isfinite(v)) {
       throw InputError(card_where(card, "constants." + c.name + ".value"), "must be finite");
     }
+    if (c.positive && !(v > 0.0)) {
+      throw InputError(card_where(card, "constants." + c.name + ".value"),
+                       "must be > 0 (got " + format_number(it->second.value) + " " + it->second.unit + "): " +
+                           c.description + " is a positive physical quantity");
+    }
     ds.data.constants[c.name] = v;
   }
 
@@ -250,7 +255,7 @@ ParameterTable make_parameter_table(const models::Model& model, Dataset& ds) {
     throw InputError(card_where(card, "parameters"), "every parameter is fixed: nothing to fit (free at least one)");
   }
   if (ds.size() < free) {
-    throw InputError(card.data_path, "only " + std::to_string(ds.size()) + " rows" +
+    throw InputError(card.data_path, "only " + std::to_string(ds.size()) + (ds.size() == 1 ? " row" : " rows") +
                                          (card.range.empty() ? "" : " inside the range window") + " for " +
                                          std::to_string(free) + " free parameters: add data or fix parameters");
   }

@@ -86,14 +86,28 @@ Card read_card(const std::string& card_path, const std::string& data_path) {
 
   Card card;
   card.path = card_path;
+  // JSON allows repeated keys and nlohmann keeps the last; a card with two "model" entries is
+  // ambiguous, so repeated keys are an error. The callback tracks the keys of each open object.
+  std::vector<std::set<std::string>> open_objects;
+  std::string repeated;
+  const json::parser_callback_t track_keys = [&](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) open_objects.emplace_back();
+    if (event == json::parse_event_t::object_end && !open_objects.empty()) open_objects.pop_back();
+    if (event == json::parse_event_t::key && !open_objects.empty() && repeated.empty()) {
+      const std::string key = parsed.get<std::string>();
+      if (!open_objects.back().insert(key).second) repeated = key;
+    }
+    return true;
+  };
   try {
-    card.raw = json::parse(buffer.str());
-  } catch (const json::parse_error& e) {
-    // nlohmann's message carries the line and column of the syntax error.
+    card.raw = json::parse(buffer.str(), track_keys);
+  } catch (const json::exception& e) {
+    // nlohmann's message carries the line and column of a syntax error, or the offending number.
     std::string what = e.what();
-    const auto pos = what.find("parse error");
-    r.fail("", "not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
+    const auto pos = what.find("] ");
+    r.fail("", "not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
   }
+  if (!repeated.empty()) r.fail(repeated, "the key appears twice in the same object: keep one");
   const json& j = card.raw;
   if (!j.is_object()) r.fail("", std::string("must be a JSON object (got ") + j.type_name() + ")");
   r.only_keys(j, "", {"model", "title", "data", "columns", "constants", "parameters", "csv", "range",
@@ -175,8 +189,8 @@ Card read_card(const std::string& card_path, const std::string& data_path) {
     }
     if (csv.contains("skip_rows")) {
       const json& s = csv.at("skip_rows");
-      if (!s.is_number_integer() || s.get<long long>() < 0) {
-        r.fail("csv.skip_rows", "must be a non-negative integer (got " + s.dump() + ")");
+      if (!s.is_number_integer() || s.get<long long>() < 0 || s.get<long long>() > 1000000000LL) {
+        r.fail("csv.skip_rows", "must be an integer from 0 to 1000000000 (got " + s.dump() + ")");
       }
       card.csv.skip_rows = s.get<int>();
     }

@@ -44,6 +44,10 @@ struct CoverageCase {
   bool tell_sigma;
 };
 
+void PrintTo(const CoverageCase& c, std::ostream* os) {
+  *os << c.model << " sigma " << c.sigma << (c.tell_sigma ? " (known)" : " (estimated)");
+}
+
 class Coverage : public testing::TestWithParam<CoverageCase> {};
 
 // 95% intervals must cover the truth in 90–98% of 200 seeded trials, for every parameter.

@@ -74,6 +74,10 @@ struct GuessCase {
   std::size_t n;
 };
 
+void PrintTo(const GuessCase& c, std::ostream* os) {
+  *os << "zeta " << c.zeta << ", omega " << c.omega << ", t in [" << c.t0 << ", " << c.t1 << "], " << c.n << " points";
+}
+
 class DecayGuess : public testing::TestWithParam<GuessCase> {};
 
 TEST_P(DecayGuess, LandsNearTheTruth) {

@@ -59,6 +59,7 @@ struct ConstantSpec {
   std::string si_unit;      // e.g. "kg/m^3"
   bool required = true;     // optional constants enable derived quantities only
   std::string description;
+  bool positive = true;     // the card's value must be > 0 (a length, a density, ...)
 };
 
 // A typical configuration, used by `fitbench synth` defaults and by the conformance tests.

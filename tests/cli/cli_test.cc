@@ -1,0 +1,733 @@
+// End-to-end tests of the `fitbench` command line: each test runs the real binary in a fresh
+// temporary folder (never in the repository) and checks its exit code, stdout, stderr and files.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const fs::path kSourceDir = FITBENCH_SOURCE_DIR;
+const fs::path kExecutable = FITBENCH_EXECUTABLE;
+
+std::string read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void write_bytes(const fs::path& path, const std::string& content) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << content;
+  out.close();
+  ASSERT_TRUE(out) << "cannot write " << path;
+}
+
+// Single-quotes `s` for /bin/sh.
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
+
+#define EXPECT_CONTAINS(haystack, needle)                                                   \
+  EXPECT_TRUE(contains((haystack), (needle))) << "expected to find\n  [" << (needle)         \
+                                              << "]\nin\n  [" << (haystack) << "]"
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::ostream& operator<<(std::ostream& os, const RunResult& r) {
+  return os << "exit " << r.exit_code << "\n--- stdout:\n" << r.out << "--- stderr:\n" << r.err;
+}
+
+std::string sanitize(std::string name) {
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  return name;
+}
+
+bool is_hex64(const std::string& s) {
+  return s.size() == 64 &&
+         std::all_of(s.begin(), s.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) || (c >= 'a' && c <= 'f'); });
+}
+
+// Each test works in its own folder `work_` (the fitbench's current directory); the captured
+// stdout/stderr go to a sibling folder so that they never count as files fitbench wrote.
+class CliTest : public testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
+    root_ = fs::path(testing::TempDir()) /
+            ("fitbench_cli_test_" + std::to_string(::getpid()) + "_" + sanitize(info->test_suite_name()) + "_" +
+             sanitize(info->name()));
+    fs::remove_all(root_);
+    work_ = root_ / "work";
+    io_ = root_ / "io";
+    fs::create_directories(work_);
+    fs::create_directories(io_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(root_, ec);
+  }
+
+  // Runs `fitbench args...` in work_, capturing stdout, stderr and the exit code.
+  RunResult run(const std::vector<std::string>& args) {
+    const fs::path out = io_ / "stdout", err = io_ / "stderr";
+    std::string command = "cd " + shell_quote(work_.string()) + " && exec " + shell_quote(kExecutable.string());
+    for (const auto& a : args) command += " " + shell_quote(a);
+    command += " >" + shell_quote(out.string()) + " 2>" + shell_quote(err.string()) + " </dev/null";
+    const int status = std::system(command.c_str());
+    RunResult r;
+    if (status != -1 && WIFEXITED(status)) {
+      r.exit_code = WEXITSTATUS(status);
+    } else if (status != -1 && WIFSIGNALED(status)) {
+      r.exit_code = 128 + WTERMSIG(status);
+    }
+    r.out = read_bytes(out);
+    r.err = read_bytes(err);
+    return r;
+  }
+
+  // Copies datasets/<name>.csv and .json into `to` (default: work_).
+  void copy_dataset(const std::string& name, const fs::path& to = {}) {
+    const fs::path dest = to.empty() ? work_ : to;
+    fs::create_directories(dest);
+    for (const char* ext : {".csv", ".json"}) {
+      fs::copy_file(kSourceDir / "datasets" / (name + ext), dest / (name + ext), fs::copy_options::overwrite_existing);
+    }
+  }
+
+  static json shipped_card(const std::string& name) {
+    return json::parse(read_bytes(kSourceDir / "datasets" / (name + ".json")));
+  }
+
+  fs::path path(const std::string& name) const { return work_ / name; }
+  void write(const std::string& name, const std::string& content) { write_bytes(work_ / name, content); }
+  void write_json(const std::string& name, const json& j) { write(name, j.dump(2) + "\n"); }
+  json read_json(const std::string& name) const { return json::parse(read_bytes(work_ / name)); }
+
+  // Every file under work_ (relative paths).
+  std::set<std::string> files() const {
+    std::set<std::string> names;
+    for (const auto& e : fs::recursive_directory_iterator(work_)) names.insert(fs::relative(e.path(), work_).string());
+    return names;
+  }
+
+  // Runs `fitbench fit d.csv -o out.json` (plus `extra`) and expects exit 2, the message
+  // "fitbench: error: <message>..." on stderr, and no file written or changed (no out.json, no
+  // temporary).
+  void expect_bad_input(const std::string& message, const std::vector<std::string>& extra = {},
+                        const std::string& data = "d.csv") {
+    const std::set<std::string> before = files();
+    const bool had_output = fs::exists(path("out.json"));
+    std::vector<std::string> args = {"fit", data, "-o", "out.json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const RunResult r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << r;
+    EXPECT_CONTAINS(r.err, "fitbench: error: " + message);
+    if (!had_output) {
+      EXPECT_FALSE(fs::exists(path("out.json"))) << "out.json was written for bad input";
+    }
+    EXPECT_EQ(files(), before) << "bad input changed the folder";
+    EXPECT_FALSE(contains(r.out, "wrote")) << r;
+  }
+
+  // A drag card (the shipped one: U in cm/s, F in mN with sigma 0.1, S and rho) with `edit` applied,
+  // written as d.json, and `data` as d.csv.
+  template <typename Edit>
+  void drag_case(const std::string& data, Edit edit) {
+    json card = shipped_card("drag_000_table1");
+    edit(card);
+    write_json("d.json", card);
+    write("d.csv", data);
+  }
+  void drag_case(const std::string& data) {
+    drag_case(data, [](json&) {});
+  }
+
+  fs::path root_, work_, io_;
+};
+
+const char* const kGoodDragData = "U,F\n0.5,0.1\n1,0.27\n1.5,0.13\n2,0.4\n";
+
+// ---------------------------------------------------------------------------------------------
+// fit
+
+TEST_F(CliTest, FitDragWritesCompleteJsonAndRecoversTheTruth) {
+  copy_dataset("drag_000_table1");
+  const RunResult r = run({"fit", "drag_000_table1.csv", "-o", "out.json"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  EXPECT_CONTAINS(r.out, "fitbench fit: model drag");
+  EXPECT_CONTAINS(r.out, "wrote out.json\n");
+  ASSERT_TRUE(fs::exists(path("out.json")));
+  const json j = read_json("out.json");
+
+  EXPECT_EQ(j.at("status"), "converged");
+  EXPECT_EQ(j.at("model"), "drag");
+  const json& c = j.at("parameters").at("C_D");
+  ASSERT_TRUE(c.at("value").is_number());
+  ASSERT_TRUE(c.at("stderr").is_number());
+  EXPECT_GT(c.at("stderr").get<double>(), 0.0);
+  ASSERT_TRUE(c.at("ci95").is_array());
+  ASSERT_EQ(c.at("ci95").size(), 2u);
+  EXPECT_EQ(c.at("unit"), "1");
+  EXPECT_EQ(c.at("fixed"), false);
+  EXPECT_EQ(c.at("at_bound"), false);
+  const double lo = c.at("ci95")[0].get<double>(), hi = c.at("ci95")[1].get<double>();
+  const double value = c.at("value").get<double>();
+  EXPECT_LT(lo, value);
+  EXPECT_LT(value, hi);
+
+  const double truth = shipped_card("drag_000_table1")["provenance"]["true_parameters"]["C_D"]["value"].get<double>();
+  EXPECT_DOUBLE_EQ(truth, 0.12);
+  EXPECT_LE(lo, truth);
+  EXPECT_GE(hi, truth);
+
+  const json& m = j.at("metrics");
+  EXPECT_EQ(m.at("n"), 12);
+  EXPECT_EQ(m.at("dof"), 11);
+  for (const char* key : {"rmse", "r2", "aicc", "bic", "reduced_chi2"}) {
+    ASSERT_TRUE(m.contains(key)) << key;
+    EXPECT_TRUE(m.at(key).is_number()) << key << " = " << m.at(key);
+  }
+  EXPECT_GT(m.at("rmse").get<double>(), 0.0);
+  EXPECT_GT(m.at("r2").get<double>(), 0.99);
+  EXPECT_LE(m.at("r2").get<double>(), 1.0);
+  EXPECT_EQ(m.at("weighted"), true);
+
+  ASSERT_TRUE(j.contains("derived"));
+  EXPECT_TRUE(j.at("derived").is_object());
+
+  const json& p = j.at("provenance");
+  EXPECT_EQ(p.at("dataset"), "drag_000_table1.csv");
+  const std::string sha = p.at("dataset_sha256").get<std::string>();
+  EXPECT_TRUE(is_hex64(sha)) << sha;
+  // Independently of fitbench's own hashing: the sha256 of the bytes of the copy.
+  std::string expected_sha;
+  {
+    const fs::path sum = io_ / "sha";
+    const std::string cmd = "sha256sum " + shell_quote(path("drag_000_table1.csv").string()) + " >" +
+                            shell_quote(sum.string());
+    if (std::system(cmd.c_str()) == 0) expected_sha = read_bytes(sum).substr(0, 64);
+  }
+  if (!expected_sha.empty()) {
+    EXPECT_EQ(sha, expected_sha);
+  }
+}
+
+TEST_F(CliTest, FitDecayRecoversAllFiveParametersWithinTheirIntervals) {
+  copy_dataset("decay_000_ipmc_water");
+  const RunResult r = run({"fit", "decay_000_ipmc_water.csv", "-o", "out.json", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  EXPECT_EQ(r.out, "");  // --quiet
+  const json j = read_json("out.json");
+  EXPECT_EQ(j.at("status"), "converged");
+  EXPECT_EQ(j.at("metrics").at("n"), 600);
+  EXPECT_EQ(j.at("metrics").at("dof"), 595);
+  EXPECT_TRUE(is_hex64(j.at("provenance").at("dataset_sha256").get<std::string>()));
+  EXPECT_EQ(j.at("provenance").at("dataset"), "decay_000_ipmc_water.csv");
+
+  const json truth = shipped_card("decay_000_ipmc_water")["provenance"]["true_parameters"];
+  ASSERT_EQ(truth.size(), 5u);
+  const std::map<std::string, std::string> units = {
+      {"y0", "m"}, {"zeta", "1"}, {"omega", "rad/s"}, {"phi", "rad"}, {"offset", "m"}};
+  for (const auto& [name, unit] : units) {
+    SCOPED_TRACE(name);
+    ASSERT_TRUE(j.at("parameters").contains(name));
+    const json& e = j.at("parameters").at(name);
+    EXPECT_EQ(e.at("unit"), unit);
+    EXPECT_EQ(e.at("fixed"), false);
+    ASSERT_TRUE(e.at("ci95")[0].is_number()) << e;
+    const double t = truth.at(name).at("value").get<double>();
+    EXPECT_LE(e.at("ci95")[0].get<double>(), t);
+    EXPECT_GE(e.at("ci95")[1].get<double>(), t);
+  }
+  // Derived quantities of the decay model.
+  EXPECT_TRUE(j.at("derived").contains("f_n"));
+  EXPECT_TRUE(j.at("derived").contains("T_d"));
+  EXPECT_TRUE(j.at("derived").contains("Q"));
+}
+
+TEST_F(CliTest, SameFitTwiceGivesByteIdenticalJson) {
+  copy_dataset("decay_000_ipmc_water");
+  copy_dataset("drag_000_table1");
+  for (const std::string name : {"drag_000_table1", "decay_000_ipmc_water"}) {
+    SCOPED_TRACE(name);
+    ASSERT_EQ(run({"fit", name + ".csv", "-q", "-o", name + ".1.out"}).exit_code, 0);
+    ASSERT_EQ(run({"fit", name + ".csv", "-q", "-o", name + ".2.out"}).exit_code, 0);
+    const std::string a = read_bytes(path(name + ".1.out")), b = read_bytes(path(name + ".2.out"));
+    EXPECT_FALSE(a.empty());
+    EXPECT_EQ(a, b);
+  }
+}
+
+TEST_F(CliTest, FitACardThatNamesItsDataFile) {
+  copy_dataset("drag_000_table1", work_ / "data");
+  json card = shipped_card("drag_000_table1");
+  card["data"] = "data/drag_000_table1.csv";
+  write_json("card.json", card);
+  const RunResult r = run({"fit", "card.json", "-q", "-o", "out.json"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  const json j = read_json("out.json");
+  EXPECT_EQ(j.at("status"), "converged");
+  EXPECT_EQ(j.at("provenance").at("dataset"), "data/drag_000_table1.csv");
+  EXPECT_EQ(j.at("metrics").at("n"), 12);
+}
+
+// ---------------------------------------------------------------------------------------------
+// models
+
+TEST_F(CliTest, ModelsListsDragAndDecayWithParametersAndUnits) {
+  const RunResult r = run({"models"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  EXPECT_EQ(r.err, "");
+  EXPECT_CONTAINS(r.out, "drag: Drag curve of a towed body\n");
+  EXPECT_CONTAINS(r.out, "  F = 1/2 rho C_D S U^2");
+  EXPECT_CONTAINS(r.out, "  variables: U [m/s] (input, towing speed); F [N] (output, drag force)\n");
+  EXPECT_CONTAINS(r.out, "    C_D [1] drag coefficient, bounds [0, inf]\n");
+  EXPECT_CONTAINS(r.out, "    S [m^2] wetted surface area (required)\n");
+  EXPECT_CONTAINS(r.out, "    rho [kg/m^3] fluid density (required)\n");
+  EXPECT_CONTAINS(r.out, "decay: Free-vibration decay (damped first mode)\n");
+  EXPECT_CONTAINS(r.out, "  variables: t [s] (input, time); y [any] (output,");
+  EXPECT_CONTAINS(r.out, "    y0 [unit of y] amplitude at t = 0, bounds [0, inf]\n");
+  EXPECT_CONTAINS(r.out, "    zeta [1] damping ratio, bounds [0, 0.999]\n");
+  EXPECT_CONTAINS(r.out, "    omega [rad/s] undamped natural angular frequency, bounds [0, inf]\n");
+  EXPECT_CONTAINS(r.out, "    phi [rad] phase at t = 0, bounds [-inf, inf]\n");
+  EXPECT_CONTAINS(r.out, "    offset [unit of y] sensor offset, bounds [-inf, inf]\n");
+}
+
+TEST_F(CliTest, ModelsJsonIsValidAndDescribesTheModels) {
+  const RunResult r = run({"models", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  json j;
+  ASSERT_NO_THROW(j = json::parse(r.out)) << r.out;
+  ASSERT_TRUE(j.is_array());
+  const json* drag = nullptr;
+  const json* decay = nullptr;
+  for (const auto& m : j) {
+    if (m.at("name") == "drag") drag = &m;
+    if (m.at("name") == "decay") decay = &m;
+  }
+  ASSERT_NE(drag, nullptr);
+  ASSERT_NE(decay, nullptr);
+
+  ASSERT_EQ(drag->at("parameters").size(), 1u);
+  const json& cd = drag->at("parameters")[0];
+  EXPECT_EQ(cd.at("name"), "C_D");
+  EXPECT_EQ(cd.at("unit"), "1");
+  EXPECT_EQ(cd.at("min"), 0.0);
+  EXPECT_TRUE(cd.at("max").is_null());
+  ASSERT_EQ(drag->at("variables").size(), 2u);
+  EXPECT_EQ(drag->at("variables")[0].at("name"), "U");
+  EXPECT_EQ(drag->at("variables")[0].at("unit"), "m/s");
+  EXPECT_EQ(drag->at("variables")[0].at("role"), "input");
+  EXPECT_EQ(drag->at("variables")[1].at("name"), "F");
+  EXPECT_EQ(drag->at("variables")[1].at("unit"), "N");
+  EXPECT_EQ(drag->at("variables")[1].at("role"), "output");
+  ASSERT_EQ(drag->at("constants").size(), 2u);
+  EXPECT_EQ(drag->at("constants")[0].at("name"), "S");
+  EXPECT_EQ(drag->at("constants")[0].at("unit"), "m^2");
+  EXPECT_EQ(drag->at("constants")[0].at("required"), true);
+  EXPECT_EQ(drag->at("constants")[1].at("name"), "rho");
+  EXPECT_EQ(drag->at("constants")[1].at("unit"), "kg/m^3");
+
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {"y0", "unit of y"}, {"zeta", "1"}, {"omega", "rad/s"}, {"phi", "rad"}, {"offset", "unit of y"}};
+  ASSERT_EQ(decay->at("parameters").size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_EQ(decay->at("parameters")[k].at("name"), expected[k].first);
+    EXPECT_EQ(decay->at("parameters")[k].at("unit"), expected[k].second);
+  }
+  EXPECT_EQ(decay->at("parameters")[1].at("max"), 0.999);
+  EXPECT_TRUE(decay->at("parameters")[3].at("min").is_null());
+  EXPECT_EQ(decay->at("variables")[1].at("unit"), "any");
+}
+
+// ---------------------------------------------------------------------------------------------
+// synth
+
+TEST_F(CliTest, SynthIsReproducibleAndSeedDependentAndItsOutputFits) {
+  fs::create_directories(work_ / "a");
+  fs::create_directories(work_ / "b");
+  fs::create_directories(work_ / "c");
+  const std::vector<std::string> args = {"synth", "drag", "-o", "d.csv", "--seed", "7", "--noise", "1e-4"};
+  std::vector<std::string> in_a = args, in_b = args, in_c = args;
+  in_a[3] = "a/d.csv";
+  in_b[3] = "b/d.csv";
+  in_c[3] = "c/d.csv";
+  in_c[5] = "8";
+  const RunResult ra = run(in_a);
+  ASSERT_EQ(ra.exit_code, 0) << ra;
+  EXPECT_EQ(ra.out, "wrote a/d.csv and a/d.json\n");
+  ASSERT_EQ(run(in_b).exit_code, 0);
+  ASSERT_EQ(run(in_c).exit_code, 0);
+
+  // The card records the command, which names the output path; write the same path twice to
+  // compare the card bytes as well.
+  const std::string csv_a = read_bytes(path("a/d.csv")), csv_b = read_bytes(path("b/d.csv"));
+  const std::string csv_c = read_bytes(path("c/d.csv"));
+  ASSERT_FALSE(csv_a.empty());
+  EXPECT_EQ(csv_a, csv_b);
+  const std::string card_first = read_bytes(path("a/d.json"));
+  ASSERT_EQ(run(in_a).exit_code, 0);
+  EXPECT_EQ(read_bytes(path("a/d.json")), card_first);
+  EXPECT_EQ(read_bytes(path("a/d.csv")), csv_a);
+
+  // A different seed gives different data rows (not just a different comment line).
+  auto rows = [](const std::string& csv) {
+    std::string out;
+    std::istringstream in(csv);
+    for (std::string line; std::getline(in, line);) {
+      if (!line.empty() && line[0] != '#') out += line + "\n";
+    }
+    return out;
+  };
+  EXPECT_NE(rows(csv_a), rows(csv_c));
+  EXPECT_EQ(rows(csv_a).substr(0, 4), "U,F\n");
+
+  const json card = json::parse(card_first);
+  EXPECT_EQ(card.at("model"), "drag");
+  EXPECT_EQ(card.at("provenance").at("kind"), "synthetic");
+  EXPECT_EQ(card.at("provenance").at("seed"), 7);
+
+  const RunResult fit = run({"fit", "a/d.csv", "-q", "-o", "a/fit.json"});
+  ASSERT_EQ(fit.exit_code, 0) << fit;
+  const json j = read_json("a/fit.json");
+  EXPECT_EQ(j.at("status"), "converged");
+  const json& cd = j.at("parameters").at("C_D");
+  EXPECT_LE(cd.at("ci95")[0].get<double>(), 0.12);
+  EXPECT_GE(cd.at("ci95")[1].get<double>(), 0.12);
+}
+
+// ---------------------------------------------------------------------------------------------
+// run
+
+TEST_F(CliTest, RunFitsEveryCardOfAFolderAndPrintsASummary) {
+  copy_dataset("drag_000_table1", work_ / "in");
+  copy_dataset("decay_000_ipmc_water", work_ / "in");
+  const RunResult r = run({"run", "in", "-o", "out"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  for (const std::string name : {"drag_000_table1", "decay_000_ipmc_water"}) {
+    SCOPED_TRACE(name);
+    ASSERT_TRUE(fs::exists(path("out/" + name + ".json")));
+    const json j = read_json("out/" + name + ".json");
+    EXPECT_EQ(j.at("status"), "converged");
+    EXPECT_EQ(j.at("provenance").at("dataset"), "in/" + name + ".csv");
+    EXPECT_TRUE(fs::exists(path("out/" + name + ".txt")));
+  }
+  EXPECT_EQ(read_json("out/drag_000_table1.json").at("model"), "drag");
+  EXPECT_EQ(read_json("out/decay_000_ipmc_water.json").at("model"), "decay");
+  EXPECT_TRUE(fs::exists(path("out/summary.txt")));
+
+  // The summary table: a header, then one row per dataset (sorted by name) with its model and status.
+  EXPECT_EQ(r.out.rfind("dataset ", 0), 0u) << r.out;
+  EXPECT_CONTAINS(r.out, "status");
+  auto row = [&](const std::string& name) {
+    const auto at = r.out.find("\n" + name + " ");
+    if (at == std::string::npos) return std::string();
+    return r.out.substr(at + 1, r.out.find('\n', at + 1) - at - 1);
+  };
+  const std::string decay_row = row("decay_000_ipmc_water"), drag_row = row("drag_000_table1");
+  EXPECT_CONTAINS(decay_row, " decay ");
+  EXPECT_CONTAINS(decay_row, " converged ");
+  EXPECT_CONTAINS(decay_row, "omega = 53.995");
+  EXPECT_CONTAINS(drag_row, " drag ");
+  EXPECT_CONTAINS(drag_row, " converged ");
+  EXPECT_CONTAINS(drag_row, "C_D = 0.11734");
+  EXPECT_LT(r.out.find(decay_row), r.out.find(drag_row));
+  // summary.txt holds the table as printed.
+  const std::string summary = read_bytes(path("out/summary.txt"));
+  EXPECT_FALSE(summary.empty());
+  EXPECT_EQ(r.out.substr(0, summary.size()), summary);
+  EXPECT_CONTAINS(r.out, "\nwrote out/");
+
+  // The same fit as `fitbench fit` would write.
+  ASSERT_EQ(run({"fit", "in/drag_000_table1.csv", "-q", "-o", "single.json"}).exit_code, 0);
+  EXPECT_EQ(read_bytes(path("single.json")), read_bytes(path("out/drag_000_table1.json")));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad input: exit 2, a message naming the problem, nothing written.
+
+TEST_F(CliTest, BadInputEmptyDataFile) {
+  drag_case("");
+  expect_bad_input("d.csv: file is empty");
+}
+
+TEST_F(CliTest, BadInputHeaderOnly) {
+  drag_case("U,F\n");
+  expect_bad_input("d.csv:1: no data rows after the header");
+}
+
+TEST_F(CliTest, BadInputNonNumericCellNamesTheLine) {
+  drag_case("U,F\n0.5,0.1\n1,0.27\n1.5,abc\n2,0.4\n");
+  expect_bad_input("d.csv:4: non-numeric cell 'abc' in column 'F' (column 2)");
+}
+
+TEST_F(CliTest, BadInputNaNCell) {
+  drag_case("U,F\n0.5,0.1\nNaN,0.27\n");
+  expect_bad_input("d.csv:3: NaN or Inf cell 'NaN' in column 'U' (column 1): remove the row or give a number");
+}
+
+TEST_F(CliTest, BadInputInfCell) {
+  drag_case("# comment\nU,F\n0.5,0.1\n1,-inf\n");
+  expect_bad_input("d.csv:4: NaN or Inf cell '-inf' in column 'F' (column 2): remove the row or give a number");
+}
+
+TEST_F(CliTest, BadInputRaggedRow) {
+  drag_case("U,F\n0.5,0.1\n1,0.27,3\n");
+  expect_bad_input("d.csv:3: ragged row: 3 cells, the header has 2");
+}
+
+TEST_F(CliTest, BadInputColumnOfTheCardMissingInTheFile) {
+  drag_case("U,Force\n0.5,0.1\n1,0.27\n");
+  expect_bad_input("card d.json: columns.F.column: column 'F' not found in d.csv (its columns: 'U', 'Force')");
+}
+
+TEST_F(CliTest, BadInputDuplicateHeaderNames) {
+  drag_case("U,F,U\n0.5,0.1,1\n");
+  expect_bad_input("d.csv:1: duplicate column name 'U' (columns 1 and 3)");
+}
+
+TEST_F(CliTest, BadInputNoCardNextToTheData) {
+  write("d.csv", kGoodDragData);
+  expect_bad_input("d.csv: no card found: expected d.json next to the data file (or give one with --card CARD.json)");
+}
+
+TEST_F(CliTest, BadInputCardIsNotJson) {
+  write("d.csv", kGoodDragData);
+  write("d.json", "{\"model\": \"drag\",");
+  expect_bad_input("card d.json: not valid JSON: parse error at line 1, column 18: ");
+}
+
+TEST_F(CliTest, BadInputUnknownModel) {
+  drag_case(kGoodDragData, [](json& c) { c["model"] = "wibble"; });
+  expect_bad_input("card d.json: model: unknown model 'wibble' (known models: drag, decay");
+}
+
+TEST_F(CliTest, BadInputMissingModel) {
+  drag_case(kGoodDragData, [](json& c) { c.erase("model"); });
+  expect_bad_input("card d.json: model: missing: name the model to fit (see `fitbench models`)");
+}
+
+TEST_F(CliTest, BadInputUnknownUnit) {
+  drag_case(kGoodDragData, [](json& c) { c["columns"]["U"]["unit"] = "furlongs/fortnite"; });
+  expect_bad_input("card d.json: columns.U.unit: unknown unit 'furlongs/fortnite' (udunits2 syntax: m, mm, m/s, m.s-1, kg/m^3, cm2, degC)");
+}
+
+TEST_F(CliTest, BadInputUnitOfTheWrongDimension) {
+  drag_case(kGoodDragData, [](json& c) { c["columns"]["F"]["unit"] = "m"; });
+  expect_bad_input("card d.json: columns.F.unit: unit 'm' has the wrong dimension: expected a unit convertible to 'N'");
+}
+
+TEST_F(CliTest, BadInputNegativeSigma) {
+  drag_case(kGoodDragData, [](json& c) { c["columns"]["F"]["sigma"] = -0.1; });
+  expect_bad_input("card d.json: columns.F.sigma: must be > 0 (got -0.1)");
+}
+
+TEST_F(CliTest, BadInputMinGreaterThanMax) {
+  drag_case(kGoodDragData, [](json& c) { c["parameters"] = {{"C_D", {{"min", 2}, {"max", 1}}}}; });
+  expect_bad_input("card d.json: parameters.C_D: min > max (2 > 1)");
+}
+
+TEST_F(CliTest, BadInputInitialOutsideBounds) {
+  drag_case(kGoodDragData, [](json& c) { c["parameters"] = {{"C_D", {{"initial", 3}, {"min", 0}, {"max", 2}}}}; });
+  expect_bad_input("card d.json: parameters.C_D.initial: outside the bounds: 3 > max 2");
+}
+
+TEST_F(CliTest, BadInputInitialOutsideThePhysicalBounds) {
+  drag_case(kGoodDragData, [](json& c) { c["parameters"] = {{"C_D", {{"initial", -0.5}}}}; });
+  expect_bad_input("card d.json: parameters.C_D.initial: = -0.5 1 is outside the bounds [0, inf]");
+}
+
+TEST_F(CliTest, BadInputFewerRowsThanFreeParameters) {
+  json card = shipped_card("decay_000_ipmc_water");
+  write_json("d.json", card);
+  write("d.csv", "t,y\n0,1\n0.001,0.99\n0.002,0.98\n");
+  expect_bad_input("d.csv: only 3 rows for 5 free parameters: add data or fix parameters");
+}
+
+TEST_F(CliTest, BadInputUnknownCardField) {
+  drag_case(kGoodDragData, [](json& c) { c["colums"] = json::object(); });
+  expect_bad_input("card d.json: colums: unknown field (allowed here: columns, constants, csv, data, model, notes, "
+                   "parameters, provenance, range, title)");
+}
+
+TEST_F(CliTest, BadInputUnknownParameterInOverrides) {
+  drag_case(kGoodDragData, [](json& c) { c["parameters"] = {{"C_L", {{"initial", 0.1}}}}; });
+  expect_bad_input("card d.json: parameters.C_L: the model drag has no parameter 'C_L' (its parameters: C_D)");
+}
+
+TEST_F(CliTest, BadInputRangeLeavingNoRows) {
+  drag_case(kGoodDragData, [](json& c) { c["range"] = {{"U", {100, nullptr}}}; });
+  expect_bad_input("card d.json: range: no rows of d.csv (4 rows) fall inside the window: widen it");
+}
+
+TEST_F(CliTest, BadInputMissingRequiredConstant) {
+  drag_case(kGoodDragData, [](json& c) { c["constants"].erase("rho"); });
+  expect_bad_input("card d.json: constants.rho: missing: the model drag needs rho (fluid density) in kg/m^3 or a "
+                   "compatible unit");
+}
+
+TEST_F(CliTest, BadInputEveryParameterFixed) {
+  drag_case(kGoodDragData, [](json& c) { c["parameters"] = {{"C_D", {{"initial", 0.1}, {"fixed", true}}}}; });
+  expect_bad_input("card d.json: parameters: every parameter is fixed: nothing to fit (free at least one)");
+}
+
+TEST_F(CliTest, BadInputNumberTooLargeForADoubleInTheCard) {
+  // nlohmann::json rejects 1e400 with an out_of_range exception, not a parse_error: it must still be
+  // reported as bad input (exit 2) naming the card, not as an internal error (exit 3).
+  write("d.csv", kGoodDragData);
+  write("d.json",
+        "{\"model\": \"drag\", \"columns\": {\"U\": {\"column\": \"U\", \"unit\": \"cm/s\"}, "
+        "\"F\": {\"column\": \"F\", \"unit\": \"mN\", \"sigma\": 1e400}}, "
+        "\"constants\": {\"S\": {\"value\": 1, \"unit\": \"m^2\"}, \"rho\": {\"value\": 1000, \"unit\": \"kg/m^3\"}}}\n");
+  expect_bad_input("card d.json");
+}
+
+TEST_F(CliTest, BadInputSkipRowsTooLargeForAnInt) {
+  // 4294967296 does not fit the int skip_rows; it must not silently become 0 (and fit).
+  drag_case(kGoodDragData, [](json& c) { c["csv"] = {{"skip_rows", 4294967296LL}}; });
+  expect_bad_input("card d.json: csv.skip_rows: ");
+}
+
+TEST_F(CliTest, BadInputNegativeIterationBudgetIsAUsageError) {
+  // A negative --max-iterations is a usage error (exit 2, nothing written), not a failed fit.
+  copy_dataset("drag_000_table1");
+  const std::set<std::string> before = files();
+  const RunResult r = run({"fit", "drag_000_table1.csv", "--max-iterations", "-1", "-o", "out.json"});
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_CONTAINS(r.err, "max-iterations");
+  EXPECT_FALSE(fs::exists(path("out.json")));
+  EXPECT_EQ(files(), before);
+}
+
+TEST_F(CliTest, BadInputMissingCardGivenWithCardOption) {
+  // The card was given explicitly: the message names it and does not claim it was expected next to
+  // the data file nor suggest the --card option that was used.
+  write("d.csv", kGoodDragData);
+  const std::set<std::string> before = files();
+  const RunResult r = run({"fit", "d.csv", "--card", "nowhere.json", "-o", "out.json"});
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_CONTAINS(r.err, "nowhere.json");
+  EXPECT_FALSE(contains(r.err, "next to the data file")) << r.err;
+  EXPECT_FALSE(contains(r.err, "give one with --card")) << r.err;
+  EXPECT_FALSE(fs::exists(path("out.json")));
+  EXPECT_EQ(files(), before);
+}
+
+TEST_F(CliTest, BadInputLeavesAnExistingOutputUnchanged) {
+  const std::string previous = "{\"previous\": \"result\"}\n";
+  write("out.json", previous);
+  drag_case("U,F\n0.5,0.1\n1,0.27\n1.5,abc\n");
+  expect_bad_input("d.csv:4: non-numeric cell 'abc' in column 'F' (column 2)");
+  ASSERT_TRUE(fs::exists(path("out.json")));
+  EXPECT_EQ(read_bytes(path("out.json")), previous);
+  // A bad card too.
+  drag_case(kGoodDragData, [](json& c) { c["columns"]["F"]["sigma"] = 0; });
+  const RunResult r = run({"fit", "d.csv", "-o", "out.json"});
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_CONTAINS(r.err, "fitbench: error: card d.json: columns.F.sigma: must be > 0 (got 0)\n");
+  EXPECT_EQ(read_bytes(path("out.json")), previous);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Usage errors
+
+TEST_F(CliTest, UsageErrorsExitTwo) {
+  {
+    const RunResult r = run({"frobnicate"});
+    EXPECT_EQ(r.exit_code, 2) << r;
+    EXPECT_FALSE(r.err.empty());
+  }
+  {
+    const RunResult r = run({});
+    EXPECT_EQ(r.exit_code, 2) << r;
+    EXPECT_CONTAINS(r.err, "A subcommand is required");
+  }
+  {
+    const RunResult r = run({"fit"});
+    EXPECT_EQ(r.exit_code, 2) << r;
+    EXPECT_CONTAINS(r.err, "DATA is required");
+  }
+  {
+    const RunResult r = run({"synth", "drag"});
+    EXPECT_EQ(r.exit_code, 2) << r;
+    EXPECT_CONTAINS(r.err, "--output is required");
+  }
+  {
+    const RunResult r = run({"fit", "d.csv", "--max-iterations", "lots"});
+    EXPECT_EQ(r.exit_code, 2) << r;
+    EXPECT_CONTAINS(r.err, "--max-iterations");
+  }
+  {
+    const RunResult r = run({"fit", "d.csv", "--no-such-option"});
+    EXPECT_EQ(r.exit_code, 2) << r;
+  }
+  {
+    const RunResult r = run({"synth", "wibble", "-o", "w.csv"});
+    EXPECT_EQ(r.exit_code, 2) << r;
+    EXPECT_CONTAINS(r.err, "fitbench: error: synth MODEL: unknown model 'wibble' (known models: drag, decay");
+  }
+  {
+    const RunResult r = run({"run", "no_such_folder"});
+    EXPECT_EQ(r.exit_code, 2) << r;
+    EXPECT_CONTAINS(r.err, "fitbench: error: no_such_folder: not a folder of datasets\n");
+  }
+  EXPECT_TRUE(files().empty());
+}
+
+TEST_F(CliTest, HelpAndVersionExitZero) {
+  EXPECT_EQ(run({"--help"}).exit_code, 0);
+  const RunResult v = run({"--version"});
+  EXPECT_EQ(v.exit_code, 0) << v;
+  EXPECT_FALSE(v.out.empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// A fit that does not converge: exit 1, status "not_converged" in the JSON.
+
+TEST_F(CliTest, FitThatDoesNotConvergeExitsOne) {
+  copy_dataset("decay_000_ipmc_water");
+  json card = shipped_card("decay_000_ipmc_water");
+  // Start omega far from the truth (54 rad/s) instead of the data-driven guess; one iteration.
+  card["parameters"] = {{"omega", {{"initial", 40}}}};
+  write_json("decay_000_ipmc_water.json", card);
+  const RunResult r = run({"fit", "decay_000_ipmc_water.csv", "--max-iterations", "1", "-o", "out.json"});
+  EXPECT_EQ(r.exit_code, 1) << r;
+  EXPECT_CONTAINS(r.err, "fitbench: the fit did not converge: Maximum number of iterations reached");
+  ASSERT_TRUE(fs::exists(path("out.json")));
+  const json j = read_json("out.json");
+  EXPECT_EQ(j.at("status"), "not_converged");
+  EXPECT_EQ(j.at("solver").at("iterations"), 1);
+  EXPECT_EQ(j.at("solver").at("settings").at("max_iterations"), 1);
+  EXPECT_EQ(j.at("parameters").at("omega").at("initial"), 40.0);
+  EXPECT_EQ(j.at("parameters").at("omega").at("initial_source"), "card");
+  EXPECT_EQ(j.at("parameters").at("zeta").at("initial_source"), "data");
+}
+
+}  // namespace
