@@ -36,7 +36,8 @@ configure_file(include/fitbench/version.h.in
 file(GLOB_RECURSE FITBENCH_CORE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/models/*.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/models/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/report/*.cc)
 add_library(fitbench_core ${FITBENCH_CORE_SOURCES})
 add_library(fitbench::core ALIAS fitbench_core)
 target_include_directories(fitbench_core PUBLIC

@@ -6,6 +6,8 @@
 #include <iostream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <glog/logging.h>
 
@@ -17,6 +19,7 @@
 #include "fitbench/io/files.h"
 #include "fitbench/io/units.h"
 #include "fitbench/models/registry.h"
+#include "fitbench/report/plot.h"
 #include "fitbench/version.h"
 
 namespace fs = std::filesystem;
@@ -40,31 +43,53 @@ std::pair<std::string, std::string> locate(const std::string& data, const std::s
 }
 
 struct FitOutcome {
+  const fitbench::models::Model* model = nullptr;
+  fitbench::core::Dataset dataset;
   fitbench::core::FitResult result;
   std::string json_text;
 };
+
+// Renders the plot next to its final place, then moves it there (see write_file_atomically).
+void write_plot(const FitOutcome& out, const std::string& path) {
+  const std::string temp = path + ".tmp." + std::to_string(::getpid());
+  if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path());
+  fitbench::report::plot_fit_svg(*out.model, out.dataset, out.result, temp);
+  std::error_code ec;
+  fs::rename(temp, path, ec);
+  if (ec) {
+    fs::remove(temp, ec);
+    throw InputError(path, "cannot write the plot");
+  }
+}
 
 FitOutcome run_fit(const std::string& card_path, const std::string& data_path,
                    const fitbench::core::FitOptions& options) {
   const fitbench::io::Card card = fitbench::io::read_card(card_path, data_path);
   const auto& model = find_model(card.model, "card " + card.path + ": model");
-  fitbench::core::Dataset ds = fitbench::core::load_dataset(card, model);
-  const fitbench::core::ParameterTable table = fitbench::core::make_parameter_table(model, ds);
-  FitOutcome out{fitbench::core::fit(model, ds, table, options), ""};
-  out.result.provenance = fitbench::core::make_provenance(ds, options);
+  FitOutcome out;
+  out.model = &model;
+  out.dataset = fitbench::core::load_dataset(card, model);
+  const fitbench::core::ParameterTable table = fitbench::core::make_parameter_table(model, out.dataset);
+  out.result = fitbench::core::fit(model, out.dataset, table, options);
+  out.result.provenance = fitbench::core::make_provenance(out.dataset, options);
   out.json_text = out.result.to_json().dump(2) + "\n";
   return out;
 }
 
-int cmd_fit(const std::string& data, const std::string& card, const std::string& output, bool quiet,
-            const fitbench::core::FitOptions& options) {
+int cmd_fit(const std::string& data, const std::string& card, const std::string& output, const std::string& plot,
+            bool quiet, const fitbench::core::FitOptions& options) {
+  if (!plot.empty() && !fitbench::report::gnuplot_available()) {
+    throw InputError(plot, "gnuplot not found: install it (Debian: apt-get install gnuplot-nox) or drop --plot");
+  }
   if (!card.empty() && !fs::exists(card)) throw InputError(card, "card not found (given with --card)");
   const auto [card_path, data_path] = locate(data, card);
   const FitOutcome out = run_fit(card_path, data_path, options);
+  if (!plot.empty()) write_plot(out, plot);
   if (!output.empty()) fitbench::io::write_file_atomically(output, out.json_text);
   if (!quiet) {
     std::cout << out.result.report();
     if (!output.empty()) std::cout << "\nwrote " << output << "\n";
+    if (!plot.empty()) std::cout << "wrote " << plot << "\n";
   }
   if (!out.result.converged()) {
     std::cerr << "fitbench: the fit " << (out.result.status == fitbench::core::FitStatus::kFailed ? "failed" : "did not converge")
@@ -95,8 +120,12 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
   };
   std::vector<Row> rows;
   int exit_code = fitbench::kExitSuccess;
+  const bool with_plots = fitbench::report::gnuplot_available();
+  if (!with_plots) std::cerr << "fitbench run: gnuplot not found: no plots (Debian: apt-get install gnuplot-nox)\n";
+  std::size_t done = 0;
   for (const auto& card_file : cards) {
     const std::string rel = fs::relative(card_file, dir).replace_extension("").string();
+    std::cerr << "[" << ++done << "/" << cards.size() << "] " << rel << "\n";
     Row row{rel, "", "", "", ""};
     // The data file sits next to the card, or the card names it with "data" (for example
     // measurements under ../shared/realdata); the latter is skipped, visibly, when absent.
@@ -158,6 +187,7 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
       const fs::path base = fs::path(out_dir) / rel;
       fitbench::io::write_file_atomically(base.string() + ".json", out.json_text);
       fitbench::io::write_file_atomically(base.string() + ".txt", r.report());
+      if (with_plots) write_plot(out, base.string() + ".svg");
       if (!r.converged()) exit_code = std::max(exit_code, fitbench::kExitFitFailed);
     } catch (const InputError& e) {
       row.status = "bad input";
@@ -187,7 +217,8 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
   table << "\ntruth: for synthetic datasets, whether the 95% intervals cover the parameters the data were generated with\n";
   std::cout << table.str();
   fitbench::io::write_file_atomically((fs::path(out_dir) / "summary.txt").string(), table.str());
-  std::cout << "\nwrote " << out_dir << "/ (one .json parameter set and one .txt report per dataset, summary.txt)\n";
+  std::cout << "\nwrote " << out_dir << "/ (per dataset: .json parameter set, .txt report" << (with_plots ? ", .svg plot" : "")
+            << "; summary.txt)\n";
   return exit_code;
 }
 
@@ -273,13 +304,14 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1, 100000000));
   };
 
-  std::string data, card, output;
+  std::string data, card, output, plot;
   bool quiet = false;
   auto* fit = app.add_subcommand("fit", "fit the model a card names to its data file; print a report, write JSON");
   fit->add_option("DATA", data, "data file (CSV/TSV; its card is DATA with extension .json) or a card naming its data")
       ->required();
   fit->add_option("--card", card, "card file (default: DATA with extension .json)");
   fit->add_option("-o,--output", output, "write the JSON parameter set here (atomically)");
+  fit->add_option("--plot", plot, "write an SVG plot (data and fit, residuals) here; needs gnuplot");
   fit->add_flag("-q,--quiet", quiet, "no report on stdout");
   add_solver_options(fit);
 
@@ -334,7 +366,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*fit) return cmd_fit(data, card, output, quiet, fit_options);
+    if (*fit) return cmd_fit(data, card, output, plot, quiet, fit_options);
     if (*run) return cmd_run(run_dir, run_out, fit_options);
     if (*models) return cmd_models(models_json);
     if (*synth) {

@@ -731,3 +731,53 @@ TEST_F(CliTest, FitThatDoesNotConvergeExitsOne) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Plots and the run summary's truth column.
+
+namespace plots {
+bool have_gnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
+}  // namespace plots
+
+TEST_F(CliTest, FitPlotWritesAnSvgWithUnitsOnTheAxes) {
+  if (!plots::have_gnuplot()) GTEST_SKIP() << "gnuplot absent: plot not testable here";
+  copy_dataset("drag_000_table1");
+  const RunResult r = run({"fit", "drag_000_table1.csv", "-q", "--plot", "plots/drag.svg"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  const std::string svg = read_bytes(path("plots/drag.svg"));
+  EXPECT_CONTAINS(svg, "<svg");
+  EXPECT_CONTAINS(svg, "U [m/s]");
+  EXPECT_CONTAINS(svg, "F [N]");
+  EXPECT_CONTAINS(svg, "residual [N]");
+  EXPECT_CONTAINS(svg, "fit (converged)");
+  EXPECT_EQ(files(), (std::set<std::string>{"drag_000_table1.csv", "drag_000_table1.json", "plots", "plots/drag.svg"}));
+  // The same fit gives the same plot bytes.
+  ASSERT_EQ(run({"fit", "drag_000_table1.csv", "-q", "--plot", "again.svg"}).exit_code, 0);
+  EXPECT_EQ(read_bytes(path("again.svg")), svg);
+}
+
+TEST_F(CliTest, BadInputWithPlotWritesNoPlot) {
+  drag_case("U,F\n0.5,0.1\n1,abc\n");
+  expect_bad_input("d.csv:3: non-numeric cell 'abc'", {"--plot", "p.svg"});
+  EXPECT_FALSE(fs::exists(path("p.svg")));
+}
+
+TEST_F(CliTest, RunSummarySaysWhetherTheTruthIsCovered) {
+  copy_dataset("drag_000_table1", work_ / "in");
+  // A second copy whose card claims a truth far outside the interval.
+  copy_dataset("drag_000_table1", work_ / "in" / "wrong");
+  json card = read_json("in/wrong/drag_000_table1.json");
+  card["provenance"]["true_parameters"]["C_D"]["value"] = 0.5;
+  write_json("in/wrong/drag_000_table1.json", card);
+  const RunResult r = run({"run", "in", "-o", "out"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  auto row = [&](const std::string& name) {
+    const auto at = r.out.find("\n" + name + " ");
+    return at == std::string::npos ? std::string() : r.out.substr(at + 1, r.out.find('\n', at + 1) - at - 1);
+  };
+  EXPECT_CONTAINS(row("drag_000_table1"), " covered ");
+  EXPECT_CONTAINS(row("wrong/drag_000_table1"), " MISSED C_D ");
+  EXPECT_CONTAINS(r.err, "[1/2] drag_000_table1");
+  EXPECT_CONTAINS(r.err, "[2/2] wrong/drag_000_table1");
+  if (plots::have_gnuplot()) EXPECT_TRUE(fs::exists(path("out/drag_000_table1.svg")));
+}

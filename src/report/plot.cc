@@ -1,0 +1,98 @@
+#include "fitbench/report/plot.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+#include <sys/wait.h>
+
+#include "fitbench/errors.h"
+
+namespace fitbench::report {
+namespace {
+
+constexpr std::size_t kCurvePoints = 400;
+
+// Quotes a string for a gnuplot single-quoted literal.
+std::string quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += (c == '\'') ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+std::string short_number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+}  // namespace
+
+bool gnuplot_available() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
+
+void plot_fit_svg(const models::Model& model, const core::Dataset& ds, const core::FitResult& result,
+                  const std::string& path) {
+  const auto& spec = model.spec;
+  if (spec.inputs.size() != 1) throw InputError(path, "plots support models with one input variable");
+  if (!gnuplot_available()) throw InputError(path, "gnuplot not found: install it (Debian: apt-get install gnuplot-nox)");
+  const std::string& xname = spec.inputs[0].name;
+  const std::string& yname = spec.output.name;
+  const auto& x = ds.data.variable(xname);
+  const auto& y = ds.data.variable(yname);
+  const std::string xunit = ds.data.units.count(xname) ? ds.data.units.at(xname) : spec.inputs[0].si_unit;
+  const std::string yunit = result.output_unit;
+
+  // The fitted curve on a dense grid over the data's input range.
+  models::Observations grid;
+  grid.constants = ds.data.constants;
+  grid.units = ds.data.units;
+  const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
+  auto& gx = grid.variables[xname];
+  for (std::size_t i = 0; i < kCurvePoints; ++i) {
+    gx.push_back(*lo + (*hi - *lo) * static_cast<double>(i) / static_cast<double>(kCurvePoints - 1));
+  }
+  grid.variables[yname].assign(kCurvePoints, 0.0);
+  const std::vector<double> p = result.values();
+
+  std::ostringstream g;
+  g << "set terminal svg size 900,720 dynamic font 'sans,12' background rgb 'white'\n";
+  g << "set output " << quoted(path) << "\n";
+  g << "set encoding utf8\nset grid\nset key top right\nset format y '%g'\n";
+  g << "set multiplot layout 2,1 title " << quoted("fitbench: " + spec.name + " — " +
+                                                   (result.title.empty() ? ds.card.data_path : result.title)) << "\n";
+  g << "set xlabel " << quoted(xname + " [" + xunit + "]") << "\n";
+  g << "set ylabel " << quoted(yname + " [" + yunit + "]") << "\n";
+  g << "plot '-' using 1:2 with points pt 7 ps 0.5 lc rgb '#1f77b4' title 'data', "
+       "'-' using 1:2 with lines lw 2 lc rgb '#d62728' title 'fit (" << core::to_string(result.status) << ")'\n";
+  for (std::size_t i = 0; i < x.size(); ++i) g << number(x[i]) << " " << number(y[i]) << "\n";
+  g << "e\n";
+  for (std::size_t i = 0; i < kCurvePoints; ++i) g << number(gx[i]) << " " << number(model.predict(grid, i, p)) << "\n";
+  g << "e\n";
+  g << "set ylabel " << quoted("residual [" + yunit + "]") << "\n";
+  g << "plot '-' using 1:2 with points pt 7 ps 0.4 lc rgb '#1f77b4' title "
+    << quoted("prediction − observation, rmse " + short_number(result.metrics.rmse) + " " + yunit)
+    << ", 0 with lines lc rgb 'black' notitle\n";
+  for (std::size_t i = 0; i < x.size() && i < result.residuals.size(); ++i) {
+    g << number(x[i]) << " " << number(result.residuals[i]) << "\n";
+  }
+  g << "e\nunset multiplot\n";
+
+  FILE* pipe = popen("gnuplot", "w");
+  if (!pipe) throw InputError(path, "cannot start gnuplot");
+  const std::string script = g.str();
+  std::fwrite(script.data(), 1, script.size(), pipe);
+  const int status = pclose(pipe);
+  if (status != 0) {
+    std::remove(path.c_str());
+    throw InputError(path, "gnuplot failed (exit status " + std::to_string(WEXITSTATUS(status)) + ")");
+  }
+}
+
+}  // namespace fitbench::report
