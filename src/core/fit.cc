@@ -5,6 +5,7 @@
 #include <cmath>
 #include <memory>
 
+#include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
 #include <ceres/ceres.h>
 #include <Eigen/SVD>
@@ -40,10 +41,12 @@ void evaluate(const models::Model& model, const Dataset& ds, const std::vector<d
   }
 }
 
-double student_t_975(std::size_t dof) {
+// Two-sided 95% quantile: Student t with `dof` degrees of freedom when the noise variance was
+// estimated from the residuals, the normal distribution when the card gave the sigma.
+double quantile_975(bool variance_known, std::size_t dof) {
+  if (variance_known) return boost::math::quantile(boost::math::normal(), 0.975);
   if (dof == 0) return std::numeric_limits<double>::quiet_NaN();
-  boost::math::students_t dist(static_cast<double>(dof));
-  return boost::math::quantile(dist, 0.975);
+  return boost::math::quantile(boost::math::students_t(static_cast<double>(dof)), 0.975);
 }
 
 }  // namespace
@@ -239,7 +242,7 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
   }
 
   if (result.covariance_available) {
-    const double t = student_t_975(m.dof);
+    const double t = quantile_975(m.weighted, m.dof);
     for (std::size_t c = 0; c < free_index.size(); ++c) {
       auto& e = result.parameters[static_cast<std::size_t>(free_index[c])];
       const double se = std::sqrt(result.covariance(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(c)));

@@ -183,3 +183,21 @@ TEST(Fit, DerivedUncertaintyFollowsTheDeltaMethod) {
 
 }  // namespace
 }  // namespace fitbench::core
+
+namespace fitbench::core {
+namespace {
+
+TEST(Fit, IntervalUsesTheNormalQuantileWhenSigmaIsKnownAndStudentTOtherwise) {
+  const auto& m = model("drag");
+  for (const bool known : {true, false}) {
+    Dataset ds = noisy_example(m, 1e-4, 21, known, m.spec.example.parameters);
+    const FitResult r = fit(m, ds, table_from_guess(m, ds));
+    const auto& e = r.parameters[0];
+    const double half = (*e.ci95_high - *e.ci95_low) / 2 / *e.stderr_value;
+    // t(0.975, 11) = 2.200985160082949; z(0.975) = 1.959963984540054.
+    EXPECT_NEAR(half, known ? 1.959963984540054 : 2.200985160082949, 1e-9) << (known ? "known sigma" : "estimated");
+  }
+}
+
+}  // namespace
+}  // namespace fitbench::core

@@ -10,7 +10,9 @@
 //   reduced_chi2 = chi2/dof                  (≈ 1 when the sigma is right; without sigma: the residual variance)
 //   aic   = n ln(chi2/n) + 2k,  aicc = aic + 2k(k+1)/(n−k−1),  bic = n ln(chi2/n) + k ln n
 //   covariance: Ceres' (JᵀWJ)⁻¹ at the solution, multiplied by reduced_chi2 when there is no sigma;
-//   stderr = √diag, ci95 = value ± t(0.975, dof)·stderr (Student t, Boost.Math).
+//   stderr = √diag, ci95 = value ± q·stderr with q the 97.5% quantile of Student's t with dof degrees
+//   of freedom when the variance was estimated from the residuals, of the normal distribution
+//   (1.96) when the card gave the sigma (Boost.Math).
 // Identifiability: the singular values of the weighted Jacobian with unit-norm columns. When the
 // reciprocal condition number falls below kMinReciprocalCondition, the covariance is NOT reported;
 // instead the parameters that dominate the near-null directions are named as not identifiable.
