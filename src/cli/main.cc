@@ -81,6 +81,7 @@ int cmd_fit(const std::string& data, const std::string& card, const std::string&
   if (!plot.empty() && !fitbench::report::gnuplot_available()) {
     throw InputError(plot, "gnuplot not found: install it (Debian: apt-get install gnuplot-nox) or drop --plot");
   }
+  if (!fs::exists(data)) throw InputError(data, "no such file");
   if (!card.empty() && !fs::exists(card)) throw InputError(card, "card not found (given with --card)");
   const auto [card_path, data_path] = locate(data, card);
   const FitOutcome out = run_fit(card_path, data_path, options);

@@ -781,3 +781,10 @@ TEST_F(CliTest, RunSummarySaysWhetherTheTruthIsCovered) {
   EXPECT_CONTAINS(r.err, "[2/2] wrong/drag_000_table1");
   if (plots::have_gnuplot()) EXPECT_TRUE(fs::exists(path("out/drag_000_table1.svg")));
 }
+
+TEST_F(CliTest, BadInputDataFileDoesNotExist) {
+  const RunResult r = run({"fit", "missing.csv", "-o", "out.json"});
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_EQ(r.err, "fitbench: error: missing.csv: no such file\n");
+  EXPECT_TRUE(files().empty());
+}
