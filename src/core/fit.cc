@@ -224,6 +224,8 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
         for (Eigen::Index a = 0; a < F; ++a) {
           for (Eigen::Index b = 0; b < F; ++b) result.covariance(a, b) = scale * full(free_index[a], free_index[b]);
         }
+        // Ceres' block is symmetric only to rounding; report an exactly symmetric matrix.
+        result.covariance = 0.5 * (result.covariance + result.covariance.transpose()).eval();
         result.correlation = result.covariance;
         for (Eigen::Index a = 0; a < F; ++a) {
           for (Eigen::Index b = 0; b < F; ++b) {

@@ -24,18 +24,23 @@ double NormalSource::next() {
   return r * std::cos(kTwoPi * u2);
 }
 
-SynthData synthesize(const models::Model& model, const SynthOptions& o, const std::string& csv_file_name) {
+std::vector<double> synthesis_parameters(const models::Model& model, const SynthOptions& o) {
+  std::vector<double> p = model.spec.example.parameters;
+  for (const auto& [name, v] : o.parameters) {
+    const int k = model.parameter_index(name);
+    if (k < 0) throw InputError("synth: --param " + name, "the model " + model.spec.name + " has no such parameter");
+    p[static_cast<std::size_t>(k)] = v;
+  }
+  return p;
+}
+
+models::Observations synthesize_observations(const models::Model& model, const SynthOptions& o) {
   const auto& spec = model.spec;
   if (spec.inputs.size() != 1) throw InputError("synth", "model " + spec.name + " has several inputs; synth supports one");
   const auto& input = spec.inputs[0];
   const auto& output = spec.output;
 
-  std::vector<double> p = spec.example.parameters;
-  for (const auto& [name, v] : o.parameters) {
-    const int k = model.parameter_index(name);
-    if (k < 0) throw InputError("synth: --param " + name, "the model " + spec.name + " has no such parameter");
-    p[static_cast<std::size_t>(k)] = v;
-  }
+  const std::vector<double> p = synthesis_parameters(model, o);
   models::Observations data;
   data.constants = spec.example.constants;
   for (const auto& [name, v] : o.constants) {
@@ -55,14 +60,27 @@ SynthData synthesize(const models::Model& model, const SynthOptions& o, const st
   y.assign(n, 0.0);
 
   NormalSource noise(o.seed);
-  std::vector<double> out(n);
-  for (std::size_t i = 0; i < n; ++i) out[i] = model.predict(data, i, p) + o.noise_sigma * noise.next();
+  for (std::size_t i = 0; i < n; ++i) y[i] = model.predict(data, i, p) + o.noise_sigma * noise.next();
+  data.units[input.name] = input.si_unit;
+  data.units[output.name] = !output.si_unit.empty() ? output.si_unit
+                            : !o.output_unit.empty() ? o.output_unit
+                            : !spec.example.output_unit.empty() ? spec.example.output_unit : "1";
+  return data;
+}
+
+SynthData synthesize(const models::Model& model, const SynthOptions& o, const std::string& csv_file_name) {
+  const auto& spec = model.spec;
+  const models::Observations data = synthesize_observations(model, o);
+  const std::vector<double> p = synthesis_parameters(model, o);
+  const auto& input = spec.inputs[0];
+  const auto& output = spec.output;
+  const std::size_t n = data.size();
+  const auto& x = data.variable(input.name);
+  const auto& out = data.variable(output.name);
 
   // Units written in the file.
   const io::Units& units = io::Units::instance();
-  const std::string out_si = !output.si_unit.empty() ? output.si_unit
-                             : !o.output_unit.empty() ? o.output_unit
-                             : !spec.example.output_unit.empty() ? spec.example.output_unit : "1";
+  const std::string out_si = data.units.at(output.name);
   auto file_unit = [&](const models::VariableSpec& v, const std::string& si) {
     const auto it = o.units.find(v.name);
     return it == o.units.end() ? si : it->second;

@@ -32,18 +32,37 @@ bool uniformly_sampled(const std::vector<double>& t, double* dt) {
   return true;
 }
 
+// Mean spacing of crossings of `level`, with hysteresis so that noise near the level does not count:
+// a crossing counts only once the signal has gone from below level − band to above level + band
+// (or back), and it is timed where the signal last crossed `level` on the way.
 double zero_crossing_frequency(const std::vector<double>& t, const std::vector<double>& y, double level) {
+  double variance = 0.0;
+  for (double v : y) variance += (v - level) * (v - level) / static_cast<double>(y.size());
+  const double band = 0.5 * std::sqrt(variance);
+  int state = 0;  // −1 below the band, +1 above, 0 not yet known
+  double last_level_crossing = t.front();
   std::vector<double> crossings;
-  for (std::size_t i = 1; i < y.size(); ++i) {
-    const double a = y[i - 1] - level, b = y[i] - level;
-    if ((a < 0.0 && b >= 0.0) || (a >= 0.0 && b < 0.0)) {
-      const double f = a / (a - b);
-      crossings.push_back(t[i - 1] + f * (t[i] - t[i - 1]));
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    if (i > 0) {
+      const double a = y[i - 1] - level, b = y[i] - level;
+      if ((a < 0.0) != (b < 0.0)) last_level_crossing = t[i - 1] + a / (a - b) * (t[i] - t[i - 1]);
+    }
+    const int now = y[i] > level + band ? 1 : (y[i] < level - band ? -1 : 0);
+    if (now != 0 && now != state) {
+      if (state != 0) crossings.push_back(last_level_crossing);
+      state = now;
     }
   }
   if (crossings.size() < 2) return 0.0;
   const double span = crossings.back() - crossings.front();
   return span > 0.0 ? kPi * static_cast<double>(crossings.size() - 1) / span : 0.0;
+}
+
+// True when y is constant to rounding (its spread is within a few ulps of its size).
+bool constant_to_rounding(const std::vector<double>& y) {
+  const auto [lo, hi] = std::minmax_element(y.begin(), y.end());
+  const double scale = std::max(std::abs(*lo), std::abs(*hi));
+  return *hi - *lo <= 64.0 * std::numeric_limits<double>::epsilon() * scale;
 }
 
 double spectral_peak_frequency(const std::vector<double>& y, double dt) {
@@ -102,6 +121,7 @@ double project(const std::vector<double>& tau, const std::vector<double>& y, dou
 
 double dominant_angular_frequency(const std::vector<double>& t, const std::vector<double>& y) {
   assert(t.size() == y.size() && t.size() >= 4);
+  if (constant_to_rounding(y)) return 0.0;
   double dt = 0.0;
   if (uniformly_sampled(t, &dt)) return spectral_peak_frequency(y, dt);
   return zero_crossing_frequency(t, y, mean(y));
@@ -110,6 +130,7 @@ double dominant_angular_frequency(const std::vector<double>& t, const std::vecto
 DampedCosineEstimate estimate_damped_cosine(const std::vector<double>& t, const std::vector<double>& y,
                                             std::size_t max_points) {
   assert(t.size() == y.size());
+  assert(max_points >= 1);
   DampedCosineEstimate estimate;
   if (y.empty()) return estimate;
   estimate.offset = mean(y);

@@ -84,7 +84,8 @@ void plot_fit_svg(const models::Model& model, const core::Dataset& ds, const cor
   }
   g << "e\nunset multiplot\n";
 
-  FILE* pipe = popen("gnuplot", "w");
+  // gnuplot writes the drawing to stdout when it cannot open the output file: discard that.
+  FILE* pipe = popen("gnuplot > /dev/null", "w");
   if (!pipe) throw InputError(path, "cannot start gnuplot");
   const std::string script = g.str();
   std::fwrite(script.data(), 1, script.size(), pipe);

@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../support/example_data.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -26,17 +28,9 @@ using nlohmann::json;
 const fs::path kSourceDir = FITBENCH_SOURCE_DIR;
 const fs::path kExecutable = FITBENCH_EXECUTABLE;
 
-std::string read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+using fitbench::testing_support::read_bytes;
 
-void write_bytes(const fs::path& path, const std::string& content) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << content;
-  out.close();
-  ASSERT_TRUE(out) << "cannot write " << path;
-}
+using fitbench::testing_support::write_bytes;
 
 // Single-quotes `s` for /bin/sh.
 std::string shell_quote(const std::string& s) {

@@ -8,28 +8,17 @@
 #include "fitbench/core/synth.h"
 #include "fitbench/models/registry.h"
 
+#include "../support/example_data.h"
+
 namespace fitbench::core {
 namespace {
 
 const models::Model& model(const std::string& name) { return *models::Registry::instance().find(name); }
 
-// The model's example grid with seeded Gaussian noise of `sigma` on the output.
+// The model's example grid with seeded noise (tests/support/example_data.h).
 Dataset noisy_example(const models::Model& m, double sigma, std::uint64_t seed, bool tell_sigma,
                       const std::vector<double>& truth) {
-  Dataset ds;
-  const auto& ex = m.spec.example;
-  ds.data.constants = ex.constants;
-  auto& x = ds.data.variables[m.spec.inputs[0].name];
-  auto& y = ds.data.variables[m.spec.output.name];
-  for (std::size_t i = 0; i < ex.points; ++i) {
-    x.push_back(ex.input_min + (ex.input_max - ex.input_min) * static_cast<double>(i) / static_cast<double>(ex.points - 1));
-  }
-  y.assign(ex.points, 0.0);
-  NormalSource noise(seed);
-  for (std::size_t i = 0; i < ex.points; ++i) y[i] = m.predict(ds.data, i, truth) + sigma * noise.next();
-  ds.data.units[m.spec.output.name] = m.spec.output.si_unit.empty() ? ex.output_unit : m.spec.output.si_unit;
-  if (tell_sigma) ds.output_sigma = sigma;
-  return ds;
+  return testing_support::example_dataset(m, sigma, seed, tell_sigma, truth);
 }
 
 ParameterTable table_from_guess(const models::Model& m, Dataset& ds) {

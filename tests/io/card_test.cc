@@ -10,18 +10,13 @@
 
 #include "fitbench/errors.h"
 
+#include "../support/example_data.h"
+
 namespace fitbench::io {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-std::string sanitize(std::string name) {
-  for (char& c : name) {
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  }
-  return name;
-}
 
 // A minimal valid card: a drag model with both columns mapped.
 json minimal_card() {
@@ -32,20 +27,8 @@ json minimal_card() {
 }
 
 // Each test gets a fresh directory for its cards, removed afterwards.
-class CardTest : public testing::Test {
+class CardTest : public fitbench::testing_support::ScratchFolderTest {
  protected:
-  void SetUp() override {
-    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(testing::TempDir()) / ("fitbench_card_test_" + std::to_string(::getpid()) + "_" +
-                                           sanitize(info->test_suite_name()) + "_" + sanitize(info->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
   // Writes `content` byte for byte to `name` in the test directory; returns its path.
   std::string write(const std::string& name, const std::string& content) {
     const fs::path path = dir_ / name;
@@ -81,8 +64,6 @@ class CardTest : public testing::Test {
   }
 
   Card read(const json& card, const std::string& data_path = "d.csv") { return read_card(write_card(card), data_path); }
-
-  fs::path dir_;
 };
 
 // --- default_card_path -------------------------------------------------------------------------

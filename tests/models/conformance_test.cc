@@ -11,27 +11,15 @@
 #include "fitbench/core/fit.h"
 #include "fitbench/models/registry.h"
 
+#include "../support/example_data.h"
+
 namespace fitbench {
 namespace {
 
 using models::Model;
 
 // Noise-free observations on the model's example grid.
-models::Observations example_data(const Model& m) {
-  models::Observations d;
-  d.constants = m.spec.example.constants;
-  const auto& ex = m.spec.example;
-  auto& x = d.variables[m.spec.inputs.at(0).name];
-  auto& y = d.variables[m.spec.output.name];
-  for (std::size_t i = 0; i < ex.points; ++i) {
-    x.push_back(ex.input_min + (ex.input_max - ex.input_min) * static_cast<double>(i) / static_cast<double>(ex.points - 1));
-  }
-  y.assign(ex.points, 0.0);
-  for (std::size_t i = 0; i < ex.points; ++i) y[i] = m.predict(d, i, ex.parameters);
-  d.units[m.spec.output.name] = m.spec.output.si_unit.empty() ? ex.output_unit : m.spec.output.si_unit;
-  for (const auto& v : m.spec.inputs) d.units[v.name] = v.si_unit;
-  return d;
-}
+models::Observations example_data(const Model& m) { return testing_support::example_dataset(m, 0.0, 1, false).data; }
 
 class ModelConformance : public testing::TestWithParam<std::string> {
  protected:

@@ -39,6 +39,12 @@ struct SynthData {
 // points < 2, or a negative noise sigma.
 SynthData synthesize(const models::Model& model, const SynthOptions& options, const std::string& csv_file_name);
 
+// The same data in memory, in SI (variables, constants and units set): what synthesize() writes.
+models::Observations synthesize_observations(const models::Model& model, const SynthOptions& options);
+
+// The parameters synthesis uses: the model's example values overridden by options.parameters.
+std::vector<double> synthesis_parameters(const models::Model& model, const SynthOptions& options);
+
 // Standard normal deviates from a seeded mt19937_64 (Box–Muller), identical on every platform.
 class NormalSource {
  public:

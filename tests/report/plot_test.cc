@@ -1,0 +1,170 @@
+// SVG plots of a fit through gnuplot (src/report/plot.cc).
+#include "fitbench/report/plot.h"
+
+#include <unistd.h>
+
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "fitbench/core/synth.h"
+#include "fitbench/errors.h"
+#include "fitbench/models/registry.h"
+
+#include "../support/example_data.h"
+
+namespace fitbench::report {
+namespace {
+
+namespace fs = std::filesystem;
+
+const models::Model& model(const std::string& name) { return *models::Registry::instance().find(name); }
+
+using fitbench::testing_support::read_bytes;
+
+using fitbench::testing_support::entries;
+
+
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
+
+#define EXPECT_CONTAINS(haystack, needle) \
+  EXPECT_TRUE(contains((haystack), (needle))) << "expected to find [" << (needle) << "] in the SVG"
+
+// The model's example grid with seeded noise, fitted.
+struct Fitted {
+  core::Dataset dataset;
+  core::FitResult result;
+};
+
+Fitted fitted_example(const std::string& name, double sigma, const std::string& title) {
+  const auto& m = model(name);
+  Fitted f;
+  f.dataset = testing_support::example_dataset(m, sigma, 7, false);
+  core::Dataset& ds = f.dataset;
+  ds.card.path = "memory.json";
+  ds.card.data_path = "memory.csv";
+  ds.card.title = title;
+  f.result = core::fit(m, ds, core::make_parameter_table(m, ds));
+  return f;
+}
+
+class PlotTest : public fitbench::testing_support::ScratchFolderTest {
+ protected:
+  void SetUp() override {
+    if (!gnuplot_available()) {
+      GTEST_SKIP() << "gnuplot is not installed (Debian: apt-get install gnuplot-nox): plot tests SKIPPED";
+    }
+    ScratchFolderTest::SetUp();
+  }
+};
+
+TEST(GnuplotAvailable, AgreesWithTheShell) {
+  const bool on_path = std::system("command -v gnuplot > /dev/null 2>&1") == 0;
+  EXPECT_EQ(gnuplot_available(), on_path);
+  if (!on_path) std::printf("[   NOTE   ] gnuplot is not installed: the PlotTest cases are skipped\n");
+}
+
+TEST_F(PlotTest, DragFitIsAnSvgWithLabelledAxesAndTitle) {
+  const Fitted f = fitted_example("drag", 1e-4, "Drag of prototype B");
+  ASSERT_TRUE(f.result.converged());
+  const fs::path out = dir_ / "drag.svg.tmp";
+  plot_fit_svg(model("drag"), f.dataset, f.result, out.string());
+  ASSERT_TRUE(fs::is_regular_file(out));
+  EXPECT_EQ(entries(dir_), (std::set<std::string>{"drag.svg.tmp"}));
+  const std::string svg = read_bytes(out);
+  EXPECT_EQ(svg.rfind("<?xml", 0), 0u) << svg.substr(0, 200);
+  EXPECT_CONTAINS(svg, "<svg");
+  EXPECT_CONTAINS(svg, "</svg>");
+  EXPECT_CONTAINS(svg, "U [m/s]");
+  EXPECT_CONTAINS(svg, "F [N]");
+  EXPECT_CONTAINS(svg, "residual [N]");
+  EXPECT_CONTAINS(svg, "fitbench: drag \xE2\x80\x94 Drag of prototype B");  // U+2014 em dash
+  EXPECT_CONTAINS(svg, "fit (converged)");
+}
+
+TEST_F(PlotTest, WithoutATitleTheDataFileNamesThePlot) {
+  const Fitted f = fitted_example("drag", 1e-4, "");
+  const fs::path out = dir_ / "untitled.svg";
+  plot_fit_svg(model("drag"), f.dataset, f.result, out.string());
+  const std::string svg = read_bytes(out);
+  EXPECT_CONTAINS(svg, "fitbench: drag \xE2\x80\x94 memory.csv");
+}
+
+TEST_F(PlotTest, DecayFitUsesTheUnitsOfItsVariables) {
+  const Fitted f = fitted_example("decay", 5e-6, "Ring-down");
+  ASSERT_TRUE(f.result.converged());
+  const fs::path out = dir_ / "decay.svg";
+  plot_fit_svg(model("decay"), f.dataset, f.result, out.string());
+  const std::string svg = read_bytes(out);
+  EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
+  EXPECT_CONTAINS(svg, "t [s]");
+  EXPECT_CONTAINS(svg, "y [m]");
+  EXPECT_CONTAINS(svg, "residual [m]");
+  EXPECT_CONTAINS(svg, "fitbench: decay \xE2\x80\x94 Ring-down");
+}
+
+TEST_F(PlotTest, ModelWithTwoInputsIsAnInputError) {
+  // No registered model has two inputs; a copy of drag with a second input stands in for one.
+  models::Model two = model("drag");
+  two.spec.inputs.push_back({"V", "m/s", "second speed"});
+  const Fitted f = fitted_example("drag", 1e-4, "");
+  const std::string path = (dir_ / "two.svg").string();
+  try {
+    plot_fit_svg(two, f.dataset, f.result, path);
+    FAIL() << "expected fitbench::InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), (path + ": plots support models with one input variable").c_str());
+  }
+  EXPECT_TRUE(entries(dir_).empty());
+}
+
+TEST_F(PlotTest, PathInAMissingFolderMakesGnuplotFail) {
+  const Fitted f = fitted_example("drag", 1e-4, "");
+  const std::string path = (dir_ / "no_such_folder" / "drag.svg").string();
+  bool threw_input_error = false;
+  std::string where, problem;
+  std::fflush(stdout);
+  testing::internal::CaptureStdout();  // gnuplot's fallback output, see the next test
+  try {
+    plot_fit_svg(model("drag"), f.dataset, f.result, path);
+  } catch (const InputError& e) {
+    threw_input_error = true;
+    where = e.where();
+    problem = e.problem();
+  } catch (...) {
+  }
+  std::fflush(stdout);
+  testing::internal::GetCapturedStdout();
+  ASSERT_TRUE(threw_input_error) << "expected fitbench::InputError";
+  EXPECT_EQ(where, path);
+  EXPECT_EQ(problem.rfind("gnuplot failed (exit status ", 0), 0u) << problem;
+  EXPECT_NE(problem, "gnuplot failed (exit status 0)");
+  EXPECT_FALSE(fs::exists(dir_ / "no_such_folder"));
+  EXPECT_TRUE(entries(dir_).empty());
+}
+
+TEST_F(PlotTest, FailedPlotWritesNothingToStdout) {
+  // When gnuplot cannot open the output file it keeps going and renders the SVG to ITS stdout,
+  // which is fitbench's stdout: a failed plot must not dump the drawing onto the terminal.
+  const Fitted f = fitted_example("drag", 1e-4, "");
+  const std::string path = (dir_ / "no_such_folder" / "drag.svg").string();
+  std::fflush(stdout);
+  testing::internal::CaptureStdout();
+  EXPECT_THROW(plot_fit_svg(model("drag"), f.dataset, f.result, path), InputError);
+  std::fflush(stdout);
+  const std::string printed = testing::internal::GetCapturedStdout();
+  EXPECT_EQ(printed.size(), 0u) << "stdout received " << printed.size() << " bytes, starting with\n"
+                                << printed.substr(0, 120);
+}
+
+}  // namespace
+}  // namespace fitbench::report

@@ -1,0 +1,80 @@
+#pragma once
+// Test support: in-memory datasets on a model's example grid, file helpers, a scratch-folder fixture.
+#include <cctype>
+#include <cstdint>
+#include <set>
+
+#include <unistd.h>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "fitbench/core/dataset.h"
+#include "fitbench/core/synth.h"
+#include "fitbench/models/registry.h"
+
+namespace fitbench::testing_support {
+
+inline const models::Model& model(const std::string& name) { return *models::Registry::instance().find(name); }
+
+// The model's example grid with seeded Gaussian noise of `sigma` on the output, generated at
+// `truth` (default: the example parameters). With `tell_sigma` the dataset carries the sigma, as a
+// card giving it would.
+inline core::Dataset example_dataset(const models::Model& m, double sigma, std::uint64_t seed, bool tell_sigma,
+                                     const std::vector<double>& truth = {}) {
+  core::SynthOptions o;
+  o.noise_sigma = sigma;
+  o.seed = seed;
+  for (std::size_t k = 0; k < truth.size(); ++k) o.parameters[m.spec.parameters[k].name] = truth[k];
+  core::Dataset ds;
+  ds.data = core::synthesize_observations(m, o);
+  if (tell_sigma) ds.output_sigma = sigma;
+  ds.card.path = "(memory)";
+  ds.card.data_path = "(memory)";
+  return ds;
+}
+
+inline std::string read_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+inline void write_bytes(const std::filesystem::path& path, const std::string& content) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << content;
+  out.close();
+  ASSERT_TRUE(out) << "cannot write " << path;
+}
+
+// Names of the entries of `dir` (not recursive).
+inline std::set<std::string> entries(const std::filesystem::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
+}
+
+// A fixture giving each test a fresh folder `dir_` under the test temp directory, removed afterwards.
+class ScratchFolderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string(info->test_suite_name()) + "_" + info->name();
+    for (char& c : name) {
+      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    }
+    dir_ = std::filesystem::path(::testing::TempDir()) / ("fitbench_" + std::to_string(::getpid()) + "_" + name);
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    if (!dir_.empty()) std::filesystem::remove_all(dir_, ec);
+  }
+  std::filesystem::path dir_;
+};
+
+}  // namespace fitbench::testing_support
