@@ -63,3 +63,16 @@ add_dependencies(fitbench_tests fitbench)
 include(GoogleTest)
 gtest_discover_tests(fitbench_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
                      DISCOVERY_TIMEOUT 60)
+
+# Benchmarks (Google Benchmark, Debian libbenchmark-dev): speed and memory are measured here, never
+# asserted in unit tests.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  file(GLOB FITBENCH_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cc)
+  foreach(source ${FITBENCH_BENCH_SOURCES})
+    get_filename_component(name ${source} NAME_WE)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE fitbench::core benchmark::benchmark)
+    target_compile_definitions(${name} PRIVATE FITBENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endforeach()
+endif()

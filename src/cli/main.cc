@@ -1,9 +1,12 @@
 // fitbench command line. Exit codes: 0 success, 1 a fit ran but failed or did not converge,
 // 2 bad input, configuration or usage (nothing written), 3 internal error.
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include <unistd.h>
@@ -13,10 +16,13 @@
 
 #include "fitbench/core/dataset.h"
 #include "fitbench/core/fit.h"
+#include "fitbench/core/global.h"
+#include "fitbench/core/nist_run.h"
 #include "fitbench/core/synth.h"
 #include "fitbench/errors.h"
 #include "fitbench/io/card.h"
 #include "fitbench/io/files.h"
+#include "fitbench/io/nist.h"
 #include "fitbench/io/units.h"
 #include "fitbench/models/registry.h"
 #include "fitbench/report/plot.h"
@@ -46,8 +52,29 @@ struct FitOutcome {
   const fitbench::models::Model* model = nullptr;
   fitbench::core::Dataset dataset;
   fitbench::core::FitResult result;
+  std::optional<fitbench::core::GlobalResult> global;  // with --global
   std::string json_text;
 };
+
+// The basin catalogue of a global search, for the human report.
+std::string basin_report(const fitbench::core::GlobalResult& g, const fitbench::models::Model& model) {
+  std::ostringstream o;
+  o << "\nGlobal stage: " << g.method << ", seed " << g.seed << ", " << g.evaluations << " of " << g.max_evaluations
+    << " evaluations\n  " << g.message << "\n";
+  o << "  Basins (distinct local minima after polishing, by cost):\n";
+  std::size_t k = 0;
+  for (const auto& b : g.basins) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", b.cost);
+    o << "  " << ++k << ". cost " << buf << ", reached by " << b.hits << " start" << (b.hits == 1 ? "" : "s") << ":";
+    for (std::size_t i = 0; i < b.parameters.size() && i < model.spec.parameters.size(); ++i) {
+      std::snprintf(buf, sizeof buf, "%.6g", b.parameters[i]);
+      o << " " << model.spec.parameters[i].name << " = " << buf;
+    }
+    o << "\n";
+  }
+  return o.str();
+}
 
 // Renders the plot next to its final place, then moves it there (see write_file_atomically).
 void write_plot(const FitOutcome& out, const std::string& path) {
@@ -63,32 +90,46 @@ void write_plot(const FitOutcome& out, const std::string& path) {
 }
 
 FitOutcome run_fit(const std::string& card_path, const std::string& data_path,
-                   const fitbench::core::FitOptions& options) {
+                   const fitbench::core::FitOptions& options,
+                   const fitbench::core::GlobalOptions* global_options = nullptr) {
   const fitbench::io::Card card = fitbench::io::read_card(card_path, data_path);
   const auto& model = find_model(card.model, "card " + card.path + ": model");
   FitOutcome out;
   out.model = &model;
   out.dataset = fitbench::core::load_dataset(card, model);
   const fitbench::core::ParameterTable table = fitbench::core::make_parameter_table(model, out.dataset);
-  out.result = fitbench::core::fit(model, out.dataset, table, options);
+  if (global_options) {
+    out.global = fitbench::core::fit_global(model, out.dataset, table, *global_options, options);
+    out.result = out.global->best;
+  } else {
+    out.result = fitbench::core::fit(model, out.dataset, table, options);
+  }
   out.result.provenance = fitbench::core::make_provenance(out.dataset, options);
-  out.json_text = out.result.to_json().dump(2) + "\n";
+  nlohmann::json j = out.result.to_json();
+  if (out.global) {
+    j["global"] = out.global->to_json();
+    j["basins"] = j["global"]["basins"];
+    j["global"]["settings"] = global_options->to_json();
+    j["provenance"]["global"] = global_options->to_json();
+  }
+  out.json_text = j.dump(2) + "\n";
   return out;
 }
 
 int cmd_fit(const std::string& data, const std::string& card, const std::string& output, const std::string& plot,
-            bool quiet, const fitbench::core::FitOptions& options) {
+            bool quiet, const fitbench::core::FitOptions& options, const fitbench::core::GlobalOptions* global) {
   if (!plot.empty() && !fitbench::report::gnuplot_available()) {
     throw InputError(plot, "gnuplot not found: install it (Debian: apt-get install gnuplot-nox) or drop --plot");
   }
   if (!fs::exists(data)) throw InputError(data, "no such file");
   if (!card.empty() && !fs::exists(card)) throw InputError(card, "card not found (given with --card)");
   const auto [card_path, data_path] = locate(data, card);
-  const FitOutcome out = run_fit(card_path, data_path, options);
+  const FitOutcome out = run_fit(card_path, data_path, options, global);
   if (!plot.empty()) write_plot(out, plot);
   if (!output.empty()) fitbench::io::write_file_atomically(output, out.json_text);
   if (!quiet) {
     std::cout << out.result.report();
+    if (out.global) std::cout << basin_report(*out.global, *out.model);
     if (!output.empty()) std::cout << "\nwrote " << output << "\n";
     if (!plot.empty()) std::cout << "wrote " << plot << "\n";
   }
@@ -223,6 +264,161 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
   return exit_code;
 }
 
+std::vector<fs::path> nist_files(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw InputError(dir, "not a folder of NIST StRD .dat files");
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.is_regular_file() && e.path().extension() == ".dat") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw InputError(dir, "no .dat files");
+  return files;
+}
+
+// Lanczos1's certified residual sum of squares is at the rounding level of the data: only its
+// parameters can be scored.
+bool ssr_scored(const std::string& name) { return name != "Lanczos1"; }
+
+int cmd_nist(const std::string& dir, const std::string& output, const fitbench::core::FitOptions& options) {
+  const auto files = nist_files(dir);
+  nlohmann::json problems = nlohmann::json::array();
+  std::ostringstream table;
+  char line[200];
+  std::snprintf(line, sizeof line, "%-10s %5s %10s %8s %12s %10s  %s\n", "problem", "start", "LRE param", "LRE SSR",
+                "evaluations", "time [ms]", "status");
+  table << line << std::string(75, '-') << "\n";
+  int passed = 0, total = 0;
+  bool any_failed = false;
+  for (const auto& file : files) {
+    const auto problem = fitbench::io::read_nist(file.string());
+    for (int start : {1, 2}) {
+      const auto outcome = fitbench::core::run_nist(problem, start, options);
+      const bool ok = outcome.lre_params >= 6.0 && (!ssr_scored(problem.name) || outcome.lre_ssr >= 6.0);
+      passed += ok;
+      ++total;
+      any_failed = any_failed || outcome.status == fitbench::core::FitStatus::kFailed;
+      std::snprintf(line, sizeof line, "%-10s %5d %10.1f %8s %12d %10.2f  %s%s\n", problem.name.c_str(), start,
+                    outcome.lre_params, ssr_scored(problem.name) ? (std::to_string(outcome.lre_ssr).substr(0, 4)).c_str() : "n/a",
+                    outcome.evaluations, outcome.seconds * 1e3, fitbench::core::to_string(outcome.status), ok ? "" : "  < 6");
+      table << line;
+      nlohmann::json j = fitbench::core::to_json(outcome);
+      j["ssr_scored"] = ssr_scored(problem.name);
+      j["passed"] = ok;
+      problems.push_back(j);
+    }
+  }
+  table << "\n" << passed << "/" << total << " problem-starts at LRE >= 6 (parameters, and the residual sum of squares"
+        << " except for Lanczos1)\n";
+  nlohmann::json out = {{"problems", problems},
+                        {"passed", passed},
+                        {"total", total},
+                        {"threshold", 6},
+                        {"settings", options.to_json()},
+                        {"fitbench_version", fitbench::kVersion}};
+  if (!output.empty()) fitbench::io::write_file_atomically(output, out.dump(2) + "\n");
+  std::cout << table.str();
+  if (!output.empty()) std::cout << "wrote " << output << "\n";
+  return any_failed ? fitbench::kExitFitFailed : fitbench::kExitSuccess;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+}
+
+template <typename F>
+double median_seconds(int repeat, F&& f) {
+  std::vector<double> t;
+  for (int r = 0; r < repeat; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return median(t);
+}
+
+// In-process timings for tools/peer_benchmark.py (JSON on stdout).
+int cmd_bench(const std::string& nist_dir, const std::string& datasets_dir, int repeat, int seeds,
+              const fitbench::core::FitOptions& options) {
+  nlohmann::json out;
+  out["repeat"] = repeat;
+  out["nist"] = nlohmann::json::array();
+  if (!nist_dir.empty() && fs::is_directory(nist_dir)) {
+    for (const auto& file : nist_files(nist_dir)) {
+      const auto problem = fitbench::io::read_nist(file.string());
+      for (int start : {1, 2}) {
+        fitbench::core::NistOutcome outcome;
+        const double seconds = median_seconds(repeat, [&] { outcome = fitbench::core::run_nist(problem, start, options); });
+        nlohmann::json j = fitbench::core::to_json(outcome);
+        j["seconds"] = seconds;
+        out["nist"].push_back(j);
+      }
+    }
+  }
+  out["datasets"] = nlohmann::json::array();
+  std::vector<fs::path> csvs;
+  for (const auto& e : fs::directory_iterator(datasets_dir)) {
+    if (e.path().extension() == ".csv") csvs.push_back(e.path());
+  }
+  std::sort(csvs.begin(), csvs.end());
+  for (const auto& csv : csvs) {
+    const auto card = fitbench::io::read_card(fitbench::io::default_card_path(csv.string()), csv.string());
+    const auto& model = find_model(card.model, "card " + card.path + ": model");
+    fitbench::core::Dataset ds = fitbench::core::load_dataset(card, model);
+    const auto table = fitbench::core::make_parameter_table(model, ds);
+    fitbench::core::FitResult result;
+    const double seconds = median_seconds(repeat, [&] { result = fitbench::core::fit(model, ds, table, options); });
+    out["datasets"].push_back({{"name", csv.stem().string()}, {"seconds", seconds}, {"fit", result.to_json()}});
+  }
+
+  // The multimodal problem: the IPMC ring-down with a frequency bound wide enough to hold other minima.
+  const std::string name = "decay_000_ipmc_water";
+  const fs::path csv = fs::path(datasets_dir) / (name + ".csv");
+  if (fs::exists(csv)) {
+    const auto card = fitbench::io::read_card(fitbench::io::default_card_path(csv.string()), csv.string());
+    const auto& model = find_model(card.model, "card " + card.path + ": model");
+    fitbench::core::Dataset ds = fitbench::core::load_dataset(card, model);
+    ds.output_sigma.reset();  // cost ½ Σ r², as the peers compute it
+    auto table = fitbench::core::make_parameter_table(model, ds);
+    const std::vector<std::pair<double, double>> bounds = {{0, 0.01}, {0, 0.9}, {1, 500}, {-4, 4}, {-1e-4, 1e-4}};
+    for (std::size_t k = 0; k < table.size(); ++k) {
+      table[k].lower = bounds[k].first;
+      table[k].upper = bounds[k].second;
+    }
+    const auto local = fitbench::core::fit(model, ds, table, options);
+    const double global_cost = 0.5 * local.metrics.ssr;
+    nlohmann::json g = {{"dataset", name},
+                        {"fit", local.to_json()},
+                        {"global_cost", global_cost},
+                        {"bounds_text", "y0 [0, 0.01] m, zeta [0, 0.9], omega [1, 500] rad/s, phi [-4, 4] rad, offset [-1e-4, 1e-4] m"}};
+    for (const auto& b : bounds) {
+      g["lower"].push_back(b.first);
+      g["upper"].push_back(b.second);
+    }
+    for (const std::string method : {"crs2", "mlsl", "isres"}) {
+      int success = 0;
+      std::vector<double> evaluations, times;
+      for (int seed = 0; seed < seeds; ++seed) {
+        fitbench::core::GlobalOptions go;
+        go.method = method;
+        go.seed = static_cast<std::uint64_t>(seed);
+        go.progress = false;
+        fitbench::core::GlobalResult r;
+        times.push_back(median_seconds(1, [&] { r = fitbench::core::fit_global(model, ds, table, go, options); }));
+        evaluations.push_back(r.evaluations + r.best.residual_evaluations);
+        if (0.5 * r.best.metrics.ssr <= global_cost * (1 + 1e-6)) ++success;
+      }
+      g["methods"].push_back({{"method", method},
+                              {"success", success},
+                              {"median_evaluations", median(evaluations)},
+                              {"median_seconds", median(times)}});
+    }
+    out["global"] = g;
+  }
+  std::cout << out.dump(2) << "\n";
+  return fitbench::kExitSuccess;
+}
+
 int cmd_models(bool as_json) {
   const auto& registry = fitbench::models::Registry::instance();
   nlohmann::json j = nlohmann::json::array();
@@ -290,9 +486,10 @@ std::pair<std::string, double> parse_assignment(const std::string& text, const s
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Ceres logs through glog; its warnings duplicate what the fit status and warnings already say.
+  // Ceres logs through glog; what it reports (e.g. a covariance it cannot invert) reaches the user
+  // as the fit status, warnings and covariance message instead.
   google::InitGoogleLogging(argv[0]);
-  FLAGS_minloglevel = google::GLOG_ERROR;
+  FLAGS_minloglevel = google::GLOG_FATAL;
   FLAGS_logtostderr = true;
   CLI::App app{"fitbench: identify the parameters of physical models of biomimetic swimming robots"};
   app.set_version_flag("--version", std::string(fitbench::kVersion));
@@ -313,6 +510,16 @@ int main(int argc, char** argv) {
   fit->add_option("--card", card, "card file (default: DATA with extension .json)");
   fit->add_option("-o,--output", output, "write the JSON parameter set here (atomically)");
   fit->add_option("--plot", plot, "write an SVG plot (data and fit, residuals) here; needs gnuplot");
+  bool use_global = false;
+  fitbench::core::GlobalOptions global_options;
+  fit->add_flag("--global", use_global,
+                "global stage first (NLopt population search within the card's bounds), then Ceres polish; reports basins");
+  fit->add_option("--method", global_options.method, "global method: crs2 (controlled random search, DE-like), isres, mlsl")
+      ->capture_default_str();
+  fit->add_option("--seed", global_options.seed, "seed of the global stage (recorded in the JSON)")->capture_default_str();
+  fit->add_option("--max-evaluations", global_options.max_evaluations, "evaluation budget of the global stage")
+      ->capture_default_str()
+      ->check(CLI::Range(10, 100000000));
   fit->add_flag("-q,--quiet", quiet, "no report on stdout");
   add_solver_options(fit);
 
@@ -321,6 +528,20 @@ int main(int argc, char** argv) {
   run->add_option("DIR", run_dir, "folder of datasets")->capture_default_str();
   run->add_option("-o,--output", run_out, "output folder")->capture_default_str();
   add_solver_options(run);
+
+  std::string nist_dir, nist_out;
+  auto* nist = app.add_subcommand("nist", "fit the NIST StRD nonlinear regression problems from both starts; LRE table");
+  nist->add_option("DIR", nist_dir, "folder of NIST .dat files (e.g. ../shared/nist)")->required();
+  nist->add_option("-o,--output", nist_out, "write the results as JSON here");
+  add_solver_options(nist);
+
+  std::string bench_nist, bench_datasets = "datasets";
+  int bench_repeat = 20, bench_seeds = 50;
+  auto* bench = app.add_subcommand("bench", "in-process timings for tools/peer_benchmark.py (JSON on stdout)");
+  bench->add_option("--nist", bench_nist, "folder of NIST .dat files");
+  bench->add_option("--datasets", bench_datasets, "folder of shipped datasets")->capture_default_str();
+  bench->add_option("--repeat", bench_repeat, "fits per problem (median time)")->capture_default_str()->check(CLI::Range(1, 100000));
+  bench->add_option("--seeds", bench_seeds, "seeds of the global-stage comparison")->capture_default_str()->check(CLI::Range(1, 100000));
 
   bool models_json = false;
   auto* models = app.add_subcommand("models", "list the models: variables, parameters, constants and units");
@@ -367,9 +588,14 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*fit) return cmd_fit(data, card, output, plot, quiet, fit_options);
+    if (*fit) {
+      global_options.progress = !quiet;
+      return cmd_fit(data, card, output, plot, quiet, fit_options, use_global ? &global_options : nullptr);
+    }
     if (*run) return cmd_run(run_dir, run_out, fit_options);
     if (*models) return cmd_models(models_json);
+    if (*nist) return cmd_nist(nist_dir, nist_out, fit_options);
+    if (*bench) return cmd_bench(bench_nist, bench_datasets, bench_repeat, bench_seeds, fit_options);
     if (*synth) {
       const auto& model = find_model(synth_model, "synth MODEL");
       for (const auto& s : synth_params) synth_options.parameters.insert(parse_assignment(s, "--param"));

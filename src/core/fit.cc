@@ -41,6 +41,28 @@ void evaluate(const models::Model& model, const Dataset& ds, const std::vector<d
   }
 }
 
+// Free parameters (indices into p) without influence at p: |p_k| ‖J_k‖ < kDeadParameterInfluence ‖r‖
+// with the weighted Jacobian column J_k and weighted residuals r. Parameters at a bound or exactly
+// zero, and non-finite evaluations, are not judged.
+std::vector<int> dead_parameters(const models::Model& model, const Dataset& ds, const std::vector<double>& p,
+                                 const std::vector<int>& free_index, const ParameterTable& table, double weight_sqrt) {
+  Eigen::MatrixXd J;
+  std::vector<double> r;
+  evaluate(model, ds, p, free_index, weight_sqrt, &J, &r);
+  double r_norm = 0.0;
+  for (double v : r) r_norm += weight_sqrt * v * weight_sqrt * v;
+  r_norm = std::sqrt(r_norm);
+  std::vector<int> dead;
+  if (!J.allFinite() || !std::isfinite(r_norm) || r_norm == 0.0) return dead;
+  for (std::size_t c = 0; c < free_index.size(); ++c) {
+    const int k = free_index[c];
+    const double v = p[static_cast<std::size_t>(k)];
+    if (v == 0.0 || v <= table[k].lower || v >= table[k].upper) continue;
+    if (std::abs(v) * J.col(static_cast<Eigen::Index>(c)).norm() < kDeadParameterInfluence * r_norm) dead.push_back(k);
+  }
+  return dead;
+}
+
 // Two-sided 95% quantile: Student t with `dof` degrees of freedom when the noise variance was
 // estimated from the residuals, the normal distribution when the card gave the sigma.
 double quantile_975(bool variance_known, std::size_t dof) {
@@ -61,11 +83,14 @@ const char* to_string(FitStatus status) {
 }
 
 nlohmann::json FitOptions::to_json() const {
-  return {{"method", "ceres trust region, Levenberg-Marquardt, dense QR, Jacobi scaling"},
+  return {{"method", "ceres trust region, Levenberg-Marquardt, dense QR, Jacobi scaling; restarts from the last "
+                     "iterate after a budget stop, a failure or a plateau, keeping the lowest cost"},
           {"max_iterations", max_iterations},
           {"function_tolerance", function_tolerance},
           {"gradient_tolerance", gradient_tolerance},
-          {"parameter_tolerance", parameter_tolerance}};
+          {"parameter_tolerance", parameter_tolerance},
+          {"initial_trust_region_radius", initial_trust_region_radius},
+          {"max_restarts", max_restarts}};
 }
 
 std::vector<double> FitResult::values() const {
@@ -107,6 +132,8 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
   so.minimizer_type = ceres::TRUST_REGION;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   so.linear_solver_type = ceres::DENSE_QR;
+  so.jacobi_scaling = true;
+  so.initial_trust_region_radius = options.initial_trust_region_radius;
   so.max_num_iterations = options.max_iterations;
   so.function_tolerance = options.function_tolerance;
   so.gradient_tolerance = options.gradient_tolerance;
@@ -114,10 +141,69 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
   so.num_threads = 1;  // same bytes out for the same input
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
+
+  // The runs (fit.h, "Restarts"): each starts with a fresh trust region from `start`.
+  const std::vector<double> initial = p;
+  const double weight_sqrt = std::sqrt(weight);
+  std::vector<double> start = p, best_p = p;
+  ceres::Solver::Summary best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  int best_run = 0;
+  std::vector<std::string> notes;
+  for (int run = 0; run <= std::max(0, options.max_restarts); ++run) {
+    std::copy(start.begin(), start.end(), p.begin());  // p's storage is the parameter block
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    ++result.runs;
+    result.total_iterations += static_cast<int>(summary.iterations.size()) - 1;
+    result.total_residual_evaluations += summary.num_residual_evaluations;
+    result.total_jacobian_evaluations += summary.num_jacobian_evaluations;
+    const double cost = std::isfinite(summary.final_cost) ? summary.final_cost : std::numeric_limits<double>::infinity();
+    if (run == 0 || cost <= best_cost) {
+      best = summary;
+      best_p = p;
+      best_cost = cost;
+      best_run = run;
+    }
+    if (run == options.max_restarts) break;
+    // Decide whether, and from where, to run again.
+    const bool finite_end = std::isfinite(summary.final_cost);
+    if (summary.termination_type == ceres::NO_CONVERGENCE ||
+        (summary.termination_type == ceres::FAILURE && finite_end && summary.iterations.size() > 1)) {
+      notes.push_back("run " + std::to_string(run + 1) + " ended without converging (" +
+                      (summary.termination_type == ceres::NO_CONVERGENCE ? "iteration budget" : "solver failure") +
+                      "): continued from its last iterate");
+      start = p;
+      continue;
+    }
+    if (summary.termination_type == ceres::CONVERGENCE) {
+      const std::vector<int> dead = dead_parameters(model, ds, p, free_index, table, weight_sqrt);
+      if (!dead.empty()) {
+        std::string names;
+        start = p;
+        for (int k : dead) {
+          names += (names.empty() ? "" : ", ") + table[k].name;
+          start[k] = initial[k];
+        }
+        notes.push_back("run " + std::to_string(run + 1) + " converged on a plateau where " + names +
+                        " had no influence on the residuals: restarted from its last iterate with " +
+                        (dead.size() == 1 ? "that parameter" : "those parameters") + " reset to the initial value" +
+                        (dead.size() == 1 ? "" : "s"));
+        continue;
+      }
+    }
+    break;
+  }
+  std::copy(best_p.begin(), best_p.end(), p.begin());
+  const ceres::Solver::Summary& summary = best;
 
   result.solver_message = summary.message;
+  if (!notes.empty()) {
+    std::string note;
+    for (const auto& n : notes) note += (note.empty() ? "" : "; ") + n;
+    result.solver_message += " [fitbench: " + note + "; reported: run " + std::to_string(best_run + 1) + " of " +
+                             std::to_string(result.runs) + ", the lowest cost]";
+  }
   result.iterations = static_cast<int>(summary.iterations.size()) - 1;
   result.residual_evaluations = summary.num_residual_evaluations;
   result.jacobian_evaluations = summary.num_jacobian_evaluations;
@@ -127,11 +213,21 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
     default: result.status = FitStatus::kFailed; break;
   }
   if (!std::isfinite(summary.final_cost)) result.status = FitStatus::kFailed;
+  if (result.status == FitStatus::kConverged) {
+    const std::vector<int> dead = dead_parameters(model, ds, p, free_index, table, weight_sqrt);
+    if (!dead.empty()) {
+      std::string names;
+      for (int k : dead) names += (names.empty() ? "" : ", ") + table[k].name;
+      result.warnings.push_back("the fit stopped on a plateau: " + names + (dead.size() == 1 ? " has" : " have") +
+                                " no influence on the predictions at the values reported, so this is not a proper "
+                                "minimum; try other initial values");
+    }
+  }
   if (model.canonicalize) model.canonicalize(p);
 
   // Residuals, Jacobian, statistics.
   Eigen::MatrixXd J;
-  evaluate(model, ds, p, free_index, std::sqrt(weight), &J, &result.residuals);
+  evaluate(model, ds, p, free_index, weight_sqrt, &J, &result.residuals);
   FitMetrics& m = result.metrics;
   m.n = ds.size();
   m.k = free_index.size();

@@ -121,6 +121,34 @@ TEST_P(ModelConformance, RecoversTheTruthFromNoiseFreeData) {
   EXPECT_LT(result.metrics.rmse, 1e-9);
 }
 
+TEST_P(ModelConformance, BatchCostEqualsTheRowCostsRowByRow) {
+  const Model& m = model();
+  const auto d = example_data(m);
+  std::vector<double> p = m.spec.example.parameters;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    p[k] = std::min(std::max(p[k] * 1.03 + 0.002, m.spec.parameters[k].lower), m.spec.parameters[k].upper);
+  }
+  const std::size_t P = p.size(), n = d.size();
+  std::unique_ptr<ceres::CostFunction> batch(m.make_batch_cost(d));
+  ASSERT_EQ(batch->num_residuals(), static_cast<int>(n));
+  ASSERT_EQ(batch->parameter_block_sizes(), std::vector<int32_t>{static_cast<int32_t>(P)});
+  std::vector<double> r(n), J(n * P), r_only(n);
+  const double* blocks[] = {p.data()};
+  double* jac[] = {J.data()};
+  ASSERT_TRUE(batch->Evaluate(blocks, r.data(), jac));
+  ASSERT_TRUE(batch->Evaluate(blocks, r_only.data(), nullptr));
+  for (std::size_t i = 0; i < n; ++i) {
+    std::unique_ptr<ceres::CostFunction> row(m.make_cost(d, i));
+    double ri = 0.0;
+    std::vector<double> Ji(P);
+    double* jr[] = {Ji.data()};
+    ASSERT_TRUE(row->Evaluate(blocks, &ri, jr));
+    EXPECT_EQ(r[i], ri) << "row " << i;
+    EXPECT_EQ(r_only[i], ri) << "row " << i;
+    for (std::size_t k = 0; k < P; ++k) EXPECT_EQ(J[i * P + k], Ji[k]) << "row " << i << ", parameter " << k;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(EveryRegisteredModel, ModelConformance, testing::ValuesIn([] {
                            std::vector<std::string> names;
                            for (const auto& m : models::Registry::instance().all()) names.push_back(m.spec.name);

@@ -2,6 +2,36 @@
 // The local fit: a bounded Ceres trust-region least-squares solve of a model against a dataset,
 // with covariance, identifiability check, statistics and derived quantities.
 //
+// The solver (FitOptions; the defaults are what `fitbench fit` uses, the same for every model):
+//   Ceres trust region, Levenberg–Marquardt, dense QR, Jacobi (column) scaling, one thread,
+//   initial trust-region radius 1e4 (Ceres' default), at most max_iterations = 500 iterations per
+//   Ceres run.
+//   Tolerances: function, gradient and parameter tolerance all equal to the machine epsilon
+//   (2.2e-16), so Ceres stops only where a step no longer changes the cost or the parameters
+//   beyond rounding. Looser tolerances stop early on flat problems: with the former 1e-14 on the
+//   relative cost change, poorly determined parameters were wrong in the 6th digit (NIST ENSO,
+//   LRE 5.8; most NIST problems gained 1 to 3 digits). The price is a few more iterations.
+//   Restarts (at most max_restarts = 2 extra Ceres runs, each with a fresh trust region):
+//     - a run that ends at its iteration budget, or fails with a finite cost (e.g. too many
+//       consecutive non-finite steps), is continued from its last iterate (NIST MGH17 from start 1
+//       needs about 580 iterations along a flat valley);
+//     - a run that converges on a plateau, where a free parameter has lost all influence on the
+//       residuals (a 100% change of it would move the weighted residual vector by less than
+//       kDeadParameterInfluence of its norm; parameters at a bound or exactly 0 are not judged),
+//       is restarted from its last iterate with those parameters reset to their initial values:
+//       a long early step can throw a rate or an exponent out to where the model no longer
+//       depends on it and the gradient vanishes (NIST BoxBOD from start 1: b2 = 84, exp(-b2 x) = 0).
+//   No restart otherwise. The rules are the same for every model and dataset.
+//   The result reported is the run with the lowest cost (the later run on ties): `status`,
+//   `solver_message`, `iterations`, `residual_evaluations` and `jacobian_evaluations` are that
+//   run's, and when there were restarts solver_message ends with "[fitbench: ...]" saying which
+//   run ended how and what was done; `runs` and the `total_*` counters cover all runs. A
+//   converged result that still has parameters without influence gets a warning.
+//   Accuracy, measured on the 27 NIST StRD nonlinear-regression problems from both starting points
+//   (tests/core/nist_run_test.cc): at least 6 correct digits (LRE) in every certified parameter
+//   and residual sum of squares; the floor is set by rounding in the cost, which hides changes
+//   below about 1e-16 of it (ENSO: 6.3, its b8 has a standard error 2.4 times its value).
+//
 // Statistics (model and result are separate objects; the result is all a report needs):
 //   residual r_i = prediction − observation (SI of the output); weight w_i = 1/σ² when the card
 //   gives the output's sigma, else 1.
@@ -17,10 +47,11 @@
 // reciprocal condition number falls below kMinReciprocalCondition, the covariance is NOT reported;
 // instead the parameters that dominate the near-null directions are named as not identifiable.
 //
-// The solver's outcome is a status, never an exception:
+// The solver's outcome is a status, never an exception (of the run reported, see above):
 //   converged      Ceres reports convergence (function, gradient or parameter tolerance reached)
 //   not_converged  iteration or time budget exhausted: the values are the last iterate, not a minimum
 //   failed         the solve broke down (non-finite cost, numerical failure): values are not usable
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,12 +66,17 @@
 namespace fitbench::core {
 
 inline constexpr double kMinReciprocalCondition = 1e-10;
+// A free parameter whose 100% change would move the weighted residuals by less than this fraction
+// of their norm has no influence on the fit at that point (a plateau; see the header comment).
+inline constexpr double kDeadParameterInfluence = 1e-8;
 
 struct FitOptions {
-  int max_iterations = 500;
-  double function_tolerance = 1e-14;
-  double gradient_tolerance = 1e-16;
-  double parameter_tolerance = 1e-12;
+  int max_iterations = 500;  // per Ceres run
+  double function_tolerance = std::numeric_limits<double>::epsilon();
+  double gradient_tolerance = std::numeric_limits<double>::epsilon();
+  double parameter_tolerance = std::numeric_limits<double>::epsilon();
+  double initial_trust_region_radius = 1e4;
+  int max_restarts = 2;      // extra runs after the first (see the header comment); 0: none
   nlohmann::json to_json() const;
 };
 
@@ -74,9 +110,11 @@ struct FitResult {
   std::string output_unit;      // SI unit of the output, residuals and rmse, e.g. "N"
   FitStatus status = FitStatus::kFailed;
   std::string solver_message;
-  int iterations = 0;
-  int residual_evaluations = 0;
-  int jacobian_evaluations = 0;
+  int iterations = 0;            // of the run reported
+  int residual_evaluations = 0;  // of the run reported
+  int jacobian_evaluations = 0;  // of the run reported
+  int runs = 0;                  // Ceres runs made (1 + restarts)
+  int total_iterations = 0, total_residual_evaluations = 0, total_jacobian_evaluations = 0;  // all runs
   FitOptions options;
 
   std::vector<ParameterEstimate> parameters;

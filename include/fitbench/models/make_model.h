@@ -5,6 +5,8 @@
 #include <utility>
 
 #include <ceres/autodiff_cost_function.h>
+#include <ceres/cost_function.h>
+#include <ceres/jet.h>
 
 #include "fitbench/models/model.h"
 
@@ -30,6 +32,46 @@ struct has_canonicalize<M, std::void_t<decltype(M::canonicalize(std::declval<std
     : std::true_type {};
 }  // namespace detail
 
+// All rows of a dataset as ONE residual block: residual i is row i's functor, its Jacobian row
+// comes from the same functor evaluated with ceres::Jet (forward-mode autodiff, as
+// AutoDiffCostFunction does per row). One block instead of one per row saves Ceres' per-block
+// bookkeeping and memory: the rows are stored once, as the model's own observation structs.
+template <typename M>
+class BatchCost final : public ceres::CostFunction {
+ public:
+  explicit BatchCost(const Observations& data) {
+    rows_.reserve(data.size());
+    for (std::size_t i = 0; i < data.size(); ++i) rows_.push_back(M::observation(data, i));
+    set_num_residuals(static_cast<int>(rows_.size()));
+    mutable_parameter_block_sizes()->push_back(M::kNumParameters);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    constexpr int P = M::kNumParameters;
+    const double* p = parameters[0];
+    if (jacobians == nullptr || jacobians[0] == nullptr) {
+      for (std::size_t i = 0; i < rows_.size(); ++i) {
+        if (!rows_[i](p, &residuals[i])) return false;
+      }
+      return true;
+    }
+    using Jet = ceres::Jet<double, P>;
+    Jet q[P];
+    for (int k = 0; k < P; ++k) q[k] = Jet(p[k], k);
+    double* J = jacobians[0];  // row-major: num_residuals × P
+    for (std::size_t i = 0; i < rows_.size(); ++i) {
+      Jet r;
+      if (!rows_[i](q, &r)) return false;
+      residuals[i] = r.a;
+      for (int k = 0; k < P; ++k) J[i * P + k] = r.v[k];
+    }
+    return true;
+  }
+
+ private:
+  std::vector<M> rows_;
+};
+
 // M must declare `static constexpr int kNumParameters` equal to spec().parameters.size().
 template <typename M>
 Model make_model() {
@@ -38,6 +80,7 @@ Model make_model() {
   model.make_cost = [](const Observations& data, std::size_t i) -> ceres::CostFunction* {
     return new ceres::AutoDiffCostFunction<M, 1, M::kNumParameters>(new M(M::observation(data, i)));
   };
+  model.make_batch_cost = [](const Observations& data) -> ceres::CostFunction* { return new BatchCost<M>(data); };
   if constexpr (detail::has_initial_guess<M>::value) {
     model.initial_guess = [](const Observations& data) { return M::initial_guess(data); };
   }

@@ -110,6 +110,9 @@ struct Model {
   // Residual block for row i: one residual, one parameter block of size spec.parameters.size().
   // The caller owns the returned object (or hands it to a ceres::Problem).
   std::function<ceres::CostFunction*(const Observations&, std::size_t)> make_cost;
+  // All rows as one residual block (residual i = row i), same parameter block; what the fitting
+  // layer uses. Equal, row by row, to make_cost (tests/models/conformance_test.cc checks it).
+  std::function<ceres::CostFunction*(const Observations&)> make_batch_cost;
   // Data-driven initial values (SI, parameter order); empty function when the model has none.
   std::function<std::vector<double>(const Observations&)> initial_guess;
   // Derived quantities; returns an empty vector when the constants they need are absent.

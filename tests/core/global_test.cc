@@ -1,0 +1,338 @@
+// The global stage: finding the global minimum from a poor start, reproducibility, the basin
+// catalogue, bound errors and the three NLopt methods.
+#include "fitbench/core/global.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "fitbench/errors.h"
+
+#include "../support/example_data.h"
+
+namespace fitbench::core {
+namespace {
+
+using testing_support::model;
+
+// A lightly damped ring-down (ζ = 0.02: about five visible cycles in the example's 0.6 s), so the cost
+// has local minima at other frequencies; 5 µm noise, sigma known. Noise seed 12: a realisation whose
+// least-squares estimates all lie within 1σ of the truth (checked with the local fit from the
+// data-driven guess), so "the 95% intervals cover the truth" tests the search, not the luck of the draw.
+const std::vector<double> kTruth = {1.0e-3, 0.02, 54.0, 0.0, 0.0};  // y0, zeta, omega, phi, offset
+
+Dataset ring_down(double sigma = 5e-6, std::uint64_t seed = 12) {
+  return testing_support::example_dataset(model("decay"), sigma, seed, true, kTruth);
+}
+
+// The data-driven table with the card's bounds for the global stage and a poor start: omega = 20 rad/s
+// instead of the guess (≈ 54).
+ParameterTable poor_start(Dataset& ds, double omega_min = 1.0) {
+  ParameterTable t = make_parameter_table(model("decay"), ds);
+  const double bounds[5][2] = {{0.0, 0.01}, {0.0, 0.9}, {omega_min, 200.0}, {-4.0, 4.0}, {-1e-3, 1e-3}};
+  for (std::size_t k = 0; k < 5; ++k) {
+    t[k].lower = bounds[k][0];
+    t[k].upper = bounds[k][1];
+    t[k].initial = t[k].value = std::clamp(t[k].initial, t[k].lower, t[k].upper);
+  }
+  t[2].initial = t[2].value = 20.0;
+  t[2].initial_source = "card";
+  return t;
+}
+
+GlobalOptions quiet(const std::string& method = "crs2", int evaluations = 3000) {
+  GlobalOptions o;
+  o.method = method;
+  o.max_evaluations = evaluations;
+  o.progress = false;
+  return o;
+}
+
+void expect_covers_truth(const FitResult& r, const std::string& label) {
+  ASSERT_TRUE(r.converged()) << label << ": " << r.solver_message;
+  ASSERT_TRUE(r.covariance_available) << label << ": " << r.covariance_message;
+  for (std::size_t k = 0; k < kTruth.size(); ++k) {
+    const auto& e = r.parameters[k];
+    EXPECT_LE(*e.ci95_low, kTruth[k]) << label << ": " << e.parameter.name << " = " << e.parameter.value;
+    EXPECT_GE(*e.ci95_high, kTruth[k]) << label << ": " << e.parameter.name << " = " << e.parameter.value;
+  }
+}
+
+TEST(Global, FindsTheTruthWhereTheLocalFitFromAPoorStartDoesNot) {
+  const auto& m = model("decay");
+  Dataset ds = ring_down();
+  const ParameterTable table = poor_start(ds);
+
+  const FitResult local = fit(m, ds, table);
+  const double local_omega = local.parameters[2].parameter.value;
+  EXPECT_TRUE(!local.converged() || std::abs(local_omega - kTruth[2]) > 1.0)
+      << "the local fit from omega = 20 should miss the truth; it found omega = " << local_omega;
+
+  const GlobalResult g = fit_global(m, ds, table, quiet());
+  expect_covers_truth(g.best, "crs2");
+  // The same minimum as the local fit from the data-driven guess.
+  Dataset guessed = ring_down();
+  const FitResult reference = fit(m, guessed, make_parameter_table(m, guessed));
+  expect_covers_truth(reference, "local fit from the data-driven guess");
+  for (std::size_t k = 0; k < kTruth.size(); ++k) {
+    EXPECT_NEAR(g.best.parameters[k].parameter.value, reference.parameters[k].parameter.value,
+                1e-3 * *reference.parameters[k].stderr_value)
+        << reference.parameters[k].parameter.name;
+  }
+  EXPECT_LT(0.5 * g.best.metrics.chi2, 0.5 * local.metrics.chi2 * 1e-2);
+  EXPECT_GE(g.evaluations, 3000);
+  EXPECT_LE(g.evaluations, 3100);  // NLopt may finish the step it is in
+  EXPECT_EQ(g.method, "crs2");
+  EXPECT_EQ(g.seed, GlobalOptions{}.seed);
+  ASSERT_FALSE(g.basins.empty());
+  EXPECT_DOUBLE_EQ(g.basins[0].cost, 0.5 * g.best.metrics.chi2);
+  EXPECT_EQ(g.basins[0].parameters, g.best.values());
+  EXPECT_EQ(g.basins[0].status, FitStatus::kConverged);
+  // The polished start is recorded as coming from the global stage; the rest is a plain core::fit.
+  for (const auto& e : g.best.parameters) EXPECT_EQ(e.parameter.initial_source, "global") << e.parameter.name;
+  EXPECT_TRUE(g.best.provenance.empty());
+  EXPECT_EQ(g.best.parameters[2].parameter.lower, 1.0);
+  EXPECT_NE(g.message.find("crs2 (NLopt GN_CRS2_LM)"), std::string::npos) << g.message;
+}
+
+TEST(Global, SameSeedSameRun) {
+  const auto& m = model("decay");
+  Dataset ds = ring_down();
+  const ParameterTable table = poor_start(ds);
+  const GlobalResult a = fit_global(m, ds, table, quiet());
+  const GlobalResult b = fit_global(m, ds, table, quiet());
+  EXPECT_EQ(a.best.values(), b.best.values());  // bit for bit
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  ASSERT_EQ(a.basins.size(), b.basins.size());
+  for (std::size_t i = 0; i < a.basins.size(); ++i) {
+    EXPECT_EQ(a.basins[i].cost, b.basins[i].cost);
+    EXPECT_EQ(a.basins[i].parameters, b.basins[i].parameters);
+    EXPECT_EQ(a.basins[i].hits, b.basins[i].hits);
+    EXPECT_EQ(a.basins[i].status, b.basins[i].status);
+  }
+  EXPECT_EQ(a.to_json().dump(), b.to_json().dump());
+  EXPECT_EQ(a.best.to_json().dump(), b.best.to_json().dump());
+
+  const auto settings = quiet().to_json();
+  EXPECT_EQ(settings["method"], "crs2");
+  EXPECT_EQ(settings["seed"], GlobalOptions{}.seed);
+  EXPECT_EQ(settings["max_evaluations"], 3000);
+  EXPECT_FALSE(settings.contains("local_method"));
+  EXPECT_EQ(quiet("mlsl").to_json()["local_method"], "lbfgs");
+
+  // Another seed is another search (its evaluations and candidates may differ), but the same minimum.
+  GlobalOptions other = quiet();
+  other.seed = 42;
+  const GlobalResult c = fit_global(m, ds, table, other);
+  EXPECT_EQ(c.seed, 42u);
+  EXPECT_EQ(c.to_json()["seed"], 42u);
+  ASSERT_FALSE(c.basins.empty());
+  EXPECT_NEAR(c.basins[0].cost, a.basins[0].cost, 1e-8 * a.basins[0].cost);
+  EXPECT_NEAR(c.best.parameters[2].parameter.value, a.best.parameters[2].parameter.value,
+              1e-4 * (200.0 - 1.0));
+}
+
+TEST(Global, BasinCatalogueOfAMultimodalFit) {
+  // Noisy data (SNR 10) and a wide frequency range: MLSL's local searches end in several minima.
+  const auto& m = model("decay");
+  Dataset ds = ring_down(1e-4);
+  const ParameterTable table = poor_start(ds, 5.0);
+  const GlobalOptions options = quiet("mlsl");
+  const GlobalResult g = fit_global(m, ds, table, options);
+
+  ASSERT_GT(g.basins.size(), 1u) << g.message;
+  std::size_t hits = 0;
+  for (const auto& b : g.basins) {
+    EXPECT_GE(b.hits, 1u);
+    EXPECT_EQ(b.parameters.size(), 5u);
+    hits += b.hits;
+  }
+  EXPECT_EQ(hits, options.polish) << g.message;  // every polished point is in exactly one basin
+  EXPECT_NE(g.message.find(std::to_string(options.polish) + " points polished into " +
+                           std::to_string(g.basins.size()) + " basins"),
+            std::string::npos)
+      << g.message;
+  EXPECT_TRUE(std::is_sorted(g.basins.begin(), g.basins.end(),
+                             [](const Basin& a, const Basin& b) { return a.cost < b.cost; }));
+  for (std::size_t i = 1; i < g.basins.size(); ++i) EXPECT_GT(g.basins[i].cost, g.basins[0].cost);
+  // The lowest basin is the truth, and it is `best`.
+  EXPECT_NEAR(g.basins[0].parameters[2], kTruth[2], 0.5);
+  EXPECT_EQ(g.basins[0].parameters, g.best.values());
+  // At least one other basin is a genuine oscillation at another frequency (not the y0 = 0 valley).
+  bool other_frequency = false;
+  for (std::size_t i = 1; i < g.basins.size(); ++i) {
+    const auto& p = g.basins[i].parameters;
+    if (p[0] > 1e-4 && std::abs(p[2] - kTruth[2]) > 3.0) other_frequency = true;
+  }
+  EXPECT_TRUE(other_frequency);
+
+  const auto j = g.to_json();
+  EXPECT_EQ(j["method"], "mlsl");
+  EXPECT_EQ(j["seed"], options.seed);
+  EXPECT_EQ(j["evaluations"], g.evaluations);
+  EXPECT_EQ(j["max_evaluations"], options.max_evaluations);
+  EXPECT_EQ(j["message"], g.message);
+  ASSERT_EQ(j["basins"].size(), g.basins.size());
+  for (std::size_t i = 0; i < g.basins.size(); ++i) {
+    const auto& jb = j["basins"][i];
+    EXPECT_EQ(jb["cost"].get<double>(), g.basins[i].cost);
+    EXPECT_EQ(jb["hits"], g.basins[i].hits);
+    EXPECT_EQ(jb["status"], to_string(g.basins[i].status));
+    EXPECT_EQ(jb["parameters"]["omega"].get<double>(), g.basins[i].parameters[2]);
+    EXPECT_EQ(jb["parameters"].size(), 5u);
+  }
+  EXPECT_EQ(j.size(), 6u);
+}
+
+TEST(Global, EveryFreeParameterNeedsFiniteBounds) {
+  const auto& m = model("decay");
+  Dataset ds = ring_down();
+  const auto message = [&](const ParameterTable& t) {
+    try {
+      fit_global(m, ds, t, quiet());
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // The model's own bounds: y0 in [0, ∞) is the first free parameter without a finite upper bound.
+  ParameterTable t = make_parameter_table(m, ds);
+  EXPECT_EQ(message(t),
+            "parameters.y0: the global stage needs finite bounds: give parameters.y0.min and .max in the card "
+            "(now [0, inf])");
+  t = poor_start(ds);
+  t[3].lower = -models::kInf;
+  t[3].upper = models::kInf;
+  EXPECT_EQ(message(t),
+            "parameters.phi: the global stage needs finite bounds: give parameters.phi.min and .max in the card "
+            "(now [-inf, inf])");
+  t[3].fixed = true;  // a fixed parameter needs no bounds
+  t[4].lower = -models::kInf;
+  EXPECT_EQ(message(t),
+            "parameters.offset: the global stage needs finite bounds: give parameters.offset.min and .max in the "
+            "card (now [-inf, 0.001])");
+  try {
+    fit_global(m, ds, t, quiet());
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), "parameters.offset");
+  }
+}
+
+TEST(Global, EachMethodFindsTheGlobalMinimum) {
+  const auto& m = model("decay");
+  Dataset ds = ring_down();
+  const ParameterTable table = poor_start(ds);
+  double reference = 0.0;
+  for (const std::string method : {"crs2", "isres", "mlsl"}) {
+    const GlobalResult g = fit_global(m, ds, table, quiet(method));
+    EXPECT_EQ(g.method, method);
+    expect_covers_truth(g.best, method);
+    ASSERT_FALSE(g.basins.empty());
+    if (reference == 0.0) reference = g.basins[0].cost;
+    EXPECT_NEAR(g.basins[0].cost, reference, 1e-8 * reference) << method;
+    EXPECT_GE(g.evaluations, 1) << method;
+  }
+  // MLSL with the derivative-free local optimiser.
+  GlobalOptions bobyqa = quiet("mlsl");
+  bobyqa.local_method = "bobyqa";
+  const GlobalResult g = fit_global(m, ds, table, bobyqa);
+  expect_covers_truth(g.best, "mlsl + bobyqa");
+  EXPECT_NE(g.message.find("LN_BOBYQA"), std::string::npos) << g.message;
+}
+
+TEST(Global, UnknownMethodIsAnInputError) {
+  const auto& m = model("decay");
+  Dataset ds = ring_down();
+  const ParameterTable table = poor_start(ds);
+  try {
+    fit_global(m, ds, table, quiet("simplex"));
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), "global.method");
+    EXPECT_EQ(std::string(e.what()), "global.method: unknown global method 'simplex' (use crs2, isres or mlsl)");
+  }
+  GlobalOptions o = quiet("mlsl");
+  o.local_method = "newton";
+  try {
+    fit_global(m, ds, table, o);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), "global.local_method");
+    EXPECT_NE(std::string(e.what()).find("'newton'"), std::string::npos) << e.what();
+  }
+  o = quiet();
+  o.max_evaluations = 0;
+  EXPECT_THROW(fit_global(m, ds, table, o), InputError);
+  o = quiet();
+  o.polish = 0;
+  EXPECT_THROW(fit_global(m, ds, table, o), InputError);
+}
+
+TEST(Global, ProgressEveryThousandEvaluationsAndAtTheEnd) {
+  const auto& m = model("decay");
+  Dataset ds = ring_down();
+  const ParameterTable table = poor_start(ds);
+  std::ostringstream out;
+  GlobalOptions o = quiet("isres", 2500);
+  o.progress = true;
+  o.progress_stream = &out;
+  const GlobalResult g = fit_global(m, ds, table, o);
+  std::istringstream lines(out.str());
+  std::vector<std::string> got;
+  for (std::string line; std::getline(lines, line);) got.push_back(line);
+  ASSERT_EQ(got.size(), 3u) << out.str();
+  EXPECT_EQ(got[0].rfind("global: 1000 evaluations, best cost ", 0), 0u) << got[0];
+  EXPECT_EQ(got[1].rfind("global: 2000 evaluations, best cost ", 0), 0u) << got[1];
+  EXPECT_EQ(got[2].rfind("global: " + std::to_string(g.evaluations) + " evaluations, best cost ", 0), 0u) << got[2];
+  // The costs reported never increase.
+  const auto cost = [](const std::string& s) { return std::stod(s.substr(s.rfind(' ') + 1)); };
+  EXPECT_LE(cost(got[1]), cost(got[0]));
+  EXPECT_LE(cost(got[2]), cost(got[1]));
+  // The search minimises the cost Ceres minimises: polishing the best point can only lower it.
+  EXPECT_GE(cost(got[2]), g.basins[0].cost * (1 - 1e-9));
+
+  o.progress = false;
+  std::ostringstream silent;
+  o.progress_stream = &silent;
+  fit_global(m, ds, table, o);
+  EXPECT_TRUE(silent.str().empty());
+}
+
+TEST(Global, OneParameterModelAndFixedParameters) {
+  // drag: a single free parameter (C_D) in [0, 1].
+  const auto& drag = model("drag");
+  Dataset ds = testing_support::example_dataset(drag, 1e-4, 3, true);
+  ParameterTable t = make_parameter_table(drag, ds);
+  t[0].lower = 0.0;
+  t[0].upper = 1.0;
+  for (const std::string method : {"crs2", "isres", "mlsl"}) {
+    const GlobalResult g = fit_global(drag, ds, t, quiet(method, 500));
+    ASSERT_TRUE(g.best.converged()) << method;
+    EXPECT_NEAR(g.best.parameters[0].parameter.value, drag.spec.example.parameters[0], 3 * *g.best.parameters[0].stderr_value)
+        << method;
+    EXPECT_EQ(g.basins.size(), 1u) << method << ": " << g.message;
+  }
+  // Without a sigma the cost is ½ Σ r².
+  Dataset unweighted = testing_support::example_dataset(drag, 1e-4, 3, false);
+  const GlobalResult u = fit_global(drag, unweighted, t, quiet("crs2", 300));
+  EXPECT_DOUBLE_EQ(u.basins[0].cost, 0.5 * u.best.metrics.ssr);
+  // decay with offset and phi fixed: only the free parameters are searched and polished.
+  const auto& decay = model("decay");
+  Dataset rd = ring_down();
+  ParameterTable p = poor_start(rd);
+  p[3].fixed = p[4].fixed = true;
+  p[3].initial = p[3].value = 0.0;
+  p[4].initial = p[4].value = 0.0;
+  p[3].lower = -models::kInf;  // fixed: its bounds do not matter
+  const GlobalResult g = fit_global(decay, rd, p, quiet());
+  ASSERT_TRUE(g.best.converged());
+  EXPECT_EQ(g.best.parameters[3].parameter.value, 0.0);
+  EXPECT_EQ(g.best.parameters[4].parameter.value, 0.0);
+  EXPECT_EQ(g.best.parameters[3].parameter.initial_source, p[3].initial_source);
+  EXPECT_NEAR(g.best.parameters[2].parameter.value, kTruth[2], 0.1);
+}
+
+}  // namespace
+}  // namespace fitbench::core
