@@ -16,27 +16,25 @@
 namespace fitbench::core {
 namespace {
 
-// Weighted Jacobian (n × free) and residuals evaluated directly from the model's cost functions.
+// Weighted Jacobian (n × free) and residuals, evaluated from the model's batch residual block.
 void evaluate(const models::Model& model, const Dataset& ds, const std::vector<double>& p,
               const std::vector<int>& free_index, double weight_sqrt, Eigen::MatrixXd* jacobian,
               std::vector<double>* residuals) {
   const std::size_t n = ds.size(), P = p.size();
   jacobian->resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(free_index.size()));
   residuals->assign(n, 0.0);
-  std::vector<double> row(P);
+  std::vector<double> full(n * P);  // row-major n × P
   const double* blocks[] = {p.data()};
-  double* jacobians[] = {row.data()};
+  double* jacobians[] = {full.data()};
+  std::unique_ptr<ceres::CostFunction> cost(model.make_batch_cost(ds.data));
+  if (!cost->Evaluate(blocks, residuals->data(), jacobians)) {
+    std::fill(residuals->begin(), residuals->end(), std::numeric_limits<double>::quiet_NaN());
+    std::fill(full.begin(), full.end(), std::numeric_limits<double>::quiet_NaN());
+  }
   for (std::size_t i = 0; i < n; ++i) {
-    std::unique_ptr<ceres::CostFunction> cost(model.make_cost(ds.data, i));
-    double r = 0.0;
-    if (!cost->Evaluate(blocks, &r, jacobians)) {
-      r = std::numeric_limits<double>::quiet_NaN();
-      std::fill(row.begin(), row.end(), std::numeric_limits<double>::quiet_NaN());
-    }
-    (*residuals)[i] = r;
     for (std::size_t c = 0; c < free_index.size(); ++c) {
       (*jacobian)(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) =
-          weight_sqrt * row[static_cast<std::size_t>(free_index[c])];
+          weight_sqrt * full[i * P + static_cast<std::size_t>(free_index[c])];
     }
   }
 }
@@ -117,11 +115,11 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
   const double weight = ds.output_sigma ? 1.0 / (*ds.output_sigma * *ds.output_sigma) : 1.0;
   ceres::Problem::Options problem_options;
   ceres::Problem problem(problem_options);
-  for (std::size_t i = 0; i < ds.size(); ++i) {
-    ceres::LossFunction* loss =
-        ds.output_sigma ? new ceres::ScaledLoss(nullptr, weight, ceres::TAKE_OWNERSHIP) : nullptr;
-    problem.AddResidualBlock(model.make_cost(ds.data, i), loss, p.data());
-  }
+  // One residual block holding every row (models::BatchCost). The card's sigma is one value for
+  // every row, and a uniform weight does not move the minimum: Ceres solves the unweighted
+  // problem (so its absolute tolerances do not depend on the unit of sigma), and the weight enters
+  // the statistics and the covariance below (C = σ² (JᵀJ)⁻¹).
+  problem.AddResidualBlock(model.make_batch_cost(ds.data), nullptr, p.data());
   if (!fixed_index.empty()) problem.SetManifold(p.data(), new ceres::SubsetManifold(static_cast<int>(P), fixed_index));
   for (int k : free_index) {
     if (std::isfinite(table[k].lower)) problem.SetParameterLowerBound(p.data(), k, table[k].lower);
@@ -141,6 +139,7 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
   so.num_threads = 1;  // same bytes out for the same input
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
+  so.max_num_consecutive_invalid_steps = 20;  // see fit.h: lets the radius shrink to Ceres' minimum
 
   // The runs (fit.h, "Restarts"): each starts with a fresh trust region from `start`.
   const std::vector<double> initial = p;
@@ -223,6 +222,7 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
                                 "minimum; try other initial values");
     }
   }
+  const std::vector<double> p_solver = p;  // before canonicalisation: the bounds apply to these values
   if (model.canonicalize) model.canonicalize(p);
 
   // Residuals, Jacobian, statistics.
@@ -262,8 +262,9 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
     if (!e.parameter.fixed) {
       const double span = std::max({1.0, std::abs(e.parameter.lower), std::abs(e.parameter.upper)});
       const double tol = 1e-10 * (std::isfinite(span) ? span : std::max(1.0, std::abs(p[k2])));
-      e.at_bound = (std::isfinite(e.parameter.lower) && std::abs(p[k2] - e.parameter.lower) <= tol) ||
-                   (std::isfinite(e.parameter.upper) && std::abs(p[k2] - e.parameter.upper) <= tol);
+      const double v = p_solver[k2];
+      e.at_bound = (std::isfinite(e.parameter.lower) && std::abs(v - e.parameter.lower) <= tol) ||
+                   (std::isfinite(e.parameter.upper) && std::abs(v - e.parameter.upper) <= tol);
       if (e.at_bound) {
         result.warnings.push_back("parameter " + e.parameter.name + " ended at a bound: its uncertainty assumes an "
                                   "interior minimum and is not reliable; widen the bound or fix the parameter");
@@ -314,7 +315,9 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
       std::vector<std::pair<const double*, const double*>> blocks = {{p.data(), p.data()}};
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> full(P, P);
       if (covariance.Compute(blocks, &problem) && covariance.GetCovarianceBlock(p.data(), p.data(), full.data())) {
-        const double scale = m.weighted ? 1.0 : m.reduced_chi2;
+        // Ceres' (JᵀJ)⁻¹ is of the unweighted problem: × σ² with a known sigma, × the residual
+        // variance s² = ssr/dof without one.
+        const double scale = m.weighted ? 1.0 / weight : m.reduced_chi2;
         const Eigen::Index F = static_cast<Eigen::Index>(free_index.size());
         result.covariance.resize(F, F);
         for (Eigen::Index a = 0; a < F; ++a) {

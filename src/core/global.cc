@@ -36,23 +36,23 @@ class Objective {
  public:
   Objective(const models::Model& model, const Dataset& ds)
       : weight_(ds.output_sigma ? 1.0 / (*ds.output_sigma * *ds.output_sigma) : 1.0),
-        row_(model.num_parameters()) {
-    costs_.reserve(ds.size());
-    for (std::size_t i = 0; i < ds.size(); ++i) costs_.emplace_back(model.make_cost(ds.data, i));
-  }
+        cost_(model.make_batch_cost(ds.data)),
+        residuals_(ds.size()),
+        jacobian_(ds.size() * model.num_parameters()) {}
 
   // `gradient` (size of p, or nullptr) receives ∂cost/∂p. Non-finite or failed evaluations give +inf.
   double operator()(const std::vector<double>& p, double* gradient) {
     const double* blocks[] = {p.data()};
-    double* jacobians[] = {row_.data()};
+    double* jacobians[] = {jacobian_.data()};
     if (gradient) std::fill(gradient, gradient + p.size(), 0.0);
+    if (!cost_->Evaluate(blocks, residuals_.data(), gradient ? jacobians : nullptr)) return kInfinity;
     double sum = 0.0;
-    for (const auto& cost : costs_) {
-      double r = 0.0;
-      if (!cost->Evaluate(blocks, &r, gradient ? jacobians : nullptr)) return kInfinity;
+    const std::size_t P = p.size();
+    for (std::size_t i = 0; i < residuals_.size(); ++i) {
+      const double r = residuals_[i];
       sum += r * r;
       if (gradient) {
-        for (std::size_t k = 0; k < p.size(); ++k) gradient[k] += weight_ * r * row_[k];
+        for (std::size_t k = 0; k < P; ++k) gradient[k] += weight_ * r * jacobian_[i * P + k];
       }
     }
     const double value = 0.5 * weight_ * sum;
@@ -62,8 +62,8 @@ class Objective {
  private:
   static constexpr double kInfinity = std::numeric_limits<double>::infinity();
   double weight_;
-  std::vector<std::unique_ptr<ceres::CostFunction>> costs_;
-  std::vector<double> row_;
+  std::unique_ptr<ceres::CostFunction> cost_;  // every row, one block (models::BatchCost)
+  std::vector<double> residuals_, jacobian_;
 };
 
 // The lowest-cost points seen, pairwise at least `min_distance` apart (Chebyshev, unit box).

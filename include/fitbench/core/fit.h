@@ -11,6 +11,10 @@
 //   beyond rounding. Looser tolerances stop early on flat problems: with the former 1e-14 on the
 //   relative cost change, poorly determined parameters were wrong in the 6th digit (NIST ENSO,
 //   LRE 5.8; most NIST problems gained 1 to 3 digits). The price is a few more iterations.
+//   Up to 20 consecutive invalid steps (Ceres' default: 5): where the linear model promises no
+//   decrease at all (the start is already the minimum to rounding, as a linear fit from its exact
+//   guess is), each invalid step shrinks the trust region, and 20 let it shrink until the parameter
+//   tolerance declares convergence instead of Ceres giving up with a failure.
 //   Restarts (at most max_restarts = 2 extra Ceres runs, each with a fresh trust region):
 //     - a run that ends at its iteration budget, or fails with a finite cost (e.g. too many
 //       consecutive non-finite steps), is continued from its last iterate (NIST MGH17 from start 1
@@ -30,7 +34,7 @@
 //   Accuracy, measured on the 27 NIST StRD nonlinear-regression problems from both starting points
 //   (tests/core/nist_run_test.cc): at least 6 correct digits (LRE) in every certified parameter
 //   and residual sum of squares; the floor is set by rounding in the cost, which hides changes
-//   below about 1e-16 of it (ENSO: 6.3, its b8 has a standard error 2.4 times its value).
+//   below about 1e-16 of it (ENSO: 6.5, its b8 has a standard error 2.4 times its value).
 //
 // Statistics (model and result are separate objects; the result is all a report needs):
 //   residual r_i = prediction − observation (SI of the output); weight w_i = 1/σ² when the card

@@ -16,7 +16,8 @@ struct Parameter {
   double lower = 0.0;       // -inf for none
   double upper = 0.0;       // +inf for none
   bool fixed = false;
-  std::string initial_source;  // "card", "data" (data-driven guess) or "default" (the model's)
+  std::string initial_source;  // "card", "data" (data-driven guess), "default" (the model's) or
+                               // "global" (a point of the global stage, polished from there)
 };
 
 class ParameterTable {

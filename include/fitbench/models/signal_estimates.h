@@ -29,6 +29,6 @@ struct DampedCosineEstimate {
 // from linear least squares; the pair with the smallest residual sum of squares wins. Long records
 // are subsampled to at most `max_points` rows for the search.
 DampedCosineEstimate estimate_damped_cosine(const std::vector<double>& t, const std::vector<double>& y,
-                                            std::size_t max_points = 20000);
+                                            std::size_t max_points = 4000);
 
 }  // namespace fitbench::models
