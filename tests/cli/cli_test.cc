@@ -782,3 +782,38 @@ TEST_F(CliTest, BadInputDataFileDoesNotExist) {
   EXPECT_EQ(r.err, "fitbench: error: missing.csv: no such file\n");
   EXPECT_TRUE(files().empty());
 }
+
+// ---------------------------------------------------------------------------------------------
+// The global stage from the command line.
+
+TEST_F(CliTest, GlobalFitIsReproducibleAndReportsBasins) {
+  copy_dataset("decay_000_ipmc_water");
+  json card = read_json("decay_000_ipmc_water.json");
+  card["parameters"] = {{"y0", {{"min", 0}, {"max", 0.01}}},
+                        {"zeta", {{"min", 0}, {"max", 0.9}}},
+                        {"omega", {{"min", 1}, {"max", 500}, {"initial", 20}}},
+                        {"phi", {{"min", -4}, {"max", 4}}},
+                        {"offset", {{"min", -1e-4}, {"max", 1e-4}}}};
+  write_json("decay_000_ipmc_water.json", card);
+  const RunResult a = run({"fit", "decay_000_ipmc_water.csv", "--global", "--max-evaluations", "4000", "-o", "a.json"});
+  ASSERT_EQ(a.exit_code, 0) << a;
+  EXPECT_CONTAINS(a.err, "global: 1000 evaluations, best cost");
+  EXPECT_CONTAINS(a.out, "Basins (distinct local minima after polishing, by cost)");
+  const RunResult b = run({"fit", "decay_000_ipmc_water.csv", "--global", "--max-evaluations", "4000", "-q", "-o", "b.json"});
+  ASSERT_EQ(b.exit_code, 0) << b;
+  EXPECT_TRUE(b.err.empty()) << b.err;  // -q: no progress
+  EXPECT_EQ(read_bytes(path("a.json")), read_bytes(path("b.json")));
+  const json j = read_json("a.json");
+  EXPECT_EQ(j.at("global").at("seed"), 20261213);
+  EXPECT_EQ(j.at("global").at("method"), "crs2");
+  ASSERT_FALSE(j.at("basins").empty());
+  EXPECT_NEAR(j.at("parameters").at("omega").at("value").get<double>(), 54.0, 0.05);
+}
+
+TEST_F(CliTest, GlobalFitWithoutFiniteBoundsNamesTheParameter) {
+  copy_dataset("decay_000_ipmc_water");
+  const RunResult r = run({"fit", "decay_000_ipmc_water.csv", "--global", "-o", "out.json"});
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_CONTAINS(r.err, "fitbench: error: parameters.y0: the global stage needs finite bounds");
+  EXPECT_FALSE(fs::exists(path("out.json")));
+}
