@@ -1,7 +1,13 @@
 #include "fitbench/models/registry.h"
 
+#include <cassert>
+
 #include "fitbench/models/decay.h"
 #include "fitbench/models/drag.h"
+#include "fitbench/models/effects/decay_drift.h"
+#include "fitbench/models/effects/drag_laminar.h"
+#include "fitbench/models/effects/drag_linear.h"
+#include "fitbench/models/effects/drag_offset.h"
 
 namespace fitbench::models {
 
@@ -11,6 +17,11 @@ const Registry& Registry::instance() {
     // One line per model.
     r.add<Drag>();
     r.add<Decay>();
+    // One line per effect.
+    r.add_effect<DragOffset>();
+    r.add_effect<DragLinear>();
+    r.add_effect<DragLaminar>();
+    r.add_effect<DecayDrift>();
     return r;
   }();
   return registry;
@@ -19,6 +30,41 @@ const Registry& Registry::instance() {
 const Model* Registry::find(const std::string& name) const {
   for (const Model& m : models_) {
     if (m.spec.name == name) return &m;
+  }
+  return nullptr;
+}
+
+void Registry::add_effect(Effect effect, int declared_parameters) {
+  const Model* base = find(effect.spec.model);
+  assert(base != nullptr && "an effect of a model that is not registered (register the model first)");
+  assert(declared_parameters == static_cast<int>(effect.num_parameters()) && "kNumParameters != spec().parameters.size()");
+  assert(effect.spec.example.size() == effect.num_parameters() && "the effect's example needs one value per parameter");
+  assert(find_effect(effect.spec.model, effect.spec.name) == nullptr && "two effects of one model with the same name");
+  for ([[maybe_unused]] const auto& p : effect.spec.parameters) {
+    assert(base->parameter_index(p.name) < 0 && "an effect parameter named like a base parameter");
+    for ([[maybe_unused]] const Effect& other : effects_) {
+      if (other.spec.model != effect.spec.model) continue;
+      for ([[maybe_unused]] const auto& q : other.spec.parameters) {
+        assert(q.name != p.name && "two effects of one model share a parameter name");
+      }
+    }
+  }
+  (void)base;
+  (void)declared_parameters;
+  effects_.push_back(std::move(effect));
+}
+
+std::vector<const Effect*> Registry::effects_for(const std::string& model) const {
+  std::vector<const Effect*> out;
+  for (const Effect& e : effects_) {
+    if (e.spec.model == model) out.push_back(&e);
+  }
+  return out;
+}
+
+const Effect* Registry::find_effect(const std::string& model, const std::string& name) const {
+  for (const Effect& e : effects_) {
+    if (e.spec.model == model && e.spec.name == name) return &e;
   }
   return nullptr;
 }

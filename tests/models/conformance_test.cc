@@ -1,8 +1,13 @@
-// Runs over every registered model: residual zero at the truth, autodiff Jacobian against central
-// finite differences, and recovery of the truth from noise-free data starting from the model's own
-// initial guess (or, without one, from a perturbed start).
+// Runs over every registered model and every registered effect (as the model it extends, composed
+// with the effect at its example strength): residual zero at the truth, autodiff Jacobian against
+// central finite differences, and recovery of the truth from noise-free data starting from the
+// model's own initial guess (or, without one, and for effects, from a perturbed start). Effects also
+// nest: at their null values the extended residual equals the base model's, row by row.
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
+#include <stdexcept>
 
 #include <ceres/cost_function.h>
 #include <gtest/gtest.h>
@@ -21,9 +26,27 @@ using models::Model;
 // Noise-free observations on the model's example grid.
 models::Observations example_data(const Model& m) { return testing_support::example_dataset(m, 0.0, 1, false).data; }
 
+// A registered model by name, or "<model>+<effect>": the model composed with that effect.
+const Model& model_named(const std::string& name) {
+  static std::map<std::string, Model> composites;
+  const auto& registry = models::Registry::instance();
+  if (const Model* m = registry.find(name)) return *m;
+  auto it = composites.find(name);
+  if (it == composites.end()) {
+    const auto plus = name.find('+');
+    const Model* base = registry.find(name.substr(0, plus));
+    const models::Effect* effect = base ? registry.find_effect(base->spec.name, name.substr(plus + 1)) : nullptr;
+    if (effect == nullptr) throw std::logic_error("no model or effect " + name);
+    it = composites.emplace(name, models::compose(*base, {effect})).first;
+  }
+  return it->second;
+}
+
+bool is_effect(const std::string& name) { return name.find('+') != std::string::npos; }
+
 class ModelConformance : public testing::TestWithParam<std::string> {
  protected:
-  const Model& model() const { return *models::Registry::instance().find(GetParam()); }
+  const Model& model() const { return model_named(GetParam()); }
 };
 
 TEST_P(ModelConformance, SpecIsComplete) {
@@ -47,12 +70,18 @@ TEST_P(ModelConformance, ResidualIsZeroAtTheTruth) {
   const Model& m = model();
   const auto d = example_data(m);
   const auto& p = m.spec.example.parameters;
+  // A model's residual is exactly zero on its own predictions; an extended model's combination
+  // f_b + (f_e − f_b) rounds, so there zero means a few ulps of the output.
+  double tolerance = 0.0;
+  if (is_effect(GetParam())) {
+    for (double y : d.variable(m.spec.output.name)) tolerance = std::max(tolerance, 8 * 2.2e-16 * std::abs(y));
+  }
   for (std::size_t i = 0; i < d.size(); ++i) {
     std::unique_ptr<ceres::CostFunction> cost(m.make_cost(d, i));
     double r = 1.0;
     const double* blocks[] = {p.data()};
     ASSERT_TRUE(cost->Evaluate(blocks, &r, nullptr));
-    EXPECT_EQ(r, 0.0) << "row " << i;
+    EXPECT_LE(std::abs(r), tolerance) << "row " << i;
   }
 }
 
@@ -99,15 +128,18 @@ TEST_P(ModelConformance, RecoversTheTruthFromNoiseFreeData) {
   core::ParameterTable table;
   const auto& truth = m.spec.example.parameters;
   std::vector<double> start;
-  if (m.initial_guess) start = m.initial_guess(ds.data);
-  ASSERT_TRUE(!m.initial_guess || !start.empty()) << "the model's guess found nothing on its own example";
+  // An effect's extended model starts near the truth: from its null value the directions of an
+  // effect's other parameters can vanish (a second mode's frequency at zero amplitude).
+  const bool perturbed = is_effect(GetParam()) || !m.initial_guess;
+  if (!perturbed) start = m.initial_guess(ds.data);
+  ASSERT_TRUE(perturbed || !start.empty()) << "the model's guess found nothing on its own example";
   for (std::size_t k = 0; k < truth.size(); ++k) {
     core::Parameter p;
     p.name = m.spec.parameters[k].name;
     p.unit = core::resolve_unit(m.spec.parameters[k].unit, ds.data);
     p.lower = m.spec.parameters[k].lower;
     p.upper = m.spec.parameters[k].upper;
-    p.initial = start.empty() ? truth[k] * 1.2 + 0.01 : start[k];
+    p.initial = !start.empty() ? start[k] : is_effect(GetParam()) ? truth[k] * 1.05 : truth[k] * 1.2 + 0.01;
     p.initial = std::min(std::max(p.initial, p.lower), p.upper);
     p.value = p.initial;
     table.rows().push_back(p);
@@ -155,6 +187,90 @@ INSTANTIATE_TEST_SUITE_P(EveryRegisteredModel, ModelConformance, testing::Values
                            return names;
                          }()),
                          [](const testing::TestParamInfo<std::string>& info) { return info.param; });
+
+std::vector<std::string> effect_names() {
+  std::vector<std::string> names;
+  for (const auto& e : models::Registry::instance().all_effects()) names.push_back(e.spec.model + "+" + e.spec.name);
+  return names;
+}
+
+std::string test_name(const testing::TestParamInfo<std::string>& info) {
+  std::string s = info.param;
+  for (char& c : s) {
+    if (c == '+') c = '_';
+  }
+  return s;
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryRegisteredEffect, ModelConformance, testing::ValuesIn(effect_names()), test_name);
+
+class EffectConformance : public testing::TestWithParam<std::string> {
+ protected:
+  const models::Effect& effect() const {
+    const auto plus = GetParam().find('+');
+    return *models::Registry::instance().find_effect(GetParam().substr(0, plus), GetParam().substr(plus + 1));
+  }
+  const Model& base() const { return *models::Registry::instance().find(effect().spec.model); }
+};
+
+TEST_P(EffectConformance, SpecIsCompleteAndTheNullIsInsideTheBounds) {
+  const auto& s = effect().spec;
+  EXPECT_FALSE(s.title.empty());
+  EXPECT_FALSE(s.equation.empty());
+  EXPECT_FALSE(s.physics.empty()) << "say what the effect is physically and why its bounds";
+  ASSERT_EQ(s.example.size(), s.parameters.size());
+  for (std::size_t k = 0; k < s.parameters.size(); ++k) {
+    const auto& p = s.parameters[k];
+    EXPECT_FALSE(p.unit.empty()) << p.name;
+    EXPECT_GE(p.default_initial, p.lower) << p.name << ": null value outside the bounds";
+    EXPECT_LE(p.default_initial, p.upper) << p.name << ": null value outside the bounds";
+    EXPECT_NE(s.example[k], p.default_initial) << p.name << ": the example must show the effect";
+  }
+}
+
+// At the null the extended model is the base model, for the example and for other base values.
+TEST_P(EffectConformance, NestsTheBaseModelAtItsNullValues) {
+  const Model& b = base();
+  const Model extended = models::compose(b, {&effect()});
+  const auto d = example_data(b);
+  for (double scale : {1.0, 1.1, 0.8}) {
+    std::vector<double> pb = b.spec.example.parameters;
+    for (std::size_t k = 0; k < pb.size(); ++k) {
+      pb[k] = std::min(std::max(pb[k] * scale + (scale - 1.0) * 0.01, b.spec.parameters[k].lower), b.spec.parameters[k].upper);
+    }
+    std::vector<double> pe = pb;
+    for (double v : effect().null_values()) pe.push_back(v);
+    std::unique_ptr<ceres::CostFunction> cb(b.make_batch_cost(d)), ce(extended.make_batch_cost(d));
+    std::vector<double> rb(d.size()), re(d.size());
+    const double* bb[] = {pb.data()};
+    const double* be[] = {pe.data()};
+    ASSERT_TRUE(cb->Evaluate(bb, rb.data(), nullptr));
+    ASSERT_TRUE(ce->Evaluate(be, re.data(), nullptr));
+    double scale_r = 0.0;
+    for (double v : rb) scale_r = std::max(scale_r, std::abs(v));
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      EXPECT_NEAR(re[i], rb[i], 1e-13 * std::max(scale_r, 1e-300)) << "row " << i << ", base scale " << scale;
+    }
+  }
+}
+
+// The example strength changes the predictions visibly (by more than 1% of the output's range).
+TEST_P(EffectConformance, ExampleStrengthIsVisible) {
+  const Model& b = base();
+  const Model extended = models::compose(b, {&effect()});
+  const auto d = example_data(b);
+  std::vector<double> null_p = b.spec.example.parameters;
+  for (double v : effect().null_values()) null_p.push_back(v);
+  const auto& y = d.variable(b.spec.output.name);
+  const auto [lo, hi] = std::minmax_element(y.begin(), y.end());
+  double largest = 0.0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    largest = std::max(largest, std::abs(extended.predict(d, i, extended.spec.example.parameters) - extended.predict(d, i, null_p)));
+  }
+  EXPECT_GT(largest, 0.01 * (*hi - *lo));
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryRegisteredEffect, EffectConformance, testing::ValuesIn(effect_names()), test_name);
 
 }  // namespace
 }  // namespace fitbench

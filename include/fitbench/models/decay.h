@@ -65,6 +65,7 @@ struct Decay {
     s.reference = "000 sec. IV-B (eq. 53), eqs. 11, 18, 19 for derived quantities";
     s.inputs = {{"t", "s", "time"}};
     s.output = {"y", "", "displacement or sensor signal (any unit)"};
+    s.time_series = true;
     s.parameters = {{"y0", "{y}", 1.0, 0.0, kInf, "amplitude at t = 0"},
                     {"zeta", "1", 0.05, 0.0, 0.999, "damping ratio"},
                     {"omega", "rad/s", 1.0, 0.0, kInf, "undamped natural angular frequency"},

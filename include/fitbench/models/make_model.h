@@ -9,6 +9,7 @@
 #include <ceres/jet.h>
 
 #include "fitbench/models/model.h"
+#include "fitbench/models/residual_rows.h"
 
 namespace fitbench::models {
 
@@ -81,6 +82,9 @@ Model make_model() {
     return new ceres::AutoDiffCostFunction<M, 1, M::kNumParameters>(new M(M::observation(data, i)));
   };
   model.make_batch_cost = [](const Observations& data) -> ceres::CostFunction* { return new BatchCost<M>(data); };
+  model.make_rows = [](const Observations& data) -> std::unique_ptr<ResidualRows> {
+    return std::make_unique<ModelRows<M>>(data);
+  };
   if constexpr (detail::has_initial_guess<M>::value) {
     model.initial_guess = [](const Observations& data) { return M::initial_guess(data); };
   }

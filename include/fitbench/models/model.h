@@ -34,6 +34,8 @@ class CostFunction;
 
 namespace fitbench::models {
 
+class ResidualRows;  // residual_rows.h
+
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // A data variable of the model (a column of the data file).
@@ -81,6 +83,9 @@ struct ModelSpec {
   std::vector<ParameterSpec> parameters;
   std::vector<ConstantSpec> constants;
   ExampleSpec example;
+  // True when the (first) input is time and the rows are samples of one record: diagnostics then
+  // look for periodic residuals, and cross-validation holds out contiguous blocks of time.
+  bool time_series = false;
 };
 
 // A dataset in SI, as models see it: variables by name (all the same length) and constants.
@@ -113,6 +118,8 @@ struct Model {
   // All rows as one residual block (residual i = row i), same parameter block; what the fitting
   // layer uses. Equal, row by row, to make_cost (tests/models/conformance_test.cc checks it).
   std::function<ceres::CostFunction*(const Observations&)> make_batch_cost;
+  // All rows as a ResidualRows (values and DiffJets), what effect.h composes models from.
+  std::function<std::unique_ptr<ResidualRows>(const Observations&)> make_rows;
   // Data-driven initial values (SI, parameter order); empty function when the model has none.
   std::function<std::vector<double>(const Observations&)> initial_guess;
   // Derived quantities; returns an empty vector when the constants they need are absent.

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "fitbench/models/effect.h"
 #include "fitbench/models/make_model.h"
 #include "fitbench/models/model.h"
 
@@ -16,6 +17,13 @@ class Registry {
 
   template <typename M>
   void add() { models_.push_back(make_model<M>()); }
+  // Registers an effect of an already registered model (asserts: the model exists, the effect's
+  // name and parameter names are new for that model, kNumParameters matches the spec).
+  template <typename E>
+  void add_effect() {
+    static_assert(E::kNumParameters >= 1);
+    add_effect(make_effect<E>(), E::kNumParameters);
+  }
 
   // nullptr if there is no model called `name`.
   const Model* find(const std::string& name) const;
@@ -23,8 +31,16 @@ class Registry {
   // "drag, decay" — for messages.
   std::string names() const;
 
+  // The effects of model `model`, in registration order (empty when it has none).
+  std::vector<const Effect*> effects_for(const std::string& model) const;
+  // nullptr if `model` has no effect called `name`.
+  const Effect* find_effect(const std::string& model, const std::string& name) const;
+  const std::vector<Effect>& all_effects() const { return effects_; }
+
  private:
+  void add_effect(Effect effect, int declared_parameters);
   std::vector<Model> models_;
+  std::vector<Effect> effects_;
 };
 
 }  // namespace fitbench::models

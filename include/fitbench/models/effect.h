@@ -1,0 +1,131 @@
+#pragma once
+// Effects: named, physically meaningful extensions of a model, which `fitbench refine` tries when a
+// fit leaves structure in its residual.
+//
+// An effect is written as ONE header under include/fitbench/models/effects/ holding a plain struct:
+//     using Base = Drag;                       // the model it extends (its observation struct)
+//     static constexpr int kNumParameters = 1; // the effect's own parameters
+//     static EffectSpec spec();                // name, equation, parameters with their NULL values
+//     template <typename T>
+//     static bool residual(const Base& row, const T* base, const T* effect, T* r);
+//         // r = prediction of the EXTENDED model − observation, for one row; `base` holds the base
+//         // model's parameters (its spec order), `effect` the effect's
+// and optionally
+//     static void canonicalize(std::vector<double>& effect);  // e.g. wrap a phase of the effect
+// One line in src/models/registry.cc registers it (`registry.add_effect<DragOffset>()`); the
+// conformance test then covers it (nesting, Jacobian, recovery) with no further code.
+//
+// Nesting (checked by the conformance test): with the effect's parameters at their null values,
+// `residual` equals the base model's residual for every row and every base parameter value. The null
+// value of effect parameter k is spec().parameters[k].default_initial, and the parameters' bounds
+// encode the physics (signs, frequency bands): an effect flexible enough to imitate anything would
+// "explain" everything (notes/models.md §7).
+//
+// Physics only, like models: no weights, sigmas or solver here.
+//
+// Several effects combine by adding their deviations from the base model:
+//     f(θ_b, θ_1..θ_k) = f_b(θ_b) + Σ_e [ f_e(θ_b, θ_e) − f_b(θ_b) ]
+// which is exact for additive effects (an offset, a drift, a second mode) and first order in the
+// effects for effects that interact (two corrections of the same envelope). compose() builds that
+// model; its parameters are the base model's followed by each effect's, in order.
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "fitbench/models/model.h"
+#include "fitbench/models/residual_rows.h"
+
+namespace fitbench::models {
+
+struct EffectSpec {
+  std::string name;        // e.g. "offset"; unique among the effects of one model
+  std::string model;       // the base model's registry name, e.g. "drag"
+  std::string title;       // one line
+  std::string equation;    // plain text, in terms of the base model's prediction f
+  std::string physics;     // what it is in the experiment, and the reason for its bounds
+  // The effect's parameters. default_initial is the NULL value (the extended model equals the base
+  // model there); bounds encode the physics. Units may use "{y}" like model parameters. Names must
+  // differ from the base model's and from every other effect's of the same model.
+  std::vector<ParameterSpec> parameters;
+  // Parameters at a typical, clearly visible strength on the base model's example (SI), used by the
+  // conformance tests and `fitbench synth`-style checks.
+  std::vector<double> example;
+  // True when the extended model's cost has several minima (a frequency to find): refine then adds a
+  // global stage to the fit of this effect.
+  bool multimodal = false;
+};
+
+// An effect's extended residuals over the rows of one dataset (values and DiffJets).
+class EffectRows {
+ public:
+  virtual ~EffectRows() = default;
+  virtual bool evaluate(const double* base, const double* effect, double* r) const = 0;
+  virtual bool evaluate(const DiffJet* base, const DiffJet* effect, DiffJet* r) const = 0;
+};
+
+// The type-erased effect the registry holds. Built from an effect struct by make_effect<E>().
+struct Effect {
+  EffectSpec spec;
+  std::function<std::unique_ptr<EffectRows>(const Observations&)> make_rows;
+  // Maps the effect's parameters to their canonical representative; empty when there is none.
+  std::function<void(std::vector<double>&)> canonicalize;
+  std::size_t num_parameters() const { return spec.parameters.size(); }
+  std::vector<double> null_values() const;
+};
+
+namespace detail {
+template <typename E, typename = void>
+struct effect_has_canonicalize : std::false_type {};
+template <typename E>
+struct effect_has_canonicalize<E, std::void_t<decltype(E::canonicalize(std::declval<std::vector<double>&>()))>>
+    : std::true_type {};
+
+template <typename E>
+class EffectRowsOf final : public EffectRows {
+ public:
+  explicit EffectRowsOf(const Observations& data) {
+    rows_.reserve(data.size());
+    for (std::size_t i = 0; i < data.size(); ++i) rows_.push_back(E::Base::observation(data, i));
+  }
+  bool evaluate(const double* b, const double* e, double* r) const override { return run(b, e, r); }
+  bool evaluate(const DiffJet* b, const DiffJet* e, DiffJet* r) const override { return run(b, e, r); }
+
+ private:
+  template <typename T>
+  bool run(const T* b, const T* e, T* r) const {
+    for (std::size_t i = 0; i < rows_.size(); ++i) {
+      if (!E::residual(rows_[i], b, e, &r[i])) return false;
+    }
+    return true;
+  }
+  std::vector<typename E::Base> rows_;
+};
+}  // namespace detail
+
+// E must declare kNumParameters equal to spec().parameters.size() (asserted at registration).
+template <typename E>
+Effect make_effect() {
+  Effect effect;
+  effect.spec = E::spec();
+  effect.make_rows = [](const Observations& data) -> std::unique_ptr<EffectRows> {
+    return std::make_unique<detail::EffectRowsOf<E>>(data);
+  };
+  if constexpr (detail::effect_has_canonicalize<E>::value) {
+    effect.canonicalize = [](std::vector<double>& p) { E::canonicalize(p); };
+  }
+  return effect;
+}
+
+// The base model extended by `effects` (in order; none: a model equal to `base`). Its name is
+// "<base>+<effect>+...", its parameters the base's then each effect's, its example the base example
+// with each effect at its example strength. make_cost / make_batch_cost evaluate the combination
+// rule above with autodiff (ceres::DynamicAutoDiffCostFunction, stride kCompositeStride);
+// initial_guess is the base model's guess with the effects at their null values; derived and
+// canonicalize act on the base (and each effect's) part. The effects must belong to `base`.
+Model compose(const Model& base, const std::vector<const Effect*>& effects);
+
+}  // namespace fitbench::models
