@@ -218,8 +218,15 @@ Card read_card(const std::string& card_path, const std::string& data_path) {
     if (kind != "measured" && kind != "synthetic") {
       r.fail("provenance.kind", "must be \"measured\" or \"synthetic\" (got \"" + kind + "\")");
     }
-    if (kind == "synthetic") {
-      if (!p.contains("generator")) r.fail("provenance.generator", "missing: synthetic data must say how it was generated");
+    if (kind == "synthetic" && p.contains("truth")) {
+      // Generator, seed and true values kept in a separate file that no fit reads (datasets whose card
+      // must not give away what is in the data).
+      if (r.string(p.at("truth"), "provenance.truth").empty()) r.fail("provenance.truth", "must name a file (got \"\")");
+    } else if (kind == "synthetic") {
+      if (!p.contains("generator")) {
+        r.fail("provenance.generator",
+               "missing: synthetic data must say how it was generated (or name the file recording it in \"truth\")");
+      }
       if (!p.contains("seed")) r.fail("provenance.seed", "missing: synthetic data must record its random seed");
     }
   }

@@ -689,7 +689,18 @@ TEST_F(CardTest, ProvenanceKindMustBeAString) {
 TEST_F(CardTest, SyntheticNeedsGenerator) {
   json j = minimal_card();
   j["provenance"] = {{"kind", "synthetic"}, {"seed", 1}};
-  expect_error(j, "provenance.generator", "missing: synthetic data must say how it was generated");
+  expect_error(j, "provenance.generator",
+               "missing: synthetic data must say how it was generated (or name the file recording it in \"truth\")");
+}
+
+TEST_F(CardTest, SyntheticMayKeepGeneratorAndSeedInATruthFile) {
+  json j = minimal_card();
+  j["provenance"] = {{"kind", "synthetic"}, {"truth", "truth/x.truth.json"}};
+  EXPECT_EQ(read(j).provenance.value("truth", ""), "truth/x.truth.json");
+  j["provenance"]["truth"] = "";
+  expect_error(j, "provenance.truth", "must name a file (got \"\")");
+  j["provenance"]["truth"] = 3;
+  expect_error(j, "provenance.truth", "must be a string (got number 3)");
 }
 
 TEST_F(CardTest, SyntheticNeedsSeed) {

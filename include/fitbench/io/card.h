@@ -21,6 +21,10 @@
 //     "provenance": {"kind": "synthetic", "source": "...", "generator": "fitbench synth ...", "seed": 1}
 //   }
 //
+// Synthetic data record their generator and seed; or, when the card must not give away what the data
+// contain (datasets for `fitbench refine` with an undeclared effect), "truth": "truth/x.truth.json"
+// names the file (relative to the card) that records generator, seed and true values. No fit opens it.
+//
 // Parameter overrides are in the parameter's SI unit unless they give "unit".
 // read_card() checks the card's own rules (types, known fields, sigma > 0, min <= max, provenance);
 // rules that need the model or the data file (variable names, units' dimensions, columns present)
