@@ -25,8 +25,11 @@
 #include "fitbench/io/nist.h"
 #include "fitbench/io/units.h"
 #include "fitbench/models/registry.h"
+#include "fitbench/refine/refine.h"
+#include "fitbench/report/refine_report.h"
 #include "fitbench/report/plot.h"
 #include "fitbench/version.h"
+#include "simulate_command.h"
 
 namespace fs = std::filesystem;
 using fitbench::InputError;
@@ -141,6 +144,90 @@ int cmd_fit(const std::string& data, const std::string& card, const std::string&
   return fitbench::kExitSuccess;
 }
 
+// Renders each plot to a temporary path next to its destination; rename_all() moves them into place
+// once every output of the command succeeded (or removes them).
+struct PendingFiles {
+  std::vector<std::pair<std::string, std::string>> files;  // temporary, final
+  std::string add(const std::string& final_path) {
+    const std::string temp = final_path + ".tmp." + std::to_string(::getpid());
+    files.emplace_back(temp, final_path);
+    return temp;
+  }
+  void rename_all() {
+    for (const auto& [temp, final_path] : files) {
+      std::error_code ec;
+      fs::rename(temp, final_path, ec);
+      if (ec) throw InputError(final_path, "cannot write the file");
+    }
+    files.clear();
+  }
+  ~PendingFiles() {
+    for (const auto& f : files) {
+      std::error_code ec;
+      fs::remove(f.first, ec);
+    }
+  }
+};
+
+int cmd_refine(const std::string& data, const std::string& card, const std::string& output, const std::string& report_path,
+               const std::string& plots_dir, bool quiet, fitbench::refine::RefineOptions options) {
+  if (!plots_dir.empty() && !fitbench::report::gnuplot_available()) {
+    throw InputError(plots_dir, "gnuplot not found: install it (Debian: apt-get install gnuplot-nox) or drop --plots");
+  }
+  if (!fs::exists(data)) throw InputError(data, "no such file");
+  if (!card.empty() && !fs::exists(card)) throw InputError(card, "card not found (given with --card)");
+  if (!plots_dir.empty() && fs::exists(plots_dir) && !fs::is_directory(plots_dir)) {
+    throw InputError(plots_dir, "--plots must name a folder (it is a file)");
+  }
+  const auto [card_path, data_path] = locate(data, card);
+  const fitbench::io::Card c = fitbench::io::read_card(card_path, data_path);
+  const auto& model = find_model(c.model, "card " + c.path + ": model");
+  fitbench::core::Dataset dataset = fitbench::core::load_dataset(c, model);
+  const fitbench::core::ParameterTable table = fitbench::core::make_parameter_table(model, dataset);
+  if (model.spec.inputs.size() != 1 && !plots_dir.empty()) {
+    throw InputError(plots_dir, "plots support models with one input variable");
+  }
+  if (!quiet) options.progress = &std::cerr;
+  fitbench::refine::RefineResult r = fitbench::refine::refine(model, dataset, table, options);
+  r.provenance = fitbench::core::make_provenance(dataset, options.fit);
+  r.baseline.provenance = r.final_fit.provenance = r.provenance;
+
+  PendingFiles pending;
+  std::vector<std::string> plot_names;
+  if (!plots_dir.empty()) {
+    fs::create_directories(plots_dir);
+    const std::string stem = fs::path(c.data_path).stem().string();
+    fitbench::report::RefinePlotPaths paths;
+    const std::string names[3] = {stem + "_refine_fit.svg", stem + "_refine_residuals.svg", stem + "_refine_acf.svg"};
+    paths.fit = pending.add((fs::path(plots_dir) / names[0]).string());
+    paths.residuals = pending.add((fs::path(plots_dir) / names[1]).string());
+    paths.autocorrelation = pending.add((fs::path(plots_dir) / names[2]).string());
+    fitbench::report::plot_refine_svgs(dataset, r, paths);
+    // Links in the Markdown report are relative to the report's folder.
+    const fs::path report_dir = report_path.empty() ? fs::current_path() : fs::absolute(report_path).parent_path();
+    for (const auto& n : names) {
+      plot_names.push_back(fs::relative(fs::absolute(fs::path(plots_dir) / n), report_dir).generic_string());
+    }
+  }
+  const std::string json_text = r.to_json().dump(2) + "\n";
+  const std::string markdown = fitbench::report::refine_markdown(r, c.title.empty() ? c.data_path : c.title, plot_names);
+  pending.rename_all();
+  if (!report_path.empty()) fitbench::io::write_file_atomically(report_path, markdown);
+  if (!output.empty()) fitbench::io::write_file_atomically(output, json_text);
+  if (!quiet) {
+    std::cout << r.report();
+    if (!output.empty()) std::cout << "\nwrote " << output << "\n";
+    if (!report_path.empty()) std::cout << "wrote " << report_path << "\n";
+    if (!plots_dir.empty()) std::cout << "wrote " << plots_dir << "/ (" << plot_names.size() << " plots)\n";
+  }
+  if (!r.baseline.converged()) {
+    std::cerr << "fitbench: the baseline fit " << (r.baseline.status == fitbench::core::FitStatus::kFailed ? "failed" : "did not converge")
+              << ": " << r.baseline.solver_message << "\n";
+    return fitbench::kExitFitFailed;
+  }
+  return fitbench::kExitSuccess;
+}
+
 std::string fmt(double v, int digits = 5) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*g", digits, v);
@@ -152,7 +239,11 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
   if (!fs::is_directory(dir)) throw InputError(dir, "not a folder of datasets");
   std::vector<fs::path> cards;
   for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    if (entry.is_regular_file() && entry.path().extension() == ".json") cards.push_back(entry.path());
+    // *.truth.json files record how synthetic data were generated and what is in them; they are not
+    // cards, and no fit reads them.
+    const std::string name = entry.path().filename().string();
+    const bool truth_file = name.size() > 11 && name.compare(name.size() - 11, 11, ".truth.json") == 0;
+    if (entry.is_regular_file() && entry.path().extension() == ".json" && !truth_file) cards.push_back(entry.path());
   }
   std::sort(cards.begin(), cards.end());
   if (cards.empty()) throw InputError(dir, "no dataset cards (*.json) found");
@@ -543,6 +634,26 @@ int main(int argc, char** argv) {
   bench->add_option("--repeat", bench_repeat, "fits per problem (median time)")->capture_default_str()->check(CLI::Range(1, 100000));
   bench->add_option("--seeds", bench_seeds, "seeds of the global-stage comparison")->capture_default_str()->check(CLI::Range(1, 100000));
 
+  std::string refine_data, refine_card, refine_output, refine_report, refine_plots;
+  bool refine_quiet = false;
+  fitbench::refine::RefineOptions refine_options;
+  auto* refine = app.add_subcommand(
+      "refine", "fit, trace structure left in the residual to a missing physical effect, add it, report before/after");
+  refine->add_option("DATA", refine_data, "data file (its card is DATA with extension .json) or a card naming its data")
+      ->required();
+  refine->add_option("--card", refine_card, "card file (default: DATA with extension .json)");
+  refine->add_option("-o,--output", refine_output, "write the JSON (baseline, final, candidates, before/after, verdict) here");
+  refine->add_option("--report", refine_report, "write a Markdown report here");
+  refine->add_option("--plots", refine_plots, "write SVG plots into this folder (fit, residuals, autocorrelation); needs gnuplot");
+  refine->add_option("--max-effects", refine_options.max_effects, "effects added at most")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 20));
+  refine->add_option("--alpha", refine_options.alpha, "family significance level of one round's acceptance test")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-12, 0.5));
+  refine->add_flag("-q,--quiet", refine_quiet, "no report on stdout, no progress on stderr");
+  add_solver_options(refine);
+
   bool models_json = false;
   auto* models = app.add_subcommand("models", "list the models: variables, parameters, constants and units");
   models->add_flag("--json", models_json, "as JSON");
@@ -564,6 +675,8 @@ int main(int argc, char** argv) {
   synth->add_option("--output-unit", synth_options.output_unit, "SI unit of a free-dimension output (e.g. m, V)");
   synth->add_option("--title", synth_title, "card title");
   synth->add_option("--source", synth_source, "what the data imitates (recorded in the card)");
+
+  auto* simulate = fitbench::cli::add_simulate_command(app);
 
   // A misspelt command deserves better than CLI11's "A subcommand is required".
   if (argc > 1 && argv[1][0] != '-') {
@@ -593,7 +706,12 @@ int main(int argc, char** argv) {
       return cmd_fit(data, card, output, plot, quiet, fit_options, use_global ? &global_options : nullptr);
     }
     if (*run) return cmd_run(run_dir, run_out, fit_options);
+    if (*refine) {
+      refine_options.fit = fit_options;
+      return cmd_refine(refine_data, refine_card, refine_output, refine_report, refine_plots, refine_quiet, refine_options);
+    }
     if (*models) return cmd_models(models_json);
+    if (*simulate) return fitbench::cli::run_simulate_command();
     if (*nist) return cmd_nist(nist_dir, nist_out, fit_options);
     if (*bench) return cmd_bench(bench_nist, bench_datasets, bench_repeat, bench_seeds, fit_options);
     if (*synth) {

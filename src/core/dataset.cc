@@ -47,11 +47,25 @@ std::vector<double> ParameterTable::initial_values() const {
 }
 
 std::string resolve_unit(const std::string& unit, const models::Observations& data) {
-  if (unit.size() > 2 && unit.front() == '{' && unit.back() == '}') {
-    const auto it = data.units.find(unit.substr(1, unit.size() - 2));
-    if (it != data.units.end()) return it->second;
+  // Every "{var}" inside the unit becomes the SI unit of variable var ("{y}/s" with y in m: "m/s").
+  std::string out;
+  std::size_t pos = 0;
+  while (pos < unit.size()) {
+    const std::size_t open = unit.find('{', pos);
+    const std::size_t close = open == std::string::npos ? std::string::npos : unit.find('}', open);
+    if (close == std::string::npos) {
+      out += unit.substr(pos);
+      break;
+    }
+    out += unit.substr(pos, open - pos);
+    const auto it = data.units.find(unit.substr(open + 1, close - open - 1));
+    const std::string si = it != data.units.end() ? it->second : unit.substr(open, close - open + 1);
+    // A compound unit ("m.s") inside a product or quotient needs parentheses ("1/(m.s)").
+    const bool bare = si.find_first_of("./ ") == std::string::npos || unit == unit.substr(open, close - open + 1);
+    out += bare ? si : "(" + si + ")";
+    pos = close + 1;
   }
-  return unit;
+  return out;
 }
 
 Dataset load_dataset(const io::Card& card, const models::Model& model) {

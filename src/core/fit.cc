@@ -248,11 +248,19 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
   m.rmse = std::sqrt(m.ssr / n);
   m.r2 = sst > 0.0 ? 1.0 - m.ssr / sst : std::numeric_limits<double>::quiet_NaN();
   m.reduced_chi2 = m.dof > 0 ? m.chi2 / static_cast<double>(m.dof) : std::numeric_limits<double>::quiet_NaN();
-  const double log_term = n * std::log(std::max(m.chi2, std::numeric_limits<double>::min()) / n);
+  // −2 ln L up to a constant: χ² when the card gives the sigma, n ln(SSR/n) when the variance is
+  // estimated (profiled out). The likelihood-ratio test of refine uses the same two forms.
+  const double log_term = m.weighted ? m.chi2 : n * std::log(std::max(m.chi2, std::numeric_limits<double>::min()) / n);
   m.aic = log_term + 2.0 * k;
   m.aicc = (n - k - 1.0) > 0.0 ? m.aic + 2.0 * k * (k + 1.0) / (n - k - 1.0) : std::numeric_limits<double>::quiet_NaN();
   m.bic = log_term + k * std::log(n);
   if (!std::isfinite(m.ssr)) result.status = FitStatus::kFailed;
+  if (result.status != FitStatus::kFailed) {
+    const auto& x = ds.data.variable(model.spec.inputs.front().name);
+    std::vector<double> fitted(m.n);
+    for (std::size_t i = 0; i < m.n; ++i) fitted[i] = y[i] + result.residuals[i];
+    result.diagnostics = diagnostics::diagnose(result.residuals, x, fitted, model.spec.time_series);
+  }
 
   // Parameters.
   for (std::size_t k2 = 0; k2 < P; ++k2) {
@@ -307,34 +315,27 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
       result.covariance_message = "covariance not reported: no degrees of freedom left (n = k) and no sigma in the card";
       result.warnings.push_back(result.covariance_message);
     } else {
-      ceres::Covariance::Options co;
-      co.algorithm_type = ceres::DENSE_SVD;
-      co.min_reciprocal_condition_number = 1e-14;
-      co.num_threads = 1;
-      ceres::Covariance covariance(co);
-      std::vector<std::pair<const double*, const double*>> blocks = {{p.data(), p.data()}};
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> full(P, P);
-      if (covariance.Compute(blocks, &problem) && covariance.GetCovarianceBlock(p.data(), p.data(), full.data())) {
-        // Ceres' (JᵀJ)⁻¹ is of the unweighted problem: × σ² with a known sigma, × the residual
-        // variance s² = ssr/dof without one.
-        const double scale = m.weighted ? 1.0 / weight : m.reduced_chi2;
-        const Eigen::Index F = static_cast<Eigen::Index>(free_index.size());
-        result.covariance.resize(F, F);
-        for (Eigen::Index a = 0; a < F; ++a) {
-          for (Eigen::Index b = 0; b < F; ++b) result.covariance(a, b) = scale * full(free_index[a], free_index[b]);
+      // C = (JᵀWJ)⁻¹ from the SVD of the column-normalised weighted Jacobian Js = J D⁻¹ (D = column
+      // norms): C = D⁻¹ V S⁻² Vᵀ D⁻¹, well conditioned whenever the parameters are identifiable, however
+      // differently they are scaled (Ceres' covariance works on the unscaled JᵀJ and refuses those).
+      // × the residual variance s² = ssr/dof when there is no sigma (J is then unweighted).
+      Eigen::VectorXd norms(Js.cols());
+      for (Eigen::Index c = 0; c < J.cols(); ++c) norms(c) = J.col(c).norm();
+      const Eigen::VectorXd inv_s2 = s.array().square().inverse();
+      const Eigen::MatrixXd Vs = norms.cwiseInverse().asDiagonal() * svd.matrixV();
+      const double scale = m.weighted ? 1.0 : m.reduced_chi2;
+      result.covariance = scale * (Vs * inv_s2.asDiagonal() * Vs.transpose());
+      result.covariance = 0.5 * (result.covariance + result.covariance.transpose()).eval();
+      const Eigen::Index F = result.covariance.rows();
+      result.correlation = result.covariance;
+      for (Eigen::Index a = 0; a < F; ++a) {
+        for (Eigen::Index b = 0; b < F; ++b) {
+          result.correlation(a, b) /= std::sqrt(result.covariance(a, a) * result.covariance(b, b));
         }
-        // Ceres' block is symmetric only to rounding; report an exactly symmetric matrix.
-        result.covariance = 0.5 * (result.covariance + result.covariance.transpose()).eval();
-        result.correlation = result.covariance;
-        for (Eigen::Index a = 0; a < F; ++a) {
-          for (Eigen::Index b = 0; b < F; ++b) {
-            result.correlation(a, b) /= std::sqrt(result.covariance(a, a) * result.covariance(b, b));
-          }
-        }
-        result.covariance_available = result.covariance.allFinite();
       }
+      result.covariance_available = result.covariance.allFinite() && F > 0;
       if (!result.covariance_available) {
-        result.covariance_message = "covariance not reported: Ceres could not invert the normal matrix";
+        result.covariance_message = "covariance not reported: the normal matrix could not be inverted";
         result.warnings.push_back(result.covariance_message);
       }
     }

@@ -100,6 +100,7 @@ json FitResult::to_json() const {
                             {"description", d.description}};
   }
   j["derived"] = derived_json;
+  j["diagnostics"] = diagnostics ? diagnostics->to_json() : json(nullptr);
   j["warnings"] = warnings;
   j["provenance"] = provenance;
   return j;
@@ -155,6 +156,7 @@ std::string FitResult::report() const {
     << output_unit << ", R^2 " << fmt(metrics.r2, 8)
     << ", reduced chi^2 " << fmt(metrics.reduced_chi2) << "\n";
   o << "  AICc " << fmt(metrics.aicc, 8) << ", BIC " << fmt(metrics.bic, 8) << "\n";
+  if (diagnostics) o << "\nResidual diagnostics\n" << diagnostics->report();
   if (!warnings.empty()) {
     o << "\nWarnings\n";
     for (const auto& w : warnings) o << "  - " << w << "\n";

@@ -4,7 +4,10 @@
 
 #include "fitbench/models/decay.h"
 #include "fitbench/models/drag.h"
+#include "fitbench/models/effects/decay_coulomb_friction.h"
 #include "fitbench/models/effects/decay_drift.h"
+#include "fitbench/models/effects/decay_quadratic_damping.h"
+#include "fitbench/models/effects/decay_second_mode.h"
 #include "fitbench/models/effects/drag_laminar.h"
 #include "fitbench/models/effects/drag_linear.h"
 #include "fitbench/models/effects/drag_offset.h"
@@ -22,6 +25,9 @@ const Registry& Registry::instance() {
     r.add_effect<DragLinear>();
     r.add_effect<DragLaminar>();
     r.add_effect<DecayDrift>();
+    r.add_effect<DecayQuadraticDamping>();
+    r.add_effect<DecayCoulombFriction>();
+    r.add_effect<DecaySecondMode>();
     return r;
   }();
   return registry;

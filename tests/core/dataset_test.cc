@@ -608,6 +608,12 @@ TEST_F(DatasetTest, ResolveUnit) {
   EXPECT_EQ(resolve_unit("{z}", d), "{z}");
   EXPECT_EQ(resolve_unit("rad/s", d), "rad/s");
   EXPECT_EQ(resolve_unit("{}", d), "{}");
+  EXPECT_EQ(resolve_unit("{y}/s", d), "V/s");
+  EXPECT_EQ(resolve_unit("1/{y}", d), "1/V");
+  d.units["x"] = "kg.m";
+  EXPECT_EQ(resolve_unit("1/{x}", d), "1/(kg.m)");
+  EXPECT_EQ(resolve_unit("{x}", d), "kg.m");
+  EXPECT_EQ(resolve_unit("{y}.{x}", d), "V.(kg.m)");
 }
 
 }  // namespace

@@ -207,7 +207,7 @@ TEST(FitResultJson, HasExactlyTheDocumentedKeys) {
   // README.md, "The parameter JSON".
   const json j = decay_fit().to_json();
   EXPECT_EQ(keys(j), (std::set<std::string>{"fitbench_version", "model", "title", "status", "solver", "parameters",
-                                            "covariance", "metrics", "derived", "warnings", "provenance"}));
+                                            "covariance", "metrics", "derived", "diagnostics", "warnings", "provenance"}));
   EXPECT_EQ(keys(j["solver"]),
             (std::set<std::string>{"message", "iterations", "residual_evaluations", "jacobian_evaluations", "settings"}));
   EXPECT_EQ(keys(j["parameters"]), (std::set<std::string>{"y0", "zeta", "omega", "phi", "offset"}));
@@ -226,6 +226,16 @@ TEST(FitResultJson, HasExactlyTheDocumentedKeys) {
   for (const auto& [name, d] : j["derived"].items()) {
     EXPECT_EQ(keys(d), (std::set<std::string>{"value", "stderr", "unit", "description"})) << name;
   }
+  // Residual diagnostics of the fit, each test with its statistic and p-value, and the verdict.
+  ASSERT_TRUE(j["diagnostics"].is_object());
+  for (const char* test : {"runs", "ljung_box", "durbin_watson", "normality", "heteroscedasticity_input",
+                           "heteroscedasticity_fitted", "spectral_peak"}) {
+    ASSERT_TRUE(j["diagnostics"]["tests"].contains(test)) << test;
+    EXPECT_TRUE(j["diagnostics"]["tests"][test].contains("statistic")) << test;
+    EXPECT_TRUE(j["diagnostics"]["tests"][test].contains("p_value")) << test;
+  }
+  EXPECT_TRUE(j["diagnostics"]["white"].is_boolean());
+  EXPECT_TRUE(j["diagnostics"]["verdict"].is_string());
   EXPECT_TRUE(j["warnings"].is_array());
   EXPECT_TRUE(j["provenance"].is_object());
 }

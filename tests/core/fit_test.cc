@@ -84,6 +84,13 @@ TEST(Fit, StatisticsFollowTheirDefinitions) {
   EXPECT_DOUBLE_EQ(r.metrics.reduced_chi2, ssr / 11);
   EXPECT_NEAR(r.metrics.aicc, n * std::log(ssr / n) + 2 * k + 2 * k * (k + 1) / (n - k - 1), 1e-9);
   EXPECT_NEAR(r.metrics.bic, n * std::log(ssr / n) + k * std::log(n), 1e-9);
+  // With the sigma known, −2 ln L is chi² (up to a constant).
+  Dataset known = noisy_example(m, 1e-4, 5, true, m.spec.example.parameters);
+  const FitResult rk = fit(m, known, table_from_guess(m, known));
+  ASSERT_TRUE(rk.converged());
+  EXPECT_NEAR(rk.metrics.aicc, rk.metrics.chi2 + 2 * k + 2 * k * (k + 1) / (n - k - 1), 1e-9);
+  EXPECT_NEAR(rk.metrics.bic, rk.metrics.chi2 + k * std::log(n), 1e-9);
+  EXPECT_NEAR(rk.metrics.chi2, rk.metrics.ssr / 1e-8, 1e-9 * rk.metrics.chi2);
   // One linear parameter: the covariance has the closed form s² / Σ q².
   const auto& U = ds.data.variable("U");
   double sq = 0.0;

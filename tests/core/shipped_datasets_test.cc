@@ -23,7 +23,9 @@ std::vector<std::string> synthetic_cards() {
     if (e.path().extension() != ".json") continue;
     std::ifstream in(e.path());
     const auto j = nlohmann::json::parse(in);
-    if (j.contains("provenance") && j["provenance"].value("kind", "") == "synthetic") {
+    // Cards whose truth is kept in a separate file (the undeclared-effect datasets) are checked by
+    // tests/sim/scenarios_test.cc and tests/refine/refine_datasets_test.cc.
+    if (j.contains("provenance") && j["provenance"].value("kind", "") == "synthetic" && !j["provenance"].contains("truth")) {
       names.push_back(e.path().stem().string());
     }
   }

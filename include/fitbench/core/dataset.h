@@ -44,7 +44,9 @@ Dataset load_dataset(const io::Card& card, const models::Model& model);
 // Adds a warning to `dataset` when the model has a guess but it found nothing to start from.
 ParameterTable make_parameter_table(const models::Model& model, Dataset& dataset);
 
-// Resolves "{y}"-style placeholders in a parameter unit with the dataset's SI units.
+// Resolves "{y}"-style placeholders in a parameter unit with the dataset's SI units, also inside a
+// compound unit: "{y}/s" -> "m/s"; a compound SI unit is parenthesised there ("1/{y}" with y in
+// kg.m: "1/(kg.m)"). Unknown placeholders stay as they are.
 std::string resolve_unit(const std::string& unit, const models::Observations& data);
 
 }  // namespace fitbench::core

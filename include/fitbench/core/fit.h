@@ -42,11 +42,18 @@
 //   ssr   = Σ r_i²,  chi2 = Σ w_i r_i²,  n rows, k free parameters, dof = n − k
 //   rmse  = √(ssr/n) [output unit]           r2 = 1 − ssr / Σ (y_i − ȳ)²
 //   reduced_chi2 = chi2/dof                  (≈ 1 when the sigma is right; without sigma: the residual variance)
-//   aic   = n ln(chi2/n) + 2k,  aicc = aic + 2k(k+1)/(n−k−1),  bic = n ln(chi2/n) + k ln n
-//   covariance: Ceres' (JᵀWJ)⁻¹ at the solution, multiplied by reduced_chi2 when there is no sigma;
+//   aic   = D + 2k,  aicc = aic + 2k(k+1)/(n−k−1),  bic = D + k ln n, with D = −2 ln L + const:
+//   D = chi2 when the card gives the sigma (known variance), D = n ln(ssr/n) otherwise (variance
+//   estimated by maximum likelihood)
+//   covariance: (JᵀWJ)⁻¹ at the solution (from the SVD of the column-normalised Jacobian, so that
+//   parameters of very different scales do not make it look singular), multiplied by reduced_chi2
+//   when there is no sigma;
 //   stderr = √diag, ci95 = value ± q·stderr with q the 97.5% quantile of Student's t with dof degrees
 //   of freedom when the variance was estimated from the residuals, of the normal distribution
 //   (1.96) when the card gave the sigma (Boost.Math).
+// Residual diagnostics of every fit that did not fail: runs, Ljung–Box, Durbin–Watson, normality,
+// heteroscedasticity against the input and the fitted value, and for time series the dominant
+// residual frequency, each with statistic and p-value, and a one-line verdict (diagnostics/residuals.h).
 // Identifiability: the singular values of the weighted Jacobian with unit-norm columns. When the
 // reciprocal condition number falls below kMinReciprocalCondition, the covariance is NOT reported;
 // instead the parameters that dominate the near-null directions are named as not identifiable.
@@ -65,6 +72,7 @@
 
 #include "fitbench/core/dataset.h"
 #include "fitbench/core/parameter_table.h"
+#include "fitbench/diagnostics/residuals.h"
 #include "fitbench/models/model.h"
 
 namespace fitbench::core {
@@ -132,6 +140,9 @@ struct FitResult {
 
   FitMetrics metrics;
   std::vector<double> residuals;        // prediction − observation, SI, per row
+  // Residual diagnostics (diagnostics/residuals.h) against the model's first input, absent when the
+  // fit failed or left non-finite residuals.
+  std::optional<diagnostics::ResidualDiagnostics> diagnostics;
   std::vector<DerivedEstimate> derived;
   std::vector<std::string> warnings;
   nlohmann::json provenance = nlohmann::json::object();

@@ -50,7 +50,8 @@
 //   normality (informative)  D'Agostino–Pearson K² = Z_s² + Z_k², where Z_s is D'Agostino's (1970)
 //     normalising transform of the sample skewness √b₁ = m₃/m₂^{3/2} and Z_k the Anscombe–Glynn
 //     (1983) transform of the sample kurtosis b₂ = m₄/m₂² (m_j = central moments with divisor n);
-//     the same formulas as scipy.stats.normaltest. Null: chi-square with 2 degrees of freedom,
+//     the same formulas as scipy.stats.normaltest (except that a skewness of exactly 0 gives Z_s = 0,
+//     where SciPy substitutes 1 for the transformed value). Null: chi-square with 2 degrees of freedom,
 //     p = exp(−K²/2). Detects skewed, heavy-tailed or light-tailed noise: least squares is then
 //     not maximum likelihood, and intervals that assume normality are off. Not applicable for
 //     n < 20 (the kurtosis transform is not accurate below) or a constant residual.
@@ -65,7 +66,7 @@
 //   spectral_peak (structure, time series only; otherwise not applicable, detail "not a time
 //     series")  Periodogram of the mean-removed residual x against time (the input, in seconds).
 //     Uniform sampling (every step within 1e-6 relative of (t_max − t_min)/(n − 1)): the DFT of all
-//     n rows (radix-2 FFT, Bluestein's chirp-z for other lengths: O(n log n)), periodogram
+//     n rows (for even n via a complex transform of half the length; see Cost below), periodogram
 //     I_k = |X_k|²/n at the Fourier frequencies f_k = k/(n Δt), k = 1..m, m = ⌊(n − 1)/2⌋ (zero and
 //     Nyquist excluded). Fisher's (1929) g = max I_k / Σ I_k, exact null for Gaussian white noise:
 //       P(g > x) = Σ_{j=1..⌊1/x⌋} (−1)^{j−1} C(m, j) (1 − j x)^{m−1},
@@ -76,10 +77,13 @@
 //     Non-uniform sampling: the Lomb–Scargle periodogram normalised by the sample variance
 //     (Horne & Baliunas 1986), z(f) = [ (Σ x c)²/Σ c² + (Σ x s)²/Σ s² ] / (2 s²), c, s = cos, sin of
 //     2πf (t − τ) with Scargle's time offset τ, on at most options.max_points rows (evenly
-//     subsampled by index when there are more), at M frequencies f_k = k/(n' Δt̄), k = 1..M,
-//     M = ⌊(n' − 1)/2⌋, n' = rows used, Δt̄ = their mean spacing (the same grid as the uniform case).
-//     False-alarm probability of the highest peak z: p = 1 − (1 − e^{−z})^M, which treats the M
-//     frequencies as independent (close to true for this grid; approximate). statistic = z.
+//     subsampled by index when there are more), at the frequencies f_j = j/(4 n' Δt̄),
+//     j = 4, 5, ..., 4m (n' = rows used, Δt̄ = their mean spacing, m = ⌊(n' − 1)/2⌋): the Fourier
+//     frequencies of the uniform case, oversampled 4 times, so that a tone between two of them
+//     keeps about 95% of its power or more (at the Fourier spacing it could lose 60%). False-alarm
+//     probability of the highest peak z: p = 1 − (1 − e^{−z})^M, M = 4m − 3 frequencies tried,
+//     which treats them as independent: an approximation, conservative for the oversampled grid
+//     (about m of them are independent). statistic = z.
 //     Either way: dominant_frequency_hz = the peak's frequency, refined between grid frequencies
 //     (uniform: Jacobsen's three-bin estimator with Candan's correction; non-uniform: the highest of
 //     41 Lomb–Scargle evaluations within ±1 grid step, then a parabola); dominant_power_fraction =
@@ -88,7 +92,8 @@
 //     cycle per record) is reported as a slow drift, not an oscillation. Detects a periodic signal
 //     left in the residual: an unmodelled vibration, mains pickup, a wrong frequency in the model.
 //     Not applicable for n < 8, all rows at the same time, or a constant residual.
-//     Cost: uniform O(n log n) (1e6 rows in well under a second); non-uniform O(max_points²).
+//     Cost: uniform O(n log n) (mixed-radix FFT for lengths whose prime factors are ≤ 31, else
+//     Bluestein; n = 1e6 in about 0.3 s on 2 cores); non-uniform O(max_points²) (4000: ~0.1 s).
 //
 // `autocorrelation` holds ρ_0..ρ_L for plots, L = min(max(h, 20), n − 1) (ρ_0 = 1); empty when the
 // residual is constant or n < 2. Cost O(n L).
@@ -116,7 +121,8 @@ struct TestResult {
   double p_value = std::numeric_limits<double>::quiet_NaN();
   double level = std::numeric_limits<double>::quiet_NaN();  // the level it is judged at (see above)
   bool rejects = false;                                     // applicable and p_value < level
-  std::string detail;  // one line, e.g. "9 runs, 15.2 expected: too few (residuals cluster)"
+  std::string detail;  // one line, e.g. "9 runs, 15.2 expected (11 +, 17 -): too few, residuals cluster
+                       // (systematic misfit)"; a rejecting test's detail ends with ": <what it means>"
 };
 
 struct DiagnosticsOptions {
@@ -138,7 +144,7 @@ struct ResidualDiagnostics {
   bool white = true;                    // no structure test rejects
   // One line: "white: <the structure tests' p-values and level>" or "structured: <each rejecting
   // test and what it means>", e.g. "structured: autocorrelated (Ljung-Box p = 3e-12, lag-1
-  // autocorrelation 0.52), periodic at 54.1 Hz (p = 1e-20)".
+  // autocorrelation 0.52), periodic at 54.1 Hz (p = 1e-20, 12% of the variance)".
   std::string verdict;
   // One line on the noise model: "variance grows with the input (Breusch-Pagan p = 2e-05)",
   // "variance shrinks with the fitted value (...)", "non-normal: heavy-tailed (...)", joined by

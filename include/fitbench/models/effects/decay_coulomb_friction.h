@@ -1,0 +1,177 @@
+#pragma once
+// Effect `coulomb_friction` of model `decay`: dry (Coulomb) friction in the clamp or pivot.
+//
+// Equation of motion (x = y − offset, Δ = F_c / k the friction force over the stiffness):
+//     x'' + 2ζω x' + ω² x = −ω² Δ sign(x'),     sticking for good when, at a velocity zero, |x| ≤ Δ
+// EXACT piecewise solution (no envelope approximation: ../shared/notes/models.md §7 found that a
+// linear-envelope closed form leaves about 2 % excess RMSE against ODE data). Between two velocity
+// zeros x' keeps its sign s, and the motion is the linearly damped oscillation about the shifted
+// equilibrium −sΔ. With σ = ζω, ω_d = ω√(1−ζ²), ψ = atan2(σ, ω_d), r = e^{−σπ/ω_d}:
+//   velocity zeros: t_m = (mπ − φ − ψ)/ω_d (those of the base model), spaced π/ω_d; t_1 is the first
+//                   one after t = 0 (0 < t_1 ≤ π/ω_d), and segment j ≥ 1 starts at T_j = t_1 + (j−1)π/ω_d;
+//   segment 0 (t ≤ t_1, including every t < 0):
+//       y = offset + c0 + y0 e^{−σt} cos(ω_d t + φ),  c0 = −Δ sign(D1),  D1 = y0 e^{−σ t_1} cos(ω_d t_1 + φ)
+//       (the motion runs towards the excursion D1, so friction pushes the other way);
+//   segment j ≥ 1 (T_j < t ≤ T_{j+1}), starting at rest, τ = t − T_j:
+//       y = offset + c_j + B_j e^{−στ} (cos ω_d τ + (σ/ω_d) sin ω_d τ),  c_j = Δ sign(B_j),
+//       |B_1| = |D1| − 2Δ,  |B_j| = |B_{j−1}| r − 2Δ, signs alternating (sign B_j = sign(D1) (−1)^{j−1}),
+//       closed form |B_j| = |B_1| r^{j−1} − 2Δ (1 − r^{j−1})/(1 − r)   ((1 − r^n)/(1 − r) → n at ζ = 0);
+//   sticking: the first j with |B_j| ≤ 0 (i.e. |x(T_j)| ≤ Δ); from T_j on y = offset + x(T_j),
+//       x(T_j) = sign(B_j) (Δ + |B_j|) (valid whether or not the mass sticks there).
+// Since the base model itself is sign(B_j) |D1| r^{j−1} g(τ) on segment j (g(τ) = e^{−στ}(cos ω_d τ +
+// (σ/ω_d) sin ω_d τ), at rest at every T_j), a moving row is evaluated as the equivalent
+//       y = f(t) + sign(B_j) Δ (1 − 2 g(τ) (1 − r^j)/(1 − r))      (segment 0: f(t) − sign(D1) Δ),
+// f the base prediction: exactly linear in Δ and bit-for-bit the base model at Δ = 0.
+// Every row is evaluated in closed form: the segment index and the sticking segment (a binary search
+// over the monotone |B_j|, at most log2(j) steps) come from the scalar parts of the Jets, the
+// derivatives flow through the rest. y is continuous and, across segment boundaries, continuously
+// differentiable in t and in the parameters (both sides have x' = 0 there); at the onset of sticking
+// the parameter derivatives have a kink (the physics: a stuck mass no longer feels ω or ζ).
+//
+// Parameterisation: segment 0 is exactly the base model shifted by c0, so at Δ = 0 the effect IS the
+// base model for every parameter value, and the motion before t = 0 is not re-checked for sticking
+// (the record is assumed to show a moving mass at t = 0). Because c_j and B_j are linear in Δ, the
+// derivative ∂y/∂Δ at Δ = 0+ exists (one-sided; the bounds stop at 0, and no row sticks for small
+// enough Δ): −sign(D1) on segment 0 and sign(B_j)(1 − 2 g(τ)(1 − r^j)/(1 − r)) on segment j, so the
+// score test at the null is well defined.
+// A ring-down released from rest at x(0) = X0 > Δ has φ = −ψ and y0 = (X0 − Δ)/cos ψ.
+// Checked against an RK4 integration of the equation of motion with event location of the velocity
+// zeros and the stick test (tests/models/effects/decay_effects_test.cc): agreement within 1e-10 X0
+// for a decay that sticks within the record, a lightly damped one, ζ = 0, and a record whose time
+// axis starts at 2.5 s (43 half cycles after t_1).
+//
+// Parameters:  0  Delta  Δ = F_c/k, friction force over stiffness (half-width of the dead band)  [{y}]
+//                        null 0, bounds [0, ∞)
+// Why the bounds: dry friction always opposes the motion and its magnitude is ≥ 0; a negative Δ
+// would feed energy in.
+// Reference: ../shared/notes/models.md §2 (Coulomb/clamp friction) and §7.
+#include <cmath>
+
+#include <ceres/jet.h>
+
+#include "fitbench/models/decay.h"
+#include "fitbench/models/effect.h"
+
+namespace fitbench::models {
+
+struct DecayCoulombFriction {
+  using Base = Decay;
+  static constexpr int kNumParameters = 1;
+
+  template <typename T>
+  static bool residual(const Decay& row, const T* base, const T* effect, T* r) {
+    using std::atan2;
+    using std::cos;
+    using std::exp;
+    using std::sin;
+    using std::sqrt;
+    constexpr double kPi = 3.14159265358979323846;
+    const T& y0 = base[0];
+    const T& zeta = base[1];
+    const T& omega = base[2];
+    const T& phi = base[3];
+    const T& offset = base[4];
+    const T& delta = effect[0];
+    const double t = row.t_s;
+
+    const T sigma = zeta * omega;
+    const T omega_d = omega * sqrt(1.0 - zeta * zeta);
+    const T psi = atan2(sigma, omega_d);
+    // Divisions are written x * (1.0 / y): a Jet divides by multiplying with the reciprocal, and the
+    // value must not depend on whether derivatives are asked for (batch and row costs agree bitwise).
+    const T half_period = kPi / omega_d;
+    // First velocity zero after t = 0.
+    const double m0 = std::floor((scalar(phi) + scalar(psi)) / kPi) + 1.0;
+    T t1 = (m0 * kPi - phi - psi) * (1.0 / omega_d);
+    if (!(scalar(t1) > 0.0)) t1 += half_period;  // rounding at (φ + ψ)/π close to an integer
+    const T d1 = y0 * exp(-sigma * t1) * cos(omega_d * t1 + phi);
+    const double s1 = sign(scalar(d1));
+
+    // While moving, y is the base model plus a correction linear in Δ (so that Δ = 0 reproduces the
+    // base model bit for bit): on segment j the base model is sign(B_j) |D1| r^{j−1} g(τ), and
+    // |B_j| − |D1| r^{j−1} = −2Δ (1 − r^j)/(1 − r), hence
+    //     y = f(t) + sign(B_j) Δ (1 − 2 (1 − r^j)/(1 − r) g(τ)),   (segment 0: f(t) − sign(D1) Δ).
+    if (t <= scalar(t1)) {  // segment 0: the base model about the shifted equilibrium c0
+      r[0] = y0 * exp(-zeta * omega * t) * cos(omega_d * t + phi) + offset - row.y;
+      r[0] += -s1 * delta;
+      return true;
+    }
+
+    const T q = sigma * half_period;        // r = e^{−q}
+    const T beta1 = s1 * d1 - 2.0 * delta;  // |B_1|
+    const double j = 1.0 + std::floor((t - scalar(t1)) / scalar(half_period));
+    if (scalar(amplitude(beta1, q, delta, j)) > 0.0) {  // moving in segment j
+      const T tau = t - (t1 + (j - 1.0) * half_period);
+      const T shape = exp(-sigma * tau) * (cos(omega_d * tau) + sigma * (1.0 / omega_d) * sin(omega_d * tau));
+      r[0] = y0 * exp(-zeta * omega * t) * cos(omega_d * t + phi) + offset - row.y;
+      r[0] += segment_sign(s1, j) * delta * (1.0 - 2.0 * geometric(q, j) * shape);
+      return true;
+    }
+    // Stuck: the first segment whose |B| ≤ 0 (|B_j| decreases with j; |B_1| + 2Δ/(1 − r) = |D1| ≥ 0).
+    const double b1 = scalar(beta1), qs = scalar(q), ds = scalar(delta);
+    double lo = 1.0, hi = j;  // amplitude(hi) <= 0
+    while (lo < hi) {
+      const double mid = std::floor(0.5 * (lo + hi));
+      if (amplitude(b1, qs, ds, mid) <= 0.0) {
+        hi = mid;
+      } else {
+        lo = mid + 1.0;
+      }
+    }
+    r[0] = offset + segment_sign(s1, hi) * (delta + amplitude(beta1, q, delta, hi)) - row.y;
+    return true;
+  }
+
+  static EffectSpec spec() {
+    EffectSpec s;
+    s.name = "coulomb_friction";
+    s.model = "decay";
+    s.title = "Coulomb (dry) friction in the clamp, exact stick-slip solution";
+    s.equation =
+        "x'' + 2 zeta omega x' + omega^2 x = -omega^2 Delta sign(x') (x = y - offset), sticking at a velocity "
+        "zero with |x| <= Delta; exact piecewise solution anchored to the base model before the first "
+        "velocity zero t1 > 0";
+    s.physics =
+        "dry friction of a clamp or pivot: a constant force F_c = k Delta opposing the motion, which shifts the "
+        "equilibrium by Delta against the velocity, shrinks each half-cycle's excursion by 2 Delta and stops the "
+        "motion inside the dead band; Delta >= 0 because friction only removes energy";
+    s.parameters = {{"Delta", "{y}", 0.0, 0.0, kInf, "friction force over stiffness (dead-band half-width)"}};
+    // 2 % of y0: the excursion loses 0.04 mm per half cycle and the beam sticks at about 0.34 s.
+    s.example = {2e-5};
+    return s;
+  }
+
+  // |B_j| = |B_1| r^{j−1} − 2Δ (1 − r^{j−1})/(1 − r) with r = e^{−q}.
+  template <typename T>
+  static T amplitude(const T& beta1, const T& q, const T& delta, double j) {
+    using std::exp;
+    if (j == 1.0) return beta1;
+    return beta1 * exp(-(j - 1.0) * q) - 2.0 * delta * geometric(q, j - 1.0);
+  }
+
+  // (1 − r^n)/(1 − r) = Σ_{k<n} r^k = n E(nq)/E(q), E(u) = (1 − e^{−u})/u, so that ζ = 0 (q = 0,
+  // r = 1, the sum is n) needs no special case.
+  template <typename T>
+  static T geometric(const T& q, double n) {
+    if (n == 0.0) return T(0.0);
+    return n * one_minus_exp_over(n * q) * (1.0 / one_minus_exp_over(q));
+  }
+
+ private:
+  template <typename T>
+  static T one_minus_exp_over(const T& u) {
+    using std::expm1;
+    if (std::abs(scalar(u)) < 1e-3) {
+      return 1.0 + u * (-1.0 / 2.0 + u * (1.0 / 6.0 + u * (-1.0 / 24.0 + u * (1.0 / 120.0))));
+    }
+    return -expm1(-u) * (1.0 / u);
+  }
+  static double sign(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
+  // sign(B_j) = sign(D1) (−1)^{j−1}
+  static double segment_sign(double s1, double j) { return std::fmod(j - 1.0, 2.0) == 0.0 ? s1 : -s1; }
+  static double scalar(double x) { return x; }
+  template <int N>
+  static double scalar(const ceres::Jet<double, N>& x) { return x.a; }
+};
+
+}  // namespace fitbench::models

@@ -1,0 +1,103 @@
+#pragma once
+// Physics of the lab experiments, simulated from the equations of motion (not from the fitting
+// models' formulas), for test data with effects the fitted models lack.
+//
+// Ring-down (a tapped cantilever in water, read by a displacement sensor): the first bending mode
+// x1 and an optional second mode x2, released from rest at x1(0) = X1, x2(0) = X2:
+//
+//     x1'' + 2ζω x1' + κ|x1'|x1' + ω² x1 (1 + β x1²) = −ω² Δ sign(x1')
+//     x2'' + 2ζ2 ω2 x2' + ω2² x2 = 0
+//     y(t) = x1 + x2 + offset + drift·t  (+ noise)
+//
+//   ζ, ω     linear damping ratio [1] and undamped angular frequency [rad/s] of the first mode
+//   κ        quadratic (form-drag) damping coefficient [1/m]
+//   β        cubic stiffening of the spring [1/m²] (a hardening spring for β > 0)
+//   Δ        Coulomb friction as a displacement [m]: friction force / linear stiffness
+//   ζ2, ω2   damping ratio and angular frequency of the second mode
+//
+// Coulomb friction with stick: the sign of the friction force is the direction of motion s, which
+// only changes at a velocity zero of x1. There the spring force decides: the mass stays (sticks
+// for good; nothing else drives x1) when |x1 (1 + β x1²)| ≤ Δ (|x1| ≤ Δ for β = 0), else it moves
+// off with s = −sign(x1 (1 + β x1²)). A release with |X1 (1 + β X1²)| ≤ Δ never moves.
+//
+// Integration: classical fixed-step 4th-order Runge–Kutta on the state (x1, v1, x2, v2) from t = 0.
+// Each gap between consecutive sample times is cut into n equal substeps, n the smallest integer
+// with n ≥ 10 (substep at most a tenth of the sample spacing) and substep ≤ T_min/200, where T_min
+// is the shortest period present: 2π/ω_max with ω_max = ω √(1 + 3β X1²) (the stiffest point of the
+// hardening spring) and, with a second mode, 2π/ω2. The step is chosen against the periods only:
+// damping rates must stay below about the frequency (ζ, ζ2 ≲ 10; κ|x1'| ≲ ω).
+// Event location: with Δ > 0 or κ > 0 the right-hand side is not smooth where x1' = 0 (the sign
+// switch of the friction force, the kink of |x1'|x1'), so every velocity zero of x1 is located by
+// bisection of the RK4 substep length (to 2^−45 of a substep, below 1e−17 s at 1 kHz), the state is
+// advanced exactly to it, the stick rule is applied there, and the substep is completed from it.
+// Between velocity zeros the right-hand side is smooth (|x1'|x1' = s x1'²), so RK4 keeps its order.
+// Accuracy: RK4 on an oscillator has a phase error of about (ωh)⁵/120 rad and a relative amplitude
+// error of (ωh)⁶/144 per step. At 1 kHz with ω = 54 rad/s (h = 0.1 ms, ωh = 0.0054) that is
+// 5e−11 rad per period: tests/sim/physics_test.cc checks the linear case against the analytic
+// damped cosine to 1e−9 of the amplitude over 0.6 s, and that Coulomb friction with ζ = 0 loses
+// exactly 4Δ of amplitude per cycle (to 1e−6 relative) and sticks where the textbook says.
+// With a second mode at ω2 = 6.3 ω the substep is T2/200 (ω2 h = 0.031): 5e−8 rad of the second
+// mode's phase per period of it, negligible against any realistic noise.
+//
+// Drag (towing tank, steady speed U):
+//     F = ½ ρ C_D S U² + b U + c U^1.5 + F0  (+ noise)
+//   quadratic (form) drag, a force linear in speed (creeping flow of appendages, a tether),
+//   Blasius laminar skin friction ∝ U^1.5, and the force gauge's zero.
+//
+// Noise: fitbench::core::NormalSource (seeded mt19937_64 + Box–Muller), one deviate per sample in
+// sample order, so the same seed gives the same bytes on every machine.
+#include <cstddef>
+#include <vector>
+
+#include "fitbench/core/synth.h"
+
+namespace fitbench::sim {
+
+struct RingDownPhysics {
+  double omega = 54.0;   // [rad/s] first mode, undamped
+  double zeta = 0.14;    // [1]
+  double kappa = 0.0;    // [1/m] quadratic damping
+  double beta = 0.0;     // [1/m^2] cubic stiffening
+  double Delta = 0.0;    // [m] Coulomb friction force / linear stiffness
+  double X1 = 1e-3;      // [m] release of the first mode (from rest)
+  double X2 = 0.0;       // [m] release of the second mode (from rest); 0: no second mode
+  double omega2 = 0.0;   // [rad/s] second mode (needed when X2 != 0)
+  double zeta2 = 0.0;    // [1]
+  double offset = 0.0;   // [m] sensor zero
+  double drift = 0.0;    // [m/s] sensor drift
+};
+
+struct RingDownTrajectory {
+  std::vector<double> x1, v1, x2, v2;  // at the sample times [m, m/s]
+  // Located velocity zeros of x1 (only with Δ > 0 or κ > 0): time [s] and x1 there [m], the
+  // release at t = 0 excluded.
+  std::vector<double> turning_t, turning_x1;
+  double stick_time = -1.0;  // [s] when x1 stuck for good (0: never moved), −1: never stuck
+  double max_substep = 0.0;  // [s] the longest RK4 substep used
+};
+
+// Integrates from rest at t = 0 to each of `times` (non-decreasing, >= 0; SI). Throws InputError for
+// physics out of range (ω <= 0, negative damping, Δ, κ; a second mode without ω2 > 0; ...).
+RingDownTrajectory integrate_ring_down(const RingDownPhysics& physics, const std::vector<double>& times);
+
+// Sensor signal y = x1 + x2 + offset + drift·t + sigma·N(0,1) at `times` [m].
+std::vector<double> ring_down_signal(const RingDownPhysics& physics, const std::vector<double>& times, double sigma,
+                                     core::NormalSource& noise);
+
+struct DragPhysics {
+  double C_D = 0.12;     // [1]
+  double S = 218e-4;     // [m^2] wetted surface
+  double rho = 1000.0;   // [kg/m^3]
+  double b = 0.0;        // [N.s/m] force linear in speed
+  double c = 0.0;        // [N.s^1.5/m^1.5] laminar friction
+  double F0 = 0.0;       // [N] gauge zero
+};
+
+// The noise-free force at speed U >= 0 [N].
+double drag_force(const DragPhysics& physics, double U);
+
+// Measured force F(U) + sigma·N(0,1) at each speed [N].
+std::vector<double> drag_signal(const DragPhysics& physics, const std::vector<double>& speeds, double sigma,
+                                core::NormalSource& noise);
+
+}  // namespace fitbench::sim

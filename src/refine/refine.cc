@@ -1,0 +1,848 @@
+#include "fitbench/refine/refine.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <ostream>
+#include <sstream>
+
+#include <Eigen/Dense>
+#include <boost/math/distributions/chi_squared.hpp>
+#include <ceres/cost_function.h>
+
+#include "fitbench/diagnostics/residuals.h"
+#include "fitbench/models/registry.h"
+
+namespace fitbench::refine {
+namespace {
+
+using models::Effect;
+using models::Model;
+using nlohmann::json;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Two accepted effects whose BICs differ by less than this are reported as hard to tell apart
+// (a BIC difference below 2 is "not worth more than a bare mention", Kass and Raftery 1995).
+constexpr double kIndistinguishableBic = 2.0;
+
+std::string fmt(double v, int digits = 3) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "-" : (v > 0 ? "inf" : "-inf");
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json optional_number(const std::optional<double>& v) { return v ? number_or_null(*v) : json(nullptr); }
+
+double chi2_tail(double x, double dof) {
+  if (!(x > 0.0)) return 1.0;
+  boost::math::chi_squared_distribution<double> d(dof);
+  return boost::math::cdf(boost::math::complement(d, x));
+}
+
+// The model fitted so far: the base model with the effects added in earlier rounds.
+struct Current {
+  std::vector<const Effect*> effects;
+  Model model;
+  core::ParameterTable table;  // initial = value = the fit's values
+  core::FitResult fit;
+  double heldout = kNaN;
+  diagnostics::ResidualDiagnostics diagnosis;
+};
+
+core::ParameterTable table_at(const core::ParameterTable& table, const std::vector<double>& values) {
+  core::ParameterTable t = table;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    t[k].value = t[k].initial = values[k];
+    t[k].initial_source = "refine";
+  }
+  return t;
+}
+
+std::size_t num_free(const core::ParameterTable& t) { return t.num_free(); }
+
+// Residuals (prediction − observation) and Jacobian of `model` at p, all rows.
+struct Linearization {
+  Eigen::VectorXd r;
+  Eigen::MatrixXd J;  // n × P
+  bool finite = false;
+};
+
+Linearization linearize(const Model& model, const models::Observations& data, const std::vector<double>& p) {
+  const std::size_t n = data.size(), P = p.size();
+  std::unique_ptr<ceres::CostFunction> cost(model.make_batch_cost(data));
+  std::vector<double> r(n), J(n * P);
+  const double* blocks[] = {p.data()};
+  double* jac[] = {J.data()};
+  Linearization lin;
+  if (!cost->Evaluate(blocks, r.data(), jac)) return lin;
+  lin.r = Eigen::Map<Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(n));
+  lin.J = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      J.data(), static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(P));
+  lin.finite = lin.r.allFinite() && lin.J.allFinite();
+  return lin;
+}
+
+// A failed fit has no diagnostics: it is treated as structured (nothing is white about it).
+diagnostics::ResidualDiagnostics diagnosis_of(const core::FitResult& fit) {
+  if (fit.diagnostics) return *fit.diagnostics;
+  diagnostics::ResidualDiagnostics d;
+  d.white = false;
+  d.verdict = "not diagnosed: the fit failed";
+  return d;
+}
+
+core::Dataset subset(const core::Dataset& ds, const std::vector<std::size_t>& rows) {
+  core::Dataset out;
+  out.card = ds.card;
+  out.output_sigma = ds.output_sigma;
+  out.rows_in_file = ds.rows_in_file;
+  out.data.constants = ds.data.constants;
+  out.data.units = ds.data.units;
+  for (const auto& [name, values] : ds.data.variables) {
+    auto& v = out.data.variables[name];
+    v.reserve(rows.size());
+    for (std::size_t i : rows) v.push_back(values[i]);
+  }
+  for (std::size_t i : rows) {
+    if (i < ds.line_numbers.size()) out.line_numbers.push_back(ds.line_numbers[i]);
+  }
+  return out;
+}
+
+// Projects the effect columns E off the current model's free columns (Q: orthonormal basis of them)
+// and returns the LM statistic (without σ²) and the one-step estimate of the effect parameters.
+struct Projection {
+  double lm_times_sigma2 = 0.0;
+  Eigen::VectorXd step;  // −(ZᵀZ)⁺ Zᵀ r
+};
+
+Projection project(const Eigen::MatrixXd& Q, const Eigen::MatrixXd& E, const Eigen::VectorXd& r) {
+  Eigen::MatrixXd Z = E;
+  if (Q.cols() > 0) Z -= Q * (Q.transpose() * E);
+  const Eigen::VectorXd g = Z.transpose() * r;
+  const Eigen::MatrixXd A = Z.transpose() * Z;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const double smax = svd.singularValues().size() ? svd.singularValues()(0) : 0.0;
+  Eigen::VectorXd inv = svd.singularValues();
+  for (Eigen::Index k = 0; k < inv.size(); ++k) inv(k) = inv(k) > 1e-12 * smax && inv(k) > 0 ? 1.0 / inv(k) : 0.0;
+  const Eigen::MatrixXd Ainv = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+  Projection p;
+  p.step = -(Ainv * g);
+  p.lm_times_sigma2 = g.dot(Ainv * g);
+  return p;
+}
+
+// What the score test knows about one candidate besides its result: grid points for multistarts.
+struct ScoreWork {
+  ScoreTest test;
+  bool fallback = false;
+  std::size_t grid_size = 1;                    // Bonferroni factor of a sup-score
+  std::vector<std::size_t> identified;          // effect parameter indices with non-vanishing directions
+  std::vector<std::vector<double>> starts;      // effect parameter vectors to fit from, best first
+};
+
+double clip(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }
+
+// Where the score cannot say where to start: a tenth of the effect's example strength and the example
+// strength itself (the null may be where the model is not differentiable).
+std::vector<std::vector<double>> fallback_starts(const Effect& e) {
+  const std::vector<double> null = e.null_values();
+  std::vector<double> tenth(null.size());
+  for (std::size_t k = 0; k < null.size(); ++k) tenth[k] = null[k] + 0.1 * (e.spec.example[k] - null[k]);
+  return {tenth, e.spec.example};
+}
+
+const Effect* find(const std::vector<const Effect*>& effects, const std::string& name) {
+  for (const Effect* e : effects) {
+    if (e->spec.name == name) return e;
+  }
+  assert(false && "a candidate that is not in the list");
+  return nullptr;
+}
+
+class Refiner {
+ public:
+  Refiner(const Model& base, const core::Dataset& ds, const core::ParameterTable& table, const RefineOptions& o)
+      : base_(base), ds_(ds), table_(table), o_(o), n_(ds.size()) {}
+
+  RefineResult run();
+
+ private:
+  void say(const std::string& line) const {
+    if (o_.progress) *o_.progress << "refine: " << line << "\n" << std::flush;
+  }
+  double noise_variance(const Current& cur) const {
+    if (ds_.output_sigma) return *ds_.output_sigma * *ds_.output_sigma;
+    const auto& x = ds_.data.variable(base_.spec.inputs.front().name);
+    const double s = diagnostics::difference_noise_sigma(cur.fit.residuals, x);
+    return s * s;
+  }
+  Current make_current(std::vector<const Effect*> effects, const core::ParameterTable& fitted_table,
+                       core::FitResult fit, double heldout) const {
+    Current c;
+    c.effects = std::move(effects);
+    c.model = c.effects.empty() ? base_ : models::compose(base_, c.effects);
+    c.table = table_at(fitted_table, fit.values());
+    c.fit = std::move(fit);
+    c.heldout = heldout;
+    c.diagnosis = diagnosis_of(c.fit);
+    return c;
+  }
+  ScoreWork score(const Current& cur, const Effect& e) const;
+  void evaluate(const Current& cur, const Effect& e, const ScoreWork& work, std::size_t m, Candidate& c,
+                core::ParameterTable& fitted_table) const;
+  ErrorSummary summary(const Current& cur) const;
+
+  const Model& base_;
+  const core::Dataset& ds_;
+  const core::ParameterTable& table_;
+  const RefineOptions& o_;
+  std::size_t n_;
+  std::vector<std::string> ambiguous_;
+};
+
+ScoreWork Refiner::score(const Current& cur, const Effect& e) const {
+  ScoreWork w;
+  std::vector<const Effect*> effects = cur.effects;
+  effects.push_back(&e);
+  const Model ext = models::compose(base_, effects);
+  const std::size_t Pc = cur.table.size(), q = e.num_parameters();
+  std::vector<double> theta = cur.fit.values();
+  const std::vector<double> null = e.null_values();
+  theta.insert(theta.end(), null.begin(), null.end());
+
+  const Linearization lin = linearize(ext, ds_.data, theta);
+  if (!lin.finite) {
+    w.fallback = true;
+    w.test.method = "fallback: fitted (the score is undefined: non-finite derivative at the null)";
+    w.starts = fallback_starts(e);
+    return w;
+  }
+  // Orthonormal basis of the current model's free columns.
+  std::vector<Eigen::Index> free_cols;
+  for (std::size_t k = 0; k < Pc; ++k) {
+    if (!cur.table[k].fixed) free_cols.push_back(static_cast<Eigen::Index>(k));
+  }
+  Eigen::MatrixXd Jc(lin.J.rows(), static_cast<Eigen::Index>(free_cols.size()));
+  for (std::size_t k = 0; k < free_cols.size(); ++k) Jc.col(static_cast<Eigen::Index>(k)) = lin.J.col(free_cols[k]);
+  Eigen::MatrixXd Q;
+  if (Jc.cols() > 0) {
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Jc);
+    const Eigen::Index rank = qr.rank();
+    Q = qr.householderQ() * Eigen::MatrixXd::Identity(Jc.rows(), rank);
+  } else {
+    Q.resize(lin.J.rows(), 0);
+  }
+  const std::size_t k_c = num_free(cur.table);
+  const double sigma2 = ds_.output_sigma ? *ds_.output_sigma * *ds_.output_sigma
+                                         : lin.r.squaredNorm() / static_cast<double>(std::max<std::size_t>(1, n_ - k_c));
+
+  std::vector<std::size_t> nuisance;
+  for (std::size_t k = 0; k < q; ++k) {
+    const double norm = lin.J.col(static_cast<Eigen::Index>(Pc + k)).norm();
+    (norm > 0.0 ? w.identified : nuisance).push_back(k);
+  }
+  if (w.identified.empty()) {
+    w.fallback = true;
+    w.test.method = "fallback: fitted (every direction of the effect vanishes at its null)";
+    w.starts = fallback_starts(e);
+    return w;
+  }
+  for (std::size_t k : nuisance) {
+    const auto& ps = e.spec.parameters[k];
+    if (!std::isfinite(ps.lower) || !std::isfinite(ps.upper)) {
+      w.fallback = true;
+      w.test.method = "fallback: fitted (the direction of " + ps.name + " vanishes at the null and it has no finite bounds for a grid)";
+      w.starts = fallback_starts(e);
+      return w;
+    }
+  }
+
+  // One test at the current nuisance values: statistic, p-value and start.
+  struct Point {
+    double lm = 0.0, p = 1.0;
+    std::vector<double> start;
+  };
+  const auto test_at = [&](const Linearization& l, const std::vector<double>& effect_values) {
+    Eigen::MatrixXd E(l.J.rows(), static_cast<Eigen::Index>(w.identified.size()));
+    for (std::size_t j = 0; j < w.identified.size(); ++j) {
+      E.col(static_cast<Eigen::Index>(j)) = l.J.col(static_cast<Eigen::Index>(Pc + w.identified[j]));
+    }
+    const Projection pr = project(Q, E, lin.r);
+    Point pt;
+    pt.start = effect_values;
+    for (std::size_t j = 0; j < w.identified.size(); ++j) {
+      const auto& ps = e.spec.parameters[w.identified[j]];
+      pt.start[w.identified[j]] = clip(effect_values[w.identified[j]] + pr.step(static_cast<Eigen::Index>(j)), ps.lower, ps.upper);
+    }
+    pt.lm = pr.lm_times_sigma2 / sigma2;
+    if (w.identified.size() == 1) {
+      const auto& ps = e.spec.parameters[w.identified[0]];
+      const double step = pr.step(0);
+      const bool at_lower = ps.default_initial <= ps.lower, at_upper = ps.default_initial >= ps.upper;
+      if ((at_lower && step <= 0.0) || (at_upper && step >= 0.0)) {
+        pt.lm = 0.0;
+        pt.p = 1.0;
+      } else {
+        pt.p = (at_lower || at_upper) ? 0.5 * chi2_tail(pt.lm, 1.0) : chi2_tail(pt.lm, 1.0);
+      }
+    } else {
+      pt.p = chi2_tail(pt.lm, static_cast<double>(w.identified.size()));
+    }
+    return pt;
+  };
+
+  w.test.dof = w.identified.size();
+  if (nuisance.empty()) {
+    const Point pt = test_at(lin, null);
+    w.test.method = "score";
+    w.test.statistic = pt.lm;
+    w.test.p_value = pt.p;
+    w.test.start = pt.start;
+    w.starts.push_back(pt.start);
+    return w;
+  }
+
+  // Sup-score over a grid of the nuisance parameters (the identified ones stay at their null). Only
+  // the candidate's own term depends on its parameters, so the identified columns come from its rows
+  // alone, with forward-mode Jets seeded on those parameters (one pass: at most kCompositeStride).
+  const std::unique_ptr<models::EffectRows> effect_rows = e.make_rows(ds_.data);
+  const std::vector<double> theta_c = cur.fit.values();
+  std::vector<models::DiffJet> base_jets(base_.num_parameters());
+  for (std::size_t k = 0; k < base_jets.size(); ++k) base_jets[k] = models::DiffJet(theta_c[k]);
+  std::vector<models::DiffJet> effect_jets(q), out(n_);
+  const bool one_pass = w.identified.size() <= static_cast<std::size_t>(models::kCompositeStride);
+  const auto columns_at = [&](const std::vector<double>& values, Linearization& l) {
+    if (!one_pass) {
+      std::vector<double> th = theta_c;
+      th.insert(th.end(), values.begin(), values.end());
+      l = linearize(ext, ds_.data, th);
+      return;
+    }
+    for (std::size_t k = 0; k < q; ++k) effect_jets[k] = models::DiffJet(values[k]);
+    for (std::size_t j = 0; j < w.identified.size(); ++j) effect_jets[w.identified[j]].v[static_cast<Eigen::Index>(j)] = 1.0;
+    l.finite = effect_rows->evaluate(base_jets.data(), effect_jets.data(), out.data());
+    l.J.setZero(static_cast<Eigen::Index>(n_), static_cast<Eigen::Index>(Pc + q));
+    for (std::size_t i = 0; i < n_ && l.finite; ++i) {
+      for (std::size_t j = 0; j < w.identified.size(); ++j) {
+        l.J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(Pc + w.identified[j])) = out[i].v[static_cast<Eigen::Index>(j)];
+      }
+    }
+    l.finite = l.finite && l.J.allFinite();
+  };
+  const std::size_t g = std::max<std::size_t>(2, o_.score_grid_points);
+  std::size_t total = 1;
+  for (std::size_t i = 0; i < nuisance.size(); ++i) total *= g;
+  std::vector<std::pair<Point, std::vector<std::size_t>>> points;
+  points.reserve(total);
+  std::vector<std::size_t> index(nuisance.size(), 0);
+  for (std::size_t flat = 0; flat < total; ++flat) {
+    std::size_t rest = flat;
+    std::vector<double> values = null;
+    for (std::size_t a = 0; a < nuisance.size(); ++a) {
+      index[a] = rest % g;
+      rest /= g;
+      const auto& ps = e.spec.parameters[nuisance[a]];
+      values[nuisance[a]] = ps.lower + (ps.upper - ps.lower) * static_cast<double>(index[a]) / static_cast<double>(g - 1);
+    }
+    Linearization l;
+    columns_at(values, l);
+    if (!l.finite) continue;
+    points.emplace_back(test_at(l, values), index);
+  }
+  std::stable_sort(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.first.lm > b.first.lm; });
+  w.grid_size = total;
+  std::string names;
+  for (std::size_t k : nuisance) names += (names.empty() ? "" : ", ") + e.spec.parameters[k].name;
+  w.test.method = "sup-score over a " + std::to_string(total) + "-point grid of " + names;
+  if (points.empty()) {
+    w.fallback = true;
+    w.test.method = "fallback: fitted (the score is undefined on the whole grid)";
+    w.starts = fallback_starts(e);
+    return w;
+  }
+  w.test.statistic = points.front().first.lm;
+  w.test.p_value = std::min(1.0, points.front().first.p * static_cast<double>(total));
+  w.test.start = points.front().first.start;
+  // Distinct starts for the global stage: skip grid points next to one already chosen.
+  std::vector<std::vector<std::size_t>> chosen;
+  for (const auto& [pt, idx] : points) {
+    if (w.starts.size() >= std::max<std::size_t>(1, o_.global_starts)) break;
+    bool near = false;
+    for (const auto& c : chosen) {
+      bool all_close = true;
+      for (std::size_t a = 0; a < idx.size(); ++a) {
+        const std::size_t d = idx[a] > c[a] ? idx[a] - c[a] : c[a] - idx[a];
+        all_close = all_close && d <= 1;
+      }
+      near = near || all_close;
+    }
+    if (near) continue;
+    chosen.push_back(idx);
+    w.starts.push_back(pt.start);
+  }
+  return w;
+}
+
+void Refiner::evaluate(const Current& cur, const Effect& e, const ScoreWork& work, std::size_t m, Candidate& c,
+                       core::ParameterTable& fitted_table) const {
+  std::vector<const Effect*> effects = cur.effects;
+  effects.push_back(&e);
+  const Model ext = models::compose(base_, effects);
+  const core::ParameterTable extended = extend_table(cur.table, {&e}, ds_.data);
+  const std::size_t Pc = cur.table.size();
+
+  // Local fits from each start (one for ordinary effects; the global stage's starts for multimodal ones).
+  std::optional<core::FitResult> best;
+  core::ParameterTable best_table;
+  const std::size_t starts = (e.spec.multimodal || work.fallback) ? work.starts.size() : 1;
+  for (std::size_t s = 0; s < starts; ++s) {
+    core::ParameterTable t = extended;
+    for (std::size_t k = 0; k < e.num_parameters(); ++k) {
+      t[Pc + k].initial = t[Pc + k].value = clip(work.starts[s][k], t[Pc + k].lower, t[Pc + k].upper);
+      t[Pc + k].initial_source = work.fallback ? "example" : e.spec.multimodal ? "global" : "score";
+    }
+    core::FitResult f = core::fit(ext, ds_, t, o_.fit);
+    const bool better = !best || (f.converged() && !best->converged()) ||
+                        (f.converged() == best->converged() && f.metrics.chi2 < best->metrics.chi2);
+    if (better) {
+      best = std::move(f);
+      best_table = t;
+    }
+  }
+  c.fitted = true;
+  c.fit = *best;
+  const core::FitResult& f = *best;
+  for (std::size_t k = 0; k < e.num_parameters(); ++k) c.parameters.push_back(f.parameters[Pc + k].parameter.value);
+  c.rmse = f.metrics.rmse;
+  fitted_table = table_at(best_table, f.values());
+
+  const auto& fc = cur.fit.metrics;
+  const double lr = ds_.output_sigma ? fc.chi2 - f.metrics.chi2
+                                     : static_cast<double>(n_) * std::log(fc.ssr / f.metrics.ssr);
+  const std::size_t dof = std::max<std::size_t>(1, work.identified.empty() ? e.num_parameters() : work.identified.size());
+  double p = chi2_tail(lr, static_cast<double>(dof));
+  if (dof == 1 && !work.identified.empty()) {
+    const auto& ps = e.spec.parameters[work.identified[0]];
+    if (ps.default_initial <= ps.lower || ps.default_initial >= ps.upper) p *= 0.5;
+  }
+  p = std::min(1.0, p * static_cast<double>(work.grid_size));
+  c.lr_statistic = lr;
+  c.lr_p_value = p;
+  c.delta_aicc = f.metrics.aicc - fc.aicc;
+  c.delta_bic = f.metrics.bic - fc.bic;
+  if (work.fallback) {
+    c.score.statistic = lr;
+    c.score.p_value = p;
+    c.score.dof = dof;
+  }
+
+  const double level = o_.alpha / static_cast<double>(std::max<std::size_t>(1, m));
+  std::vector<std::string> failed;
+  if (!f.converged()) failed.push_back("its fit did not converge (" + std::string(core::to_string(f.status)) + ")");
+  if (!(p < level)) failed.push_back("LR p = " + fmt(p) + " >= " + fmt(level) + " (not significant after Bonferroni over " + std::to_string(m) + ")");
+  if (!(*c.delta_aicc < 0)) failed.push_back("AICc does not fall (" + fmt(*c.delta_aicc, 4) + ")");
+  if (!(*c.delta_bic < 0)) failed.push_back("BIC does not fall (" + fmt(*c.delta_bic, 4) + ")");
+
+  if (failed.empty()) {
+    // Held-out error and the share of the excess: only for candidates that passed the cheaper tests.
+    c.heldout_rmse = heldout_rmse(ext, ds_, fitted_table, o_.folds, o_.fit);
+    c.heldout_rmse_current = cur.heldout;
+    if (!(*c.heldout_rmse < cur.heldout)) {
+      failed.push_back("held-out rmse does not fall (" + fmt(*c.heldout_rmse, 4) + " vs " + fmt(cur.heldout, 4) + " " +
+                       cur.fit.output_unit + ")");
+    }
+    const double excess = fc.ssr - static_cast<double>(n_ - num_free(cur.table)) * noise_variance(cur);
+    c.explained_fraction = excess > 0 ? (fc.ssr - f.metrics.ssr) / excess : kNaN;
+    if (!(excess > 0)) {
+      failed.push_back("the current residual shows no excess over the noise level to explain");
+    } else if (!(*c.explained_fraction >= o_.min_explained)) {
+      failed.push_back("it explains only " + fmt(100 * *c.explained_fraction, 2) + "% of the excess residual (needs " +
+                       fmt(100 * o_.min_explained, 2) + "%): a partial surrogate, not the explanation");
+    }
+  }
+  c.accepted = failed.empty();
+  if (c.accepted) {
+    c.reason = "accepted: LR p = " + fmt(p) + " < " + fmt(level) + ", AICc " + fmt(*c.delta_aicc, 4) + ", BIC " +
+               fmt(*c.delta_bic, 4) + ", held-out rmse " + fmt(*c.heldout_rmse, 4) + " < " + fmt(cur.heldout, 4) + " " +
+               cur.fit.output_unit + ", explains " + fmt(100 * *c.explained_fraction, 3) + "% of the excess";
+  } else {
+    c.reason = "rejected: ";
+    for (std::size_t k = 0; k < failed.size(); ++k) c.reason += (k ? "; " : "") + failed[k];
+  }
+  (void)Pc;
+}
+
+ErrorSummary Refiner::summary(const Current& cur) const {
+  ErrorSummary s;
+  const auto& m = cur.fit.metrics;
+  s.rmse = m.rmse;
+  s.max_abs_error = m.max_abs_error;
+  s.r2 = m.r2;
+  s.aicc = m.aicc;
+  s.bic = m.bic;
+  s.heldout_rmse = cur.heldout;
+  const auto& d = cur.diagnosis;
+  s.runs_p = d.runs.applicable ? d.runs.p_value : kNaN;
+  s.ljung_box_p = d.ljung_box.applicable ? d.ljung_box.p_value : kNaN;
+  s.spectral_peak_p = d.spectral_peak.applicable ? d.spectral_peak.p_value : kNaN;
+  s.white = d.white;
+  s.diagnosis = d.verdict;
+  s.autocorrelation = d.autocorrelation;
+  return s;
+}
+
+RefineResult Refiner::run() {
+  RefineResult out;
+  out.model = base_.spec.name;
+  out.options = o_;
+  say("baseline fit of " + base_.spec.name);
+  core::FitResult baseline = core::fit(base_, ds_, table_, o_.fit);
+  const core::ParameterTable base_table = table_at(table_, baseline.values());
+  const double base_heldout = heldout_rmse(base_, ds_, base_table, o_.folds, o_.fit);
+  Current cur = make_current({}, table_, std::move(baseline), base_heldout);
+  out.baseline = cur.fit;
+  out.before = summary(cur);
+  say("baseline rmse " + fmt(cur.fit.metrics.rmse, 4) + " " + cur.fit.output_unit + ", residual " + cur.diagnosis.verdict);
+
+  const auto all = o_.candidates.empty() ? models::Registry::instance().effects_for(base_.spec.name) : o_.candidates;
+  bool stopped_white = false;
+  if (cur.fit.converged()) {
+    for (std::size_t round = 1; round <= o_.max_effects; ++round) {
+      std::vector<const Effect*> remaining;
+      for (const Effect* e : all) {
+        if (std::find(cur.effects.begin(), cur.effects.end(), e) == cur.effects.end()) remaining.push_back(e);
+      }
+      if (remaining.empty()) break;
+      const std::size_t m = remaining.size();
+      std::vector<std::pair<Candidate, ScoreWork>> round_candidates;
+      for (const Effect* e : remaining) {
+        Candidate c;
+        c.effect = e->spec.name;
+        c.round = round;
+        ScoreWork w = score(cur, *e);
+        c.score = w.test;
+        say("round " + std::to_string(round) + ": " + e->spec.name + ": " + w.test.method +
+            (w.fallback ? "" : ", statistic " + fmt(w.test.statistic, 4) + ", p " + fmt(w.test.p_value)));
+        round_candidates.emplace_back(std::move(c), std::move(w));
+      }
+      // Rank: fallbacks (no score) first, then by p-value, then by statistic.
+      std::stable_sort(round_candidates.begin(), round_candidates.end(), [](const auto& a, const auto& b) {
+        if (a.second.fallback != b.second.fallback) return a.second.fallback;
+        if (a.first.score.p_value != b.first.score.p_value) return a.first.score.p_value < b.first.score.p_value;
+        return a.first.score.statistic > b.first.score.statistic;
+      });
+      std::size_t fitted = 0;
+      std::optional<std::size_t> chosen;
+      std::vector<core::ParameterTable> tables(round_candidates.size());
+      for (std::size_t i = 0; i < round_candidates.size(); ++i) {
+        auto& [c, w] = round_candidates[i];
+        const Effect* e = find(all, c.effect);
+        const bool screened = w.fallback || c.score.p_value < o_.screen_alpha;
+        if (!screened) {
+          c.reason = "not fitted: score p = " + fmt(c.score.p_value) + " >= " + fmt(o_.screen_alpha) + " (nothing for it to explain)";
+          continue;
+        }
+        if (!w.fallback && fitted >= o_.max_fitted) {
+          c.reason = "not fitted: ranked below the " + std::to_string(o_.max_fitted) + " candidates fitted in this round";
+          continue;
+        }
+        if (!w.fallback) ++fitted;
+        say("round " + std::to_string(round) + ": fitting " + c.effect +
+            (e->spec.multimodal ? " (global stage: " + std::to_string(w.starts.size()) + " starts)" : ""));
+        evaluate(cur, *e, w, m, c, tables[i]);
+        say("round " + std::to_string(round) + ": " + c.effect + ": " + c.reason);
+        if (c.accepted && (!chosen || c.fit->metrics.bic < round_candidates[*chosen].first.fit->metrics.bic)) chosen = i;
+      }
+      if (chosen) {
+        auto& best = round_candidates[*chosen].first;
+        best.added = true;
+        // Say so when another accepted effect fits nearly as well: the data cannot tell them apart.
+        for (const auto& rc : round_candidates) {
+          const Candidate& other = rc.first;
+          if (&other == &best || !other.accepted) continue;
+          const double gap = other.fit->metrics.bic - best.fit->metrics.bic;
+          if (gap < kIndistinguishableBic) {
+            best.reason += "; but " + other.effect + " fits almost as well (BIC higher by only " + fmt(gap, 2) +
+                           "): the data hardly tell them apart";
+            ambiguous_.push_back(best.effect + " or " + other.effect);
+          }
+        }
+      }
+      for (auto& rc : round_candidates) out.candidates.push_back(rc.first);
+      if (!chosen) break;
+      const Candidate& added = round_candidates[*chosen].first;
+      std::vector<const Effect*> effects = cur.effects;
+      effects.push_back(find(all, added.effect));
+      cur = make_current(effects, tables[*chosen], *added.fit, *added.heldout_rmse);
+      out.effects_added.push_back(added.effect);
+      say("added " + added.effect + ": rmse " + fmt(cur.fit.metrics.rmse, 4) + " " + cur.fit.output_unit + ", residual " +
+          cur.diagnosis.verdict);
+      if (cur.diagnosis.white) {
+        stopped_white = true;
+        break;
+      }
+    }
+  }
+  (void)stopped_white;
+  out.final_fit = cur.fit;
+  out.final_model = cur.model;
+  out.after = summary(cur);
+
+  for (std::size_t k = 0; k < base_.num_parameters(); ++k) {
+    const auto& b = out.baseline.parameters[k];
+    const auto& a = out.final_fit.parameters[k];
+    BiasEntry entry;
+    entry.name = b.parameter.name;
+    entry.unit = b.parameter.unit;
+    entry.before = b.parameter.value;
+    entry.after = a.parameter.value;
+    entry.before_low = b.ci95_low;
+    entry.before_high = b.ci95_high;
+    entry.after_low = a.ci95_low;
+    entry.after_high = a.ci95_high;
+    if (a.stderr_value && *a.stderr_value > 0) entry.shift_in_stderr = (entry.before - entry.after) / *a.stderr_value;
+    out.bias.push_back(entry);
+  }
+
+  // The verdict.
+  std::string tried;
+  for (const auto& c : out.candidates) {
+    if (c.fitted && !c.added) tried += (tried.empty() ? "" : "; ") + c.effect + " (" + c.reason + ")";
+  }
+  if (!out.baseline.converged()) {
+    out.verdict = "unexplained";
+    out.verdict_detail = "the baseline fit did not converge (" + std::string(core::to_string(out.baseline.status)) +
+                         ": " + out.baseline.solver_message + "), so nothing was traced";
+  } else if (out.effects_added.empty()) {
+    if (out.before.white) {
+      out.verdict = "white";
+      out.verdict_detail = "the baseline residual is consistent with noise (" + out.before.diagnosis +
+                           ") and no candidate effect is supported" + (tried.empty() ? "" : ": " + tried);
+    } else {
+      out.verdict = "unexplained";
+      out.verdict_detail = "the residual is " + out.before.diagnosis + "; no known effect explains it" +
+                           (tried.empty() ? " (no candidate scored)" : ": " + tried);
+    }
+  } else {
+    std::string list;
+    for (const auto& e : out.effects_added) list += (list.empty() ? "" : " + ") + e;
+    if (out.after.white) {
+      out.verdict = "explained";
+      out.verdict_detail = "adding " + list + " lowers the rmse from " + fmt(out.before.rmse, 4) + " to " +
+                           fmt(out.after.rmse, 4) + " " + out.final_fit.output_unit + " and leaves a white residual (" +
+                           out.after.diagnosis + ")";
+      for (const auto& a : ambiguous_) out.verdict_detail += "; note: the data hardly distinguish " + a;
+    } else {
+      out.verdict = "unexplained";
+      out.verdict_detail = "after adding " + list + " (rmse " + fmt(out.before.rmse, 4) + " -> " + fmt(out.after.rmse, 4) +
+                           " " + out.final_fit.output_unit + ") the residual is still " + out.after.diagnosis +
+                           "; no further known effect explains it" + (tried.empty() ? "" : ": " + tried);
+    }
+  }
+  out.provenance = out.baseline.provenance;
+  return out;
+}
+
+}  // namespace
+
+json RefineOptions::to_json() const {
+  return {{"max_effects", max_effects},       {"alpha", alpha},
+          {"screen_alpha", screen_alpha},     {"max_fitted", max_fitted},
+          {"min_explained", min_explained},   {"folds", folds},
+          {"score_grid_points", score_grid_points}, {"global_starts", global_starts},
+          {"candidates", [this] {
+             json names = json::array();
+             for (const auto* e : candidates) names.push_back(e->spec.name);
+             return names;
+           }()},
+          {"solver", fit.to_json()}};
+}
+
+core::ParameterTable extend_table(const core::ParameterTable& base_table, const std::vector<const Effect*>& effects,
+                                  const models::Observations& data) {
+  core::ParameterTable t = base_table;
+  for (const Effect* e : effects) {
+    for (const auto& ps : e->spec.parameters) {
+      core::Parameter p;
+      p.name = ps.name;
+      p.unit = core::resolve_unit(ps.unit, data);
+      p.description = e->spec.name + ": " + ps.description;
+      p.initial = p.value = ps.default_initial;
+      p.lower = ps.lower;
+      p.upper = ps.upper;
+      p.initial_source = "null";
+      t.rows().push_back(p);
+    }
+  }
+  return t;
+}
+
+std::vector<std::size_t> cv_folds(const Model& model, const models::Observations& data, std::size_t folds) {
+  const std::size_t n = data.size();
+  const std::size_t K = std::min(std::max<std::size_t>(2, folds), n);
+  const auto& x = data.variable(model.spec.inputs.front().name);
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  std::vector<std::size_t> fold_of(n);
+  for (std::size_t j = 0; j < n; ++j) fold_of[order[j]] = model.spec.time_series ? (j * K) / n : j % K;
+  return fold_of;
+}
+
+double heldout_rmse(const Model& model, const core::Dataset& ds, const core::ParameterTable& table, std::size_t folds,
+                    const core::FitOptions& options) {
+  const std::size_t n = ds.size();
+  if (n < 2) return kNaN;
+  const std::vector<std::size_t> fold_of = cv_folds(model, ds.data, folds);
+  const std::size_t K = *std::max_element(fold_of.begin(), fold_of.end()) + 1;
+  std::unique_ptr<ceres::CostFunction> all_rows(model.make_batch_cost(ds.data));
+  std::vector<double> r(n);
+  double sum = 0.0;
+  const std::size_t k_free = table.num_free();
+  for (std::size_t f = 0; f < K; ++f) {
+    std::vector<std::size_t> train, test;
+    for (std::size_t i = 0; i < n; ++i) (fold_of[i] == f ? test : train).push_back(i);
+    if (train.size() <= k_free || test.empty()) return kNaN;
+    const core::FitResult fr = core::fit(model, subset(ds, train), table, options);
+    if (fr.status == core::FitStatus::kFailed) return kNaN;
+    const std::vector<double> p = fr.values();
+    const double* blocks[] = {p.data()};
+    if (!all_rows->Evaluate(blocks, r.data(), nullptr)) return kNaN;
+    for (std::size_t i : test) sum += r[i] * r[i];  // prediction − observation on the held-out rows
+  }
+  return std::sqrt(sum / static_cast<double>(n));
+}
+
+RefineResult refine(const Model& model, const core::Dataset& dataset, const core::ParameterTable& table,
+                    const RefineOptions& options) {
+  return Refiner(model, dataset, table, options).run();
+}
+
+json RefineResult::to_json() const {
+  const auto summary_json = [](const ErrorSummary& s, const std::string& unit) {
+    return json{{"rmse", number_or_null(s.rmse)},
+                {"max_abs_error", number_or_null(s.max_abs_error)},
+                {"unit", unit},
+                {"r2", number_or_null(s.r2)},
+                {"aicc", number_or_null(s.aicc)},
+                {"bic", number_or_null(s.bic)},
+                {"heldout_rmse", number_or_null(s.heldout_rmse)},
+                {"whiteness", {{"runs_p", number_or_null(s.runs_p)},
+                               {"ljung_box_p", number_or_null(s.ljung_box_p)},
+                               {"spectral_peak_p", number_or_null(s.spectral_peak_p)},
+                               {"white", s.white},
+                               {"diagnosis", s.diagnosis}}}};
+  };
+  json j;
+  j["model"] = model;
+  j["final_model"] = final_model.spec.name;
+  j["verdict"] = verdict;
+  j["verdict_detail"] = verdict_detail;
+  j["effects_added"] = effects_added;
+  j["before"] = summary_json(before, baseline.output_unit);
+  j["after"] = summary_json(after, final_fit.output_unit);
+  json bias_json = json::array();
+  for (const auto& b : bias) {
+    const auto interval = [](const std::optional<double>& lo, const std::optional<double>& hi) {
+      return lo && hi ? json{*lo, *hi} : json(nullptr);
+    };
+    bias_json.push_back({{"parameter", b.name},
+                         {"unit", b.unit},
+                         {"before", number_or_null(b.before)},
+                         {"before_ci95", interval(b.before_low, b.before_high)},
+                         {"after", number_or_null(b.after)},
+                         {"after_ci95", interval(b.after_low, b.after_high)},
+                         {"shift_in_stderr", optional_number(b.shift_in_stderr)}});
+  }
+  j["bias"] = bias_json;
+  json cands = json::array();
+  for (const auto& c : candidates) {
+    json params = nullptr;
+    if (c.fitted && c.fit) {
+      params = json::object();
+      for (std::size_t k = 0; k < c.parameters.size(); ++k) {
+        const auto& est = c.fit->parameters[c.fit->parameters.size() - c.parameters.size() + k];
+        json ci = nullptr;
+        if (est.ci95_low && est.ci95_high) ci = {*est.ci95_low, *est.ci95_high};
+        params[est.parameter.name] = {{"value", number_or_null(c.parameters[k])},
+                                              {"stderr", optional_number(est.stderr_value)},
+                                              {"ci95", ci},
+                                              {"unit", est.parameter.unit}};
+      }
+    }
+    cands.push_back({{"effect", c.effect},
+                     {"round", c.round},
+                     {"score", {{"method", c.score.method},
+                                {"statistic", number_or_null(c.score.statistic)},
+                                {"dof", c.score.dof},
+                                {"p_value", number_or_null(c.score.p_value)}}},
+                     {"fitted", c.fitted},
+                     {"parameters", params},
+                     {"rmse", optional_number(c.rmse)},
+                     {"lr_statistic", optional_number(c.lr_statistic)},
+                     {"lr_p_value", optional_number(c.lr_p_value)},
+                     {"delta_aicc", optional_number(c.delta_aicc)},
+                     {"delta_bic", optional_number(c.delta_bic)},
+                     {"heldout_rmse", optional_number(c.heldout_rmse)},
+                     {"heldout_rmse_current", optional_number(c.heldout_rmse_current)},
+                     {"explained_fraction", optional_number(c.explained_fraction)},
+                     {"accepted", c.accepted},
+                     {"added", c.added},
+                     {"reason", c.reason}});
+  }
+  j["candidates"] = cands;
+  j["baseline"] = baseline.to_json();
+  j["final"] = final_fit.to_json();
+  j["settings"] = options.to_json();
+  j["provenance"] = provenance;
+  return j;
+}
+
+std::string RefineResult::report() const {
+  std::ostringstream o;
+  const std::string& unit = baseline.output_unit;
+  o << "fitbench refine: model " << model << " -> " << final_model.spec.name << "\n";
+  o << "  verdict  " << verdict << ": " << verdict_detail << "\n\n";
+  o << "                 before          after\n";
+  const auto row = [&](const char* name, double b, double a, const std::string& u) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "  %-14s %-15s %-15s %s\n", name, fmt(b, 6).c_str(), fmt(a, 6).c_str(), u.c_str());
+    o << buf;
+  };
+  row("rmse", before.rmse, after.rmse, unit);
+  row("max |error|", before.max_abs_error, after.max_abs_error, unit);
+  row("R^2", before.r2, after.r2, "");
+  row("AICc", before.aicc, after.aicc, "");
+  row("BIC", before.bic, after.bic, "");
+  row("held-out rmse", before.heldout_rmse, after.heldout_rmse, unit);
+  row("runs p", before.runs_p, after.runs_p, "");
+  row("Ljung-Box p", before.ljung_box_p, after.ljung_box_p, "");
+  row("spectral p", before.spectral_peak_p, after.spectral_peak_p, "");
+  o << "  residual before: " << before.diagnosis << "\n  residual after:  " << after.diagnosis << "\n\n";
+  o << "Candidates (per round, best-ranked first)\n";
+  for (const auto& c : candidates) {
+    o << "  [" << c.round << "] " << c.effect << ": " << c.score.method;
+    if (c.score.method.rfind("fallback", 0) != 0) o << ", statistic " << fmt(c.score.statistic, 4) << ", p " << fmt(c.score.p_value);
+    o << "\n      " << (c.added ? "ADDED, " : "") << c.reason << "\n";
+  }
+  o << "\nBase parameters before -> after (95% intervals)\n";
+  for (const auto& b : bias) {
+    const auto interval = [](const std::optional<double>& lo, const std::optional<double>& hi) {
+      return lo && hi ? "[" + fmt(*lo, 6) + ", " + fmt(*hi, 6) + "]" : std::string("-");
+    };
+    o << "  " << b.name << ": " << fmt(b.before, 7) << " " << interval(b.before_low, b.before_high) << " -> "
+      << fmt(b.after, 7) << " " << interval(b.after_low, b.after_high) << " " << b.unit;
+    if (b.shift_in_stderr) o << "  (shift " << fmt(*b.shift_in_stderr, 3) << " stderr)";
+    o << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace fitbench::refine

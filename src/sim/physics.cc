@@ -1,0 +1,196 @@
+#include "fitbench/sim/physics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "fitbench/errors.h"
+
+namespace fitbench::sim {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586476925;
+
+struct State {
+  double x1 = 0.0, v1 = 0.0, x2 = 0.0, v2 = 0.0;
+};
+
+State axpy(const State& y, double a, const State& k) {
+  return {y.x1 + a * k.x1, y.v1 + a * k.v1, y.x2 + a * k.x2, y.v2 + a * k.v2};
+}
+
+void check(bool ok, const std::string& what, const std::string& rule) {
+  if (!ok) throw InputError("simulate: ring-down " + what, rule);
+}
+
+// The equations of motion and one RK4 step, with the direction of motion `s` of x1 held fixed
+// (when located) and x1 frozen once stuck.
+class RingDown {
+ public:
+  explicit RingDown(const RingDownPhysics& p) : p_(p), located_(p.Delta > 0.0 || p.kappa > 0.0) {}
+
+  bool located() const { return located_; }
+  bool stuck() const { return stuck_; }
+
+  State rhs(const State& y) const {
+    State d;
+    if (!stuck_) {
+      const double w2 = p_.omega * p_.omega;
+      const double spring = w2 * y.x1 * (1.0 + p_.beta * y.x1 * y.x1);
+      double a = -2.0 * p_.zeta * p_.omega * y.v1 - spring;
+      if (located_) {
+        a -= p_.kappa * s_ * y.v1 * y.v1 + w2 * p_.Delta * s_;
+      } else {
+        a -= p_.kappa * std::fabs(y.v1) * y.v1;
+      }
+      d.x1 = y.v1;
+      d.v1 = a;
+    }
+    d.x2 = y.v2;
+    d.v2 = -2.0 * p_.zeta2 * p_.omega2 * y.v2 - p_.omega2 * p_.omega2 * y.x2;
+    return d;
+  }
+
+  State rk4(const State& y, double h) const {
+    const State k1 = rhs(y);
+    const State k2 = rhs(axpy(y, 0.5 * h, k1));
+    const State k3 = rhs(axpy(y, 0.5 * h, k2));
+    const State k4 = rhs(axpy(y, h, k3));
+    return {y.x1 + h / 6.0 * (k1.x1 + 2.0 * k2.x1 + 2.0 * k3.x1 + k4.x1),
+            y.v1 + h / 6.0 * (k1.v1 + 2.0 * k2.v1 + 2.0 * k3.v1 + k4.v1),
+            y.x2 + h / 6.0 * (k1.x2 + 2.0 * k2.x2 + 2.0 * k3.x2 + k4.x2),
+            y.v2 + h / 6.0 * (k1.v2 + 2.0 * k2.v2 + 2.0 * k3.v2 + k4.v2)};
+  }
+
+  // At a velocity zero of x1 (and at the release): stick, or move off against the spring force.
+  void turn(State& y, double t) {
+    y.v1 = 0.0;
+    const double spring = y.x1 * (1.0 + p_.beta * y.x1 * y.x1);  // spring force / ω², [m]
+    if (std::fabs(spring) <= p_.Delta) {
+      stuck_ = true;
+      stick_time_ = t;
+    } else {
+      s_ = spring > 0.0 ? -1.0 : 1.0;
+    }
+  }
+
+  // One substep of length h from time t; locates the velocity zeros of x1 inside it.
+  void substep(State& y, double t, double h, RingDownTrajectory& out) {
+    if (!located_ || stuck_) {
+      y = rk4(y, h);
+      return;
+    }
+    double done = 0.0;
+    while (done < h && !stuck_) {
+      const double rest = h - done;
+      const State end = rk4(y, rest);
+      const bool event = s_ * end.v1 < 0.0 || (s_ * end.v1 == 0.0 && s_ * y.v1 > 0.0);
+      if (!event) {
+        y = end;
+        return;
+      }
+      // Bisection on the step length: s·v1 > 0 at `lo` (or lo = 0), <= 0 at `hi`.
+      double lo = 0.0, hi = rest;
+      const double tolerance = h * 0x1.0p-45;
+      while (hi - lo > tolerance) {
+        const double mid = 0.5 * (lo + hi);
+        if (s_ * rk4(y, mid).v1 > 0.0) {
+          lo = mid;
+        } else {
+          hi = mid;
+        }
+      }
+      y = rk4(y, hi);
+      done += hi;
+      const double t_turn = t + done;
+      turn(y, t_turn);
+      out.turning_t.push_back(t_turn);
+      out.turning_x1.push_back(y.x1);
+    }
+    if (stuck_ && done < h) y = rk4(y, h - done);  // the second mode goes on
+  }
+
+  double stick_time() const { return stick_time_; }
+
+ private:
+  const RingDownPhysics& p_;
+  bool located_;
+  double s_ = 0.0;
+  bool stuck_ = false;
+  double stick_time_ = -1.0;
+};
+
+}  // namespace
+
+RingDownTrajectory integrate_ring_down(const RingDownPhysics& p, const std::vector<double>& times) {
+  check(std::isfinite(p.omega) && p.omega > 0.0, "omega", "must be > 0");
+  check(std::isfinite(p.zeta) && p.zeta >= 0.0, "zeta", "must be >= 0");
+  check(std::isfinite(p.kappa) && p.kappa >= 0.0, "kappa", "must be >= 0");
+  check(std::isfinite(p.beta) && p.beta >= 0.0, "beta", "must be >= 0 (a softening spring has no stable large swings)");
+  check(std::isfinite(p.Delta) && p.Delta >= 0.0, "Delta", "must be >= 0");
+  check(std::isfinite(p.X1) && std::isfinite(p.X2), "X1, X2", "must be finite");
+  check(std::isfinite(p.zeta2) && p.zeta2 >= 0.0, "zeta2", "must be >= 0");
+  check(p.X2 == 0.0 || (std::isfinite(p.omega2) && p.omega2 > 0.0), "omega2", "must be > 0 with a second mode");
+  check(std::isfinite(p.offset) && std::isfinite(p.drift), "offset, drift", "must be finite");
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    check(std::isfinite(times[i]) && times[i] >= 0.0 && (i == 0 || times[i] >= times[i - 1]), "times",
+          "must be finite, >= 0 and non-decreasing (row " + std::to_string(i) + ")");
+  }
+
+  double omega_max = p.omega * std::sqrt(1.0 + 3.0 * p.beta * p.X1 * p.X1);
+  if (p.X2 != 0.0) omega_max = std::max(omega_max, p.omega2);
+  const double h_period = kTwoPi / omega_max / 200.0;
+
+  RingDownTrajectory out;
+  RingDown model(p);
+  State y{p.X1, 0.0, p.X2, 0.0};
+  if (model.located()) model.turn(y, 0.0);
+  double t = 0.0;
+  for (const double t_next : times) {
+    const double gap = t_next - t;
+    if (gap > 0.0) {
+      const auto n = static_cast<std::size_t>(std::max(10.0, std::ceil(gap / h_period)));
+      const double h = gap / static_cast<double>(n);
+      out.max_substep = std::max(out.max_substep, h);
+      for (std::size_t k = 0; k < n; ++k) model.substep(y, t + static_cast<double>(k) * h, h, out);
+      t = t_next;
+    }
+    out.x1.push_back(y.x1);
+    out.v1.push_back(y.v1);
+    out.x2.push_back(y.x2);
+    out.v2.push_back(y.v2);
+  }
+  out.stick_time = model.stick_time();
+  return out;
+}
+
+std::vector<double> ring_down_signal(const RingDownPhysics& p, const std::vector<double>& times, double sigma,
+                                     core::NormalSource& noise) {
+  if (!(sigma >= 0.0)) throw InputError("simulate: noise sigma", "must be >= 0");
+  const RingDownTrajectory r = integrate_ring_down(p, times);
+  std::vector<double> y(times.size());
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    y[i] = r.x1[i] + r.x2[i] + p.offset + p.drift * times[i] + sigma * noise.next();
+  }
+  return y;
+}
+
+double drag_force(const DragPhysics& p, double U) {
+  return 0.5 * p.rho * p.C_D * p.S * U * U + p.b * U + p.c * U * std::sqrt(U) + p.F0;
+}
+
+std::vector<double> drag_signal(const DragPhysics& p, const std::vector<double>& speeds, double sigma,
+                                core::NormalSource& noise) {
+  if (!(sigma >= 0.0)) throw InputError("simulate: noise sigma", "must be >= 0");
+  if (!(p.C_D >= 0.0 && p.S > 0.0 && p.rho > 0.0 && p.b >= 0.0 && p.c >= 0.0 && std::isfinite(p.F0))) {
+    throw InputError("simulate: drag physics", "needs C_D, b, c >= 0, S, rho > 0 and a finite F0");
+  }
+  std::vector<double> F(speeds.size());
+  for (std::size_t i = 0; i < speeds.size(); ++i) {
+    if (!(speeds[i] >= 0.0)) throw InputError("simulate: drag speeds", "must be >= 0 (row " + std::to_string(i) + ")");
+    F[i] = drag_force(p, speeds[i]) + sigma * noise.next();
+  }
+  return F;
+}
+
+}  // namespace fitbench::sim

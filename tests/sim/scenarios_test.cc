@@ -1,0 +1,227 @@
+// The simulated scenarios: the shipped files are what the table generates, byte for byte; the cards
+// and CSV comments do not give the effect away; the base model fits the clean controls (its 95%
+// intervals cover the base truth) and visibly misses on every effect dataset.
+#include "fitbench/sim/scenarios.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "fitbench/core/dataset.h"
+#include "fitbench/core/fit.h"
+#include "fitbench/errors.h"
+#include "fitbench/io/card.h"
+#include "fitbench/models/registry.h"
+
+namespace fitbench::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const fs::path kDatasets = fs::path(FITBENCH_SOURCE_DIR) / "datasets";
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+const models::Model& model_of(const Scenario& s) { return *models::Registry::instance().find(s.model); }
+
+core::FitResult fit_shipped(const Scenario& s) {
+  const std::string base = (kDatasets / s.stem).string();
+  const io::Card card = io::read_card(base + ".json", base + ".csv");
+  const auto& model = *models::Registry::instance().find(card.model);
+  core::Dataset ds = core::load_dataset(card, model);
+  return core::fit(model, ds, core::make_parameter_table(model, ds));
+}
+
+core::FitResult fit_in_memory(const Simulated& sim, const models::Model& model) {
+  core::Dataset ds = in_memory_dataset(sim);
+  return core::fit(model, ds, core::make_parameter_table(model, ds));
+}
+
+double truth_value(const json& truth, const std::string& group, const std::string& name) {
+  return truth.at(group).at(name).at("value").get<double>();
+}
+
+// Lower-case alphanumeric words ("second_mode" -> "second", "mode").
+std::set<std::string> words(const std::string& text) {
+  std::set<std::string> out;
+  std::string w;
+  for (const char c : text + " ") {
+    if (std::isalnum(static_cast<unsigned char>(c))) {
+      w += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    } else if (!w.empty()) {
+      out.insert(w);
+      w.clear();
+    }
+  }
+  return out;
+}
+
+std::string comment_lines(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] == '#') out += line + "\n";
+  }
+  return out;
+}
+
+class SimScenario : public testing::TestWithParam<Scenario> {};
+
+std::string scenario_name(const testing::TestParamInfo<Scenario>& info) { return info.param.stem; }
+
+TEST(SimScenarioTable, HasTheEightNeutralStemsWithDistinctSeeds) {
+  std::set<std::string> stems;
+  std::set<std::uint64_t> seeds;
+  for (const auto& s : scenarios()) {
+    stems.insert(s.stem);
+    seeds.insert(s.seed);
+    EXPECT_EQ(find_scenario(s.stem), &s);
+  }
+  EXPECT_EQ(stems, (std::set<std::string>{"drag_100", "drag_101", "drag_102", "decay_100", "decay_101", "decay_102",
+                                           "decay_103", "decay_104"}));
+  EXPECT_EQ(seeds.size(), scenarios().size());
+  EXPECT_EQ(find_scenario("decay_999"), nullptr);
+  EXPECT_EQ(scenario_stems(), "drag_100, drag_101, drag_102, decay_100, decay_101, decay_102, decay_103, decay_104");
+}
+
+TEST_P(SimScenario, SameSeedSameBytesOtherSeedOtherNoise) {
+  const Scenario& s = GetParam();
+  const Simulated a = simulate(s, s.seed), b = simulate(s, s.seed), c = simulate(s, s.seed + 1);
+  EXPECT_EQ(a.csv, b.csv);
+  EXPECT_EQ(card_text(a), card_text(b));
+  EXPECT_EQ(truth_text(a), truth_text(b));
+  EXPECT_NE(a.csv, c.csv);
+  EXPECT_EQ(a.observations.size(), s.points);
+  EXPECT_EQ(simulate(s, s.seed, 40).observations.size(), 40u);
+  EXPECT_THROW(simulate(s, s.seed, 1), InputError);
+}
+
+TEST_P(SimScenario, ShippedFilesAreWhatTheScenarioGeneratesByteForByte) {
+  const Scenario& s = GetParam();
+  const Simulated sim = simulate(s, s.seed);
+  const fs::path base = kDatasets / s.stem;
+  ASSERT_TRUE(fs::exists(base.string() + ".csv")) << "regenerate: " << generator_command(s, s.seed);
+  EXPECT_EQ(slurp(base.string() + ".csv"), sim.csv) << generator_command(s, s.seed);
+  EXPECT_EQ(slurp(base.string() + ".json"), card_text(sim)) << generator_command(s, s.seed);
+  EXPECT_EQ(slurp(kDatasets / "truth" / (s.stem + ".truth.json")), truth_text(sim)) << generator_command(s, s.seed);
+  EXPECT_EQ(sim.card["provenance"]["seed"], s.seed);
+  EXPECT_EQ(sim.card["provenance"]["truth"], "truth/" + s.stem + ".truth.json");
+  EXPECT_EQ(sim.truth["generator"], "fitbench simulate " + s.stem + " --seed " + std::to_string(s.seed) +
+                                        " -o datasets/" + s.stem + ".csv");
+}
+
+TEST_P(SimScenario, CardAndCsvCommentsDoNotGiveTheEffectAway) {
+  const Scenario& s = GetParam();
+  const Simulated sim = simulate(s, s.seed);
+  const std::string text = card_text(sim) + comment_lines(sim.csv);
+  const std::set<std::string> found = words(text);
+  for (const char* w : {"offset", "friction", "quadratic", "mode", "modes", "hardening", "drift", "linear", "coulomb",
+                        "damping", "damped", "spring", "stick", "sticking", "second", "nonlinear", "laminar", "kappa",
+                        "beta", "delta", "effect", "clean", "control", "gauge", "harmonic"}) {
+    EXPECT_EQ(found.count(w), 0u) << "the card or CSV comments of " << s.stem << " say \"" << w << "\"";
+  }
+  for (const auto& other : scenarios()) {
+    if (!other.effect.empty()) EXPECT_EQ(text.find(other.effect), std::string::npos) << other.effect;
+  }
+  // What the card does say: the sensor's noise, in the column's unit.
+  const double sigma_file = sim.card["columns"][s.model == "drag" ? "F" : "y"]["sigma"].get<double>();
+  EXPECT_NEAR(sigma_file * 1e-3, s.sigma, 1e-12 * s.sigma);
+}
+
+TEST_P(SimScenario, TruthFileGivesEveryNumberWithItsUnit) {
+  const Scenario& s = GetParam();
+  const json truth = simulate(s, s.seed).truth;
+  EXPECT_EQ(truth["seed"], s.seed);
+  EXPECT_TRUE(truth["noise_sigma"].contains("unit"));
+  EXPECT_EQ(truth["effect"].is_null(), s.effect.empty());
+  EXPECT_EQ(truth["effect_truth"].is_null(), s.effect.empty());
+  for (const char* group : {"base_truth", "effect_truth", "settings"}) {
+    if (truth[group].is_null()) continue;
+    for (const auto& [name, q] : truth[group].items()) {
+      if (!q.is_object()) continue;
+      EXPECT_TRUE(q.contains("value") && q.contains("unit")) << group << "." << name;
+    }
+  }
+  const auto& parameters = model_of(s).spec.parameters;
+  EXPECT_EQ(truth["base_truth"].size(), parameters.size());
+  for (const auto& p : parameters) EXPECT_TRUE(truth["base_truth"].contains(p.name)) << p.name;
+}
+
+// The clean controls: the base model is the physics, so its 95% intervals cover the base truth.
+TEST(SimScenarioFit, CleanControlsFitCoverTheBaseTruthWithinTheirIntervals) {
+  for (const auto& s : scenarios()) {
+    if (!s.effect.empty()) continue;
+    const core::FitResult r = fit_shipped(s);
+    ASSERT_TRUE(r.converged()) << s.stem << ": " << r.solver_message;
+    ASSERT_TRUE(r.covariance_available) << s.stem << ": " << r.covariance_message;
+    const json truth = simulate(s, s.seed).truth;
+    for (const auto& e : r.parameters) {
+      const double t = truth_value(truth, "base_truth", e.parameter.name);
+      EXPECT_LE(*e.ci95_low, t) << s.stem << " " << e.parameter.name << " = " << e.parameter.value;
+      EXPECT_GE(*e.ci95_high, t) << s.stem << " " << e.parameter.name << " = " << e.parameter.value;
+    }
+    EXPECT_NEAR(r.metrics.reduced_chi2, 1.0, 4.0 * std::sqrt(2.0 / static_cast<double>(r.metrics.dof))) << s.stem;
+  }
+}
+
+// Over 100 seeds the intervals of the clean controls cover the base truth about 95% of the time:
+// the base truth (y0 = X/cos ψ, φ = −ψ) is what the model means, and the simulator is unbiased.
+TEST(SimScenarioFit, CleanControlIntervalsCoverTheBaseTruthAbout95PercentOfSeeds) {
+  for (const char* stem : {"drag_100", "decay_100"}) {
+    const Scenario& s = *find_scenario(stem);
+    const auto& model = model_of(s);
+    const json truth = simulate(s, s.seed).truth;
+    std::vector<int> covered(model.num_parameters(), 0);
+    constexpr int kSeeds = 100;
+    for (int k = 0; k < kSeeds; ++k) {
+      const core::FitResult r = fit_in_memory(simulate(s, 1000 + static_cast<std::uint64_t>(k)), model);
+      ASSERT_TRUE(r.converged() && r.covariance_available) << stem << " seed " << 1000 + k;
+      for (std::size_t j = 0; j < r.parameters.size(); ++j) {
+        const auto& e = r.parameters[j];
+        const double t = truth_value(truth, "base_truth", e.parameter.name);
+        covered[j] += *e.ci95_low <= t && t <= *e.ci95_high;
+      }
+    }
+    for (std::size_t j = 0; j < covered.size(); ++j) {
+      // Binomial(100, 0.95): standard deviation 2.2 points; 4 of them below 95.
+      EXPECT_GE(covered[j], 86) << stem << " " << model.spec.parameters[j].name;
+      std::printf("[ coverage ] %s %s: %d/100\n", stem, model.spec.parameters[j].name.c_str(), covered[j]);
+    }
+  }
+}
+
+// Every effect dataset: the base model's best fit leaves an RMSE clearly above the noise.
+TEST(SimScenarioFit, EffectDatasetsLeaveTheBaseModelWellAboveTheNoise) {
+  for (const auto& s : scenarios()) {
+    if (s.effect.empty()) continue;
+    const core::FitResult r = fit_shipped(s);
+    ASSERT_TRUE(r.converged()) << s.stem << ": " << r.solver_message;
+    const double ratio = r.metrics.rmse / s.sigma;
+    std::printf("[ rmse/sigma ] %s (%s): %.3f\n", s.stem.c_str(), s.effect.c_str(), ratio);
+    EXPECT_GT(ratio, 1.4) << s.stem;
+    EXPECT_LT(ratio, 5.0) << s.stem;
+    // Not a lucky seed: the excess is there for other noise too.
+    double lowest = 1e300;
+    for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+      const core::FitResult other = fit_in_memory(simulate(s, seed), model_of(s));
+      lowest = std::min(lowest, other.metrics.rmse / s.sigma);
+    }
+    EXPECT_GT(lowest, 1.25) << s.stem;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(SimScenarios, SimScenario, testing::ValuesIn(scenarios()), scenario_name);
+
+}  // namespace
+}  // namespace fitbench::sim
