@@ -10,6 +10,9 @@ cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFITBENCH_SANITIZE=ON >/dev/null
 cmake --build build-sanitize -j"$jobs"
+# The statistical tests (100 seeded refines per scenario, names containing "Statistical") run in the
+# optimised build only: they repeat code paths the shipped-dataset tests already run under the
+# sanitizers, and would take most of the CI budget there.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-sanitize --output-on-failure -j"$jobs"
+  ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -E Statistical
 echo "fitbench: all tests passed (optimised and sanitized builds)"

@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include <csignal>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -169,6 +170,42 @@ struct PendingFiles {
   }
 };
 
+struct RefineOutputs {
+  fitbench::refine::RefineResult result;
+  std::string json_text, markdown;
+  std::vector<std::string> plot_names;  // relative to the report's folder
+};
+
+// Runs refine and renders its outputs: the JSON text, the Markdown report and (with plots_dir) the
+// plots, rendered to temporary files registered in `pending` (renamed into place by the caller).
+RefineOutputs refine_outputs(const fitbench::models::Model& model, const fitbench::core::Dataset& dataset,
+                             const fitbench::core::ParameterTable& table, const fitbench::refine::RefineOptions& options,
+                             const std::string& plots_dir, const std::string& report_path, PendingFiles& pending) {
+  RefineOutputs o;
+  auto& r = o.result;
+  r = fitbench::refine::refine(model, dataset, table, options);
+  r.provenance = fitbench::core::make_provenance(dataset, options.fit);
+  r.baseline.provenance = r.final_fit.provenance = r.provenance;
+  if (!plots_dir.empty()) {
+    fs::create_directories(plots_dir);
+    const std::string stem = fs::path(dataset.card.data_path).stem().string();
+    fitbench::report::RefinePlotPaths paths;
+    const std::string names[3] = {stem + "_refine_fit.svg", stem + "_refine_residuals.svg", stem + "_refine_acf.svg"};
+    paths.fit = pending.add((fs::path(plots_dir) / names[0]).string());
+    paths.residuals = pending.add((fs::path(plots_dir) / names[1]).string());
+    paths.autocorrelation = pending.add((fs::path(plots_dir) / names[2]).string());
+    fitbench::report::plot_refine_svgs(dataset, r, paths);
+    const fs::path report_dir = report_path.empty() ? fs::current_path() : fs::absolute(report_path).parent_path();
+    for (const auto& n : names) {
+      o.plot_names.push_back(fs::relative(fs::absolute(fs::path(plots_dir) / n), report_dir).generic_string());
+    }
+  }
+  o.json_text = r.to_json().dump(2) + "\n";
+  const std::string& title = dataset.card.title;
+  o.markdown = fitbench::report::refine_markdown(r, title.empty() ? dataset.card.data_path : title, o.plot_names);
+  return o;
+}
+
 int cmd_refine(const std::string& data, const std::string& card, const std::string& output, const std::string& report_path,
                const std::string& plots_dir, bool quiet, fitbench::refine::RefineOptions options) {
   if (!plots_dir.empty() && !fitbench::report::gnuplot_available()) {
@@ -188,29 +225,12 @@ int cmd_refine(const std::string& data, const std::string& card, const std::stri
     throw InputError(plots_dir, "plots support models with one input variable");
   }
   if (!quiet) options.progress = &std::cerr;
-  fitbench::refine::RefineResult r = fitbench::refine::refine(model, dataset, table, options);
-  r.provenance = fitbench::core::make_provenance(dataset, options.fit);
-  r.baseline.provenance = r.final_fit.provenance = r.provenance;
-
   PendingFiles pending;
-  std::vector<std::string> plot_names;
-  if (!plots_dir.empty()) {
-    fs::create_directories(plots_dir);
-    const std::string stem = fs::path(c.data_path).stem().string();
-    fitbench::report::RefinePlotPaths paths;
-    const std::string names[3] = {stem + "_refine_fit.svg", stem + "_refine_residuals.svg", stem + "_refine_acf.svg"};
-    paths.fit = pending.add((fs::path(plots_dir) / names[0]).string());
-    paths.residuals = pending.add((fs::path(plots_dir) / names[1]).string());
-    paths.autocorrelation = pending.add((fs::path(plots_dir) / names[2]).string());
-    fitbench::report::plot_refine_svgs(dataset, r, paths);
-    // Links in the Markdown report are relative to the report's folder.
-    const fs::path report_dir = report_path.empty() ? fs::current_path() : fs::absolute(report_path).parent_path();
-    for (const auto& n : names) {
-      plot_names.push_back(fs::relative(fs::absolute(fs::path(plots_dir) / n), report_dir).generic_string());
-    }
-  }
-  const std::string json_text = r.to_json().dump(2) + "\n";
-  const std::string markdown = fitbench::report::refine_markdown(r, c.title.empty() ? c.data_path : c.title, plot_names);
+  const RefineOutputs outs = refine_outputs(model, dataset, table, options, plots_dir, report_path, pending);
+  const auto& r = outs.result;
+  const auto& plot_names = outs.plot_names;
+  const std::string& json_text = outs.json_text;
+  const std::string& markdown = outs.markdown;
   pending.rename_all();
   if (!report_path.empty()) fitbench::io::write_file_atomically(report_path, markdown);
   if (!output.empty()) fitbench::io::write_file_atomically(output, json_text);
@@ -235,7 +255,7 @@ std::string fmt(double v, int digits = 5) {
 }
 
 // Fits every card under `dir`, writes <out>/<relative name>.json and .txt, prints a summary table.
-int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::core::FitOptions& options) {
+int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::core::FitOptions& options, bool with_refine) {
   if (!fs::is_directory(dir)) throw InputError(dir, "not a folder of datasets");
   std::vector<fs::path> cards;
   for (const auto& entry : fs::recursive_directory_iterator(dir)) {
@@ -249,7 +269,7 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
   if (cards.empty()) throw InputError(dir, "no dataset cards (*.json) found");
 
   struct Row {
-    std::string name, model, status, headline, rmse, truth = "-";
+    std::string name, model, status, headline, rmse, truth = "-", refine = "-";
   };
   std::vector<Row> rows;
   int exit_code = fitbench::kExitSuccess;
@@ -322,6 +342,22 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
       fitbench::io::write_file_atomically(base.string() + ".txt", r.report());
       if (with_plots) write_plot(out, base.string() + ".svg");
       if (!r.converged()) exit_code = std::max(exit_code, fitbench::kExitFitFailed);
+      if (with_refine && r.converged()) {
+        // Close the loop: <name>.refine.json, .refine.md and the refine plots next to the fit.
+        fitbench::refine::RefineOptions ro;
+        ro.fit = options;
+        fitbench::core::Dataset dataset_copy = out.dataset;
+        const fitbench::core::ParameterTable table = fitbench::core::make_parameter_table(*out.model, dataset_copy);
+        PendingFiles pending;
+        const std::string md_path = base.string() + ".refine.md";
+        const RefineOutputs ref = refine_outputs(*out.model, out.dataset, table, ro,
+                                                 with_plots ? base.parent_path().string() : "", md_path, pending);
+        pending.rename_all();
+        fitbench::io::write_file_atomically(base.string() + ".refine.json", ref.json_text);
+        fitbench::io::write_file_atomically(md_path, ref.markdown);
+        row.refine = ref.result.verdict;
+        for (const auto& e : ref.result.effects_added) row.refine += " +" + e;
+      }
     } catch (const InputError& e) {
       row.status = "bad input";
       row.headline = e.what();
@@ -332,22 +368,28 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
   }
 
   std::ostringstream table;
-  std::size_t wn = 7, wm = 5, ws = 6, wr = 4, wt = 5;
+  std::size_t wn = 7, wm = 5, ws = 6, wr = 4, wt = 5, wf = 6;
   for (const auto& r : rows) {
     wn = std::max(wn, r.name.size());
     wm = std::max(wm, r.model.size());
     ws = std::max(ws, r.status.size());
     wr = std::max(wr, r.rmse.size());
     wt = std::max(wt, r.truth.size());
+    wf = std::max(wf, r.refine.size());
   }
   auto cell = [](const std::string& s, std::size_t w) { return s + std::string(w + 2 - std::min(w, s.size()), ' '); };
   table << cell("dataset", wn) << cell("model", wm) << cell("status", ws) << cell("rmse", wr) << cell("truth", wt)
-        << "parameters (SI, ± standard error)\n";
-  table << std::string(wn + wm + ws + wr + wt + 10 + 34, '-') << "\n";
+        << cell("refine", wf) << "parameters (SI, ± standard error)\n";
+  table << std::string(wn + wm + ws + wr + wt + wf + 12 + 34, '-') << "\n";
   for (const auto& r : rows) {
-    table << cell(r.name, wn) << cell(r.model, wm) << cell(r.status, ws) << cell(r.rmse, wr) << cell(r.truth, wt) << r.headline << "\n";
+    table << cell(r.name, wn) << cell(r.model, wm) << cell(r.status, ws) << cell(r.rmse, wr) << cell(r.truth, wt)
+          << cell(r.refine, wf) << r.headline << "\n";
   }
   table << "\ntruth: for synthetic datasets, whether the 95% intervals cover the parameters the data were generated with\n";
+  if (with_refine) {
+    table << "refine: the verdict of fitbench refine (white: nothing to explain; explained +effect: the effect added and the\n"
+             "        residual is white; unexplained: structure remains that no known effect explains); see <name>.refine.md\n";
+  }
   std::cout << table.str();
   fitbench::io::write_file_atomically((fs::path(out_dir) / "summary.txt").string(), table.str());
   std::cout << "\nwrote " << out_dir << "/ (per dataset: .json parameter set, .txt report" << (with_plots ? ", .svg plot" : "")
@@ -579,6 +621,9 @@ std::pair<std::string, double> parse_assignment(const std::string& text, const s
 int main(int argc, char** argv) {
   // Ceres logs through glog; what it reports (e.g. a covariance it cannot invert) reaches the user
   // as the fit status, warnings and covariance message instead.
+  // Plots are drawn by gnuplot through a pipe: if it dies early, a write must fail (and be reported
+  // through its exit status) rather than kill fitbench with SIGPIPE.
+  std::signal(SIGPIPE, SIG_IGN);
   google::InitGoogleLogging(argv[0]);
   FLAGS_minloglevel = google::GLOG_FATAL;
   FLAGS_logtostderr = true;
@@ -615,7 +660,9 @@ int main(int argc, char** argv) {
   add_solver_options(fit);
 
   std::string run_dir = "datasets", run_out = "fits";
-  auto* run = app.add_subcommand("run", "fit every dataset card under a folder; write one JSON and report each");
+  bool run_no_refine = false;
+  auto* run = app.add_subcommand("run", "fit and refine every dataset card under a folder; write the JSON, reports and plots");
+  run->add_flag("--no-refine", run_no_refine, "fit only: no refine (no .refine.json/.refine.md)");
   run->add_option("DIR", run_dir, "folder of datasets")->capture_default_str();
   run->add_option("-o,--output", run_out, "output folder")->capture_default_str();
   add_solver_options(run);
@@ -705,7 +752,7 @@ int main(int argc, char** argv) {
       global_options.progress = !quiet;
       return cmd_fit(data, card, output, plot, quiet, fit_options, use_global ? &global_options : nullptr);
     }
-    if (*run) return cmd_run(run_dir, run_out, fit_options);
+    if (*run) return cmd_run(run_dir, run_out, fit_options, !run_no_refine);
     if (*refine) {
       refine_options.fit = fit_options;
       return cmd_refine(refine_data, refine_card, refine_output, refine_report, refine_plots, refine_quiet, refine_options);

@@ -66,6 +66,12 @@ struct Outcome {
   std::string phrase;   // e.g. "systematic misfit against the input (runs p = 3e-05, ...)"
 };
 
+Outcome skip(const std::string& name, const std::string& why) { return {not_applicable(name, why), "", ""}; }
+
+Outcome too_few(const std::string& name, std::size_t minimum, std::size_t n, const std::string& what = "rows") {
+  return skip(name, "needs at least " + std::to_string(minimum) + " " + what + " (" + std::to_string(n) + ")");
+}
+
 // ------------------------------------------------------------------------------------- statistics
 
 double chi_square_sf(double x, double dof) {
@@ -133,7 +139,9 @@ void mixed_radix(const Complex* in, std::size_t stride, Complex* out, std::size_
     return;
   }
   const std::size_t p = factor[0], m = n / p;
-  for (std::size_t q = 0; q < p; ++q) mixed_radix(in + q * stride, stride * p, out + q * m, m, factor + 1, w, w_stride * p);
+  for (std::size_t q = 0; q < p; ++q) {
+    mixed_radix(in + q * stride, stride * p, out + q * m, m, factor + 1, w, w_stride * p);
+  }
   if (p == 2) {
     for (std::size_t k = 0; k < m; ++k) {
       const Complex t = multiply(w(k * w_stride), out[k + m]);
@@ -263,7 +271,8 @@ std::vector<Complex> real_dft(const std::vector<double>& x, double mean) {
   for (std::size_t k = 1; 2 * k <= h; ++k) {
     const Complex zk = z[k], zc = std::conj(z[h - k]);
     const Complex even = 0.5 * (zk + zc), odd = Complex(0.0, -0.5) * (zk - zc);
-    // X_{h−k} from the same pair: E_{h−k} = conj E_k, O_{h−k} = conj O_k, e^{−2πi(h−k)/n} = −conj e^{−2πik/n}.
+    // X_{h−k} from the same pair: E_{h−k} = conj E_k, O_{h−k} = conj O_k,
+    // e^{−2πi(h−k)/n} = −conj e^{−2πik/n}.
     const Complex rotation = std::polar(1.0, step * static_cast<double>(k));
     z[k] = even + multiply(rotation, odd);
     z[h - k] = std::conj(even) - std::conj(multiply(rotation, odd));
@@ -310,11 +319,7 @@ Outcome runs_test(const std::vector<double>& r) {
     last = sign;
   }
   const std::size_t nonzero = positive + negative;
-  if (nonzero < kMinRunsNonzero) {
-    return {not_applicable("runs", "needs at least " + std::to_string(kMinRunsNonzero) + " nonzero residuals (" +
-                                       std::to_string(nonzero) + ")"),
-            "", ""};
-  }
+  if (nonzero < kMinRunsNonzero) return too_few("runs", kMinRunsNonzero, nonzero, "nonzero residuals");
   if (positive == 0 || negative == 0) {
     const std::string sign = positive > 0 ? "positive" : "negative";
     const double p = std::ldexp(1.0, 1 - static_cast<int>(std::min<std::size_t>(nonzero, 4000)));
@@ -352,12 +357,8 @@ std::vector<double> autocorrelations(const std::vector<double>& r, double mean, 
 }
 
 Outcome ljung_box_test(const std::vector<double>& rho, std::size_t n, std::size_t h) {
-  if (n < kMinRowsCorrelation) {
-    return {not_applicable("ljung_box", "needs at least " + std::to_string(kMinRowsCorrelation) + " rows (" +
-                                            std::to_string(n) + ")"),
-            "", ""};
-  }
-  if (rho.empty()) return {not_applicable("ljung_box", "residual is constant: no autocorrelation to estimate"), "", ""};
+  if (n < kMinRowsCorrelation) return too_few("ljung_box", kMinRowsCorrelation, n);
+  if (rho.empty()) return skip("ljung_box", "residual is constant: no autocorrelation to estimate");
   const double nd = static_cast<double>(n);
   double q = 0.0;
   for (std::size_t k = 1; k <= h; ++k) q += rho[k] * rho[k] / (nd - static_cast<double>(k));
@@ -371,13 +372,9 @@ Outcome ljung_box_test(const std::vector<double>& rho, std::size_t n, std::size_
 
 Outcome durbin_watson_test(const std::vector<double>& r) {
   const std::size_t n = r.size();
-  if (n < kMinRowsCorrelation) {
-    return {not_applicable("durbin_watson", "needs at least " + std::to_string(kMinRowsCorrelation) + " rows (" +
-                                                std::to_string(n) + ")"),
-            "", ""};
-  }
+  if (n < kMinRowsCorrelation) return too_few("durbin_watson", kMinRowsCorrelation, n);
   const double ss = sum_of_squares(r);
-  if (!(ss > 0.0)) return {not_applicable("durbin_watson", "residual is exactly zero"), "", ""};
+  if (!(ss > 0.0)) return skip("durbin_watson", "residual is exactly zero");
   double num = 0.0;
   for (std::size_t i = 1; i < n; ++i) num += (r[i] - r[i - 1]) * (r[i] - r[i - 1]);
   const double d = num / ss, nd = static_cast<double>(n);
@@ -392,11 +389,7 @@ Outcome durbin_watson_test(const std::vector<double>& r) {
 
 Outcome normality_test(const std::vector<double>& r, double mean) {
   const std::size_t n = r.size();
-  if (n < kMinRowsNormality) {
-    return {not_applicable("normality", "needs at least " + std::to_string(kMinRowsNormality) +
-                                            " rows for the kurtosis test (" + std::to_string(n) + ")"),
-            "", ""};
-  }
+  if (n < kMinRowsNormality) return too_few("normality", kMinRowsNormality, n, "rows for the kurtosis test");
   const double nd = static_cast<double>(n);
   double m2 = 0.0, m3 = 0.0, m4 = 0.0;
   for (double value : r) {
@@ -408,7 +401,7 @@ Outcome normality_test(const std::vector<double>& r, double mean) {
   m2 /= nd;
   m3 /= nd;
   m4 /= nd;
-  if (!(m2 > 0.0)) return {not_applicable("normality", "residual is constant"), "", ""};
+  if (!(m2 > 0.0)) return skip("normality", "residual is constant");
   // Skewness: D'Agostino (1970).
   const double skew = m3 / std::pow(m2, 1.5);
   const double y = skew * std::sqrt((nd + 1.0) * (nd + 3.0) / (6.0 * (nd - 2.0)));
@@ -449,12 +442,8 @@ Outcome normality_test(const std::vector<double>& r, double mean) {
 Outcome breusch_pagan_test(const std::string& name, const std::vector<double>& r, const std::vector<double>& z,
                            const std::string& against) {
   const std::size_t n = r.size();
-  if (n < kMinRowsBreuschPagan) {
-    return {not_applicable(name, "needs at least " + std::to_string(kMinRowsBreuschPagan) + " rows (" +
-                                     std::to_string(n) + ")"),
-            "", ""};
-  }
-  if (constant_to_rounding(z)) return {not_applicable(name, "constant " + against + ": nothing to regress on"), "", ""};
+  if (n < kMinRowsBreuschPagan) return too_few(name, kMinRowsBreuschPagan, n);
+  if (constant_to_rounding(z)) return skip(name, "constant " + against + ": nothing to regress on");
   double mean_z = 0.0, mean_u = 0.0, min_u = r[0] * r[0], max_u = min_u;
   for (std::size_t i = 0; i < n; ++i) {
     const double u = r[i] * r[i];
@@ -464,7 +453,7 @@ Outcome breusch_pagan_test(const std::string& name, const std::vector<double>& r
     max_u = std::max(max_u, u);
   }
   if (max_u - min_u <= 64.0 * std::numeric_limits<double>::epsilon() * max_u) {
-    return {not_applicable(name, "squared residual is constant"), "", ""};
+    return skip(name, "squared residual is constant");
   }
   mean_z /= static_cast<double>(n);
   mean_u /= static_cast<double>(n);
@@ -617,14 +606,10 @@ Outcome spectral_test(const std::vector<double>& t, const std::vector<double>& r
                       bool constant_residual, std::size_t max_points, double* frequency_hz, double* fraction) {
   const std::string name = "spectral_peak";
   const std::size_t n = r.size();
-  if (n < kMinRowsCorrelation) {
-    return {not_applicable(name, "needs at least " + std::to_string(kMinRowsCorrelation) + " rows (" +
-                                     std::to_string(n) + ")"),
-            "", ""};
-  }
+  if (n < kMinRowsCorrelation) return too_few(name, kMinRowsCorrelation, n);
   const double span = t.back() - t.front();
-  if (!(span > 0.0)) return {not_applicable(name, "all rows at the same time"), "", ""};
-  if (constant_residual) return {not_applicable(name, "residual is constant"), "", ""};
+  if (!(span > 0.0)) return skip(name, "all rows at the same time");
+  if (constant_residual) return skip(name, "residual is constant");
   const double dt = span / static_cast<double>(n - 1);
   bool uniform = true;
   for (std::size_t i = 1; i < n && uniform; ++i) uniform = std::abs(t[i] - t[i - 1] - dt) <= kUniformTolerance * dt;
@@ -643,7 +628,7 @@ Outcome spectral_test(const std::vector<double>& t, const std::vector<double>& r
       xs[i] = r[row];
     }
     xs = centered(xs);
-    if (constant_to_rounding(xs)) return {not_applicable(name, "residual is constant on the rows used"), "", ""};
+    if (constant_to_rounding(xs)) return skip(name, "residual is constant on the rows used");
     peak = lomb_scargle_peak(ts, xs);
     how = "Lomb-Scargle z = " + format("%.4g", peak.statistic) + ", " + std::to_string(peak.m) + " frequencies, " +
           std::to_string(used) + " of " + std::to_string(n) + " rows, non-uniform sampling";
@@ -709,7 +694,9 @@ ResidualDiagnostics diagnose(const std::vector<double>& residual, const std::vec
 
   std::size_t h = options.max_lag > 0 ? options.max_lag : std::max<std::size_t>(1, std::min<std::size_t>(10, n / 5));
   h = std::min(h, n > 1 ? n - 1 : 1);
-  if (n >= 2 && !constant && ss > 0.0) d.autocorrelation = autocorrelations(r, mean, ss, std::min(std::max(h, std::size_t{20}), n - 1));
+  if (n >= 2 && !constant && ss > 0.0) {
+    d.autocorrelation = autocorrelations(r, mean, ss, std::min(std::max(h, std::size_t{20}), n - 1));
+  }
 
   Outcome runs = runs_test(r);
   Outcome ljung_box = ljung_box_test(d.autocorrelation, n, h);
@@ -719,7 +706,7 @@ ResidualDiagnostics diagnose(const std::vector<double>& residual, const std::vec
   Outcome het_fitted = breusch_pagan_test("heteroscedasticity_fitted", residual, fitted, "fitted value");
   Outcome spectral = time_series ? spectral_test(t, r, mean, ss, constant, options.max_points, &d.dominant_frequency_hz,
                                                  &d.dominant_power_fraction)
-                                 : Outcome{not_applicable("spectral_peak", "not a time series"), "", ""};
+                                 : skip("spectral_peak", "not a time series");
 
   std::vector<Outcome*> structure{&runs, &ljung_box};
   if (time_series) structure.push_back(&spectral);
@@ -791,7 +778,8 @@ nlohmann::json ResidualDiagnostics::to_json() const {
 }
 
 std::string ResidualDiagnostics::report() const {
-  std::string out = "residual diagnostics: " + std::to_string(n) + " rows" + (time_series ? ", time series" : "") + "\n";
+  std::string out =
+      "residual diagnostics: " + std::to_string(n) + " rows" + (time_series ? ", time series" : "") + "\n";
   char line[512];
   std::snprintf(line, sizeof line, "  %-26s %11s %10s %8s  %-8s %s\n", "test", "statistic", "p", "level", "result",
                 "detail");

@@ -401,12 +401,19 @@ void Refiner::evaluate(const Current& cur, const Effect& e, const ScoreWork& wor
   // Local fits from each start (one for ordinary effects; the global stage's starts for multimodal ones).
   std::optional<core::FitResult> best;
   core::ParameterTable best_table;
-  const std::size_t starts = (e.spec.multimodal || work.fallback) ? work.starts.size() : 1;
-  for (std::size_t s = 0; s < starts; ++s) {
+  // Also from the null itself (the current fit): a fit can then end no worse than the current model,
+  // even where the one-step estimate lands in another basin.
+  std::vector<std::vector<double>> starts(work.starts.begin(),
+                                          work.starts.begin() + ((e.spec.multimodal || work.fallback) ? work.starts.size() : 1));
+  if (!work.fallback && starts.front() != e.null_values()) starts.push_back(e.null_values());
+  for (std::size_t s = 0; s < starts.size(); ++s) {
     core::ParameterTable t = extended;
     for (std::size_t k = 0; k < e.num_parameters(); ++k) {
-      t[Pc + k].initial = t[Pc + k].value = clip(work.starts[s][k], t[Pc + k].lower, t[Pc + k].upper);
-      t[Pc + k].initial_source = work.fallback ? "example" : e.spec.multimodal ? "global" : "score";
+      t[Pc + k].initial = t[Pc + k].value = clip(starts[s][k], t[Pc + k].lower, t[Pc + k].upper);
+      t[Pc + k].initial_source = starts[s] == e.null_values() ? "null"
+                                 : work.fallback                 ? "example"
+                                 : e.spec.multimodal             ? "global"
+                                                                 : "score";
     }
     core::FitResult f = core::fit(ext, ds_, t, o_.fit);
     const bool better = !best || (f.converged() && !best->converged()) ||
@@ -628,7 +635,7 @@ RefineResult Refiner::run() {
     } else {
       out.verdict = "unexplained";
       out.verdict_detail = "the residual is " + out.before.diagnosis + "; no known effect explains it" +
-                           (tried.empty() ? " (no candidate scored)" : ": " + tried);
+                           (tried.empty() ? " (no candidate's score test is significant)" : ": " + tried);
     }
   } else {
     std::string list;

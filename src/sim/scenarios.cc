@@ -69,7 +69,13 @@ std::vector<Scenario> make_table() {
 
   t.push_back(drag_scenario("drag_102", 20261203));
   t.back().effect = "linear_drag";
-  t.back().drag.b = 5e-3;
+  // U and U^1.5 are 99% correlated over this speed range once U² is fitted: telling a linear term
+  // from laminar friction needs a fine sweep (48 speeds) and a clear term (b U = 0.3 mN at 3 cm/s).
+  t.back().points = 48;
+  t.back().notes =
+      "Body towed at 48 steady speeds from 0.5 to 6 cm/s in fresh water at 1000 kg/m^3; wetted surface "
+      "218 cm^2; each force is the mean over the steady part of the run; load cell noise about 0.02 mN.";
+  t.back().drag.b = 1e-2;
   t.back().effect_physics =
       "a viscous force b U linear in speed (creeping flow past the towing strut and appendages), on top of "
       "the quadratic drag";

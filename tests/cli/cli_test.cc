@@ -817,3 +817,67 @@ TEST_F(CliTest, GlobalFitWithoutFiniteBoundsNamesTheParameter) {
   EXPECT_CONTAINS(r.err, "fitbench: error: parameters.y0: the global stage needs finite bounds");
   EXPECT_FALSE(fs::exists(path("out.json")));
 }
+
+// ---------------------------------------------------------------------------------------------
+// refine
+
+TEST_F(CliTest, RefineNamesTheUndeclaredEffectAndWritesJsonReportAndPlots) {
+  copy_dataset("drag_101");
+  const RunResult r = run({"refine", "drag_101.csv", "-o", "r.json", "--report", "r.md", "--plots", "plots"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  const json j = read_json("r.json");
+  EXPECT_EQ(j["verdict"], "explained");
+  EXPECT_EQ(j["effects_added"], json::array({"offset"}));
+  EXPECT_EQ(j["baseline"]["model"], "drag");
+  EXPECT_EQ(j["final"]["model"], "drag+offset");
+  EXPECT_LT(j["after"]["rmse"].get<double>(), 1.2 * 2e-5);  // the noise of the simulation, 2e-5 N
+  EXPECT_GT(j["before"]["rmse"].get<double>(), 2 * 2e-5);
+  EXPECT_EQ(j["before"]["unit"], "N");
+  EXPECT_TRUE(j["provenance"].contains("dataset_sha256"));
+  const std::string md = read_bytes(path("r.md"));
+  EXPECT_CONTAINS(md, "explained");
+  EXPECT_CONTAINS(md, "offset");
+  for (const char* plot : {"plots/drag_101_refine_fit.svg", "plots/drag_101_refine_residuals.svg", "plots/drag_101_refine_acf.svg"}) {
+    if (!fs::exists(path(plot))) {
+      ADD_FAILURE() << plot << " missing";
+      continue;
+    }
+    EXPECT_CONTAINS(read_bytes(path(plot)), "<svg");
+    EXPECT_CONTAINS(md, std::string(plot));  // the report embeds it, relative to its own folder
+  }
+  EXPECT_CONTAINS(r.out, "verdict  explained");
+  EXPECT_CONTAINS(r.err, "refine: round 1:");  // progress on stderr
+  const RunResult again = run({"refine", "drag_101.csv", "-q", "-o", "r2.json"});
+  ASSERT_EQ(again.exit_code, 0) << again;
+  EXPECT_EQ(read_bytes(path("r2.json")), read_bytes(path("r.json"))) << "the same input must give the same bytes";
+  EXPECT_EQ(again.out, "");
+  EXPECT_EQ(again.err, "");
+}
+
+TEST_F(CliTest, RefineBadInputWritesNothing) {
+  copy_dataset("drag_101");
+  write("plots", "a file, not a folder");
+  const std::set<std::string> before = files();
+  const RunResult r = run({"refine", "drag_101.csv", "-o", "r.json", "--report", "r.md", "--plots", "plots"});
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_CONTAINS(r.err, "fitbench: error: plots: --plots must name a folder (it is a file)");
+  EXPECT_EQ(files(), before);
+  const RunResult missing = run({"refine", "nope.csv", "-o", "r.json"});
+  EXPECT_EQ(missing.exit_code, 2) << missing;
+  EXPECT_CONTAINS(missing.err, "fitbench: error: nope.csv: no such file");
+  EXPECT_EQ(files(), before);
+  const RunResult bad_k = run({"refine", "drag_101.csv", "--max-effects", "-1"});
+  EXPECT_EQ(bad_k.exit_code, 2) << bad_k;
+  EXPECT_EQ(files(), before);
+}
+
+TEST_F(CliTest, FitReportShowsTheResidualDiagnostics) {
+  copy_dataset("decay_101");
+  const RunResult r = run({"fit", "decay_101.csv", "-o", "f.json"});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  EXPECT_CONTAINS(r.out, "Residual diagnostics");
+  const json j = read_json("f.json");
+  EXPECT_FALSE(j["diagnostics"]["white"].get<bool>()) << "the ring-down with quadratic damping leaves structure";
+  EXPECT_LT(j["diagnostics"]["tests"]["ljung_box"]["p_value"].get<double>(), 1e-6);
+}
+

@@ -12,6 +12,11 @@
 //         // model's parameters (its spec order), `effect` the effect's
 // and optionally
 //     static void canonicalize(std::vector<double>& effect);  // e.g. wrap a phase of the effect
+//     template <typename T>
+//     static bool residuals(const std::vector<Base>& rows, const T* base, const T* effect, T* r);
+//         // all rows at once, replacing `residual`: for effects whose prediction at one row depends
+//         // on the others' times (an equation of motion integrated through the record); `residual`
+//         // is then not used and may be omitted
 // One line in src/models/registry.cc registers it (`registry.add_effect<DragOffset>()`); the
 // conformance test then covers it (nesting, Jacobian, recovery) with no further code.
 //
@@ -84,6 +89,13 @@ template <typename E>
 struct effect_has_canonicalize<E, std::void_t<decltype(E::canonicalize(std::declval<std::vector<double>&>()))>>
     : std::true_type {};
 
+template <typename E, typename = void>
+struct effect_has_batch : std::false_type {};
+template <typename E>
+struct effect_has_batch<E, std::void_t<decltype(E::residuals(std::declval<const std::vector<typename E::Base>&>(),
+                                                             std::declval<const double*>(), std::declval<const double*>(),
+                                                             std::declval<double*>()))>> : std::true_type {};
+
 template <typename E>
 class EffectRowsOf final : public EffectRows {
  public:
@@ -97,10 +109,14 @@ class EffectRowsOf final : public EffectRows {
  private:
   template <typename T>
   bool run(const T* b, const T* e, T* r) const {
-    for (std::size_t i = 0; i < rows_.size(); ++i) {
-      if (!E::residual(rows_[i], b, e, &r[i])) return false;
+    if constexpr (effect_has_batch<E>::value) {
+      return E::residuals(rows_, b, e, r);
+    } else {
+      for (std::size_t i = 0; i < rows_.size(); ++i) {
+        if (!E::residual(rows_[i], b, e, &r[i])) return false;
+      }
+      return true;
     }
-    return true;
   }
   std::vector<typename E::Base> rows_;
 };

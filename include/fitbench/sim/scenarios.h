@@ -16,13 +16,14 @@
 //   stem       model  effect                              strength
 //   drag_100   drag   none (clean control)                C_D = 0.12, S = 218 cm², ρ = 1000 kg/m³, σ = 2e-5 N
 //   drag_101   drag   offset (gauge zero)                 F0 = 1e-4 N
-//   drag_102   drag   linear_drag                         b = 5e-3 N·s/m
+//   drag_102   drag   linear_drag                         b = 1e-2 N·s/m, 48 speeds (U and U^1.5 are 99%
+//                                                       correlated here once U² is fitted)
 //   decay_100  decay  none (clean control)                ω = 54 rad/s, ζ = 0.14, X1 = 1 mm, σ = 2 µm
 //   decay_101  decay  quadratic_damping                   κ = 150 1/m
 //   decay_102  decay  coulomb_friction                    Δ = 3 µm
 //   decay_103  decay  second_mode                         X2 = 0.03 mm, ω2 = 6.3 ω, ζ2 = 0.05
 //   decay_104  decay  outside_library:hardening_spring    β = 1e5 1/m²
-// (drag: 12 speeds evenly from 0.005 to 0.06 m/s, written in cm/s and mN; decay: 600 samples at
+// (drag: 12 speeds (drag_102: 48) evenly from 0.005 to 0.06 m/s, written in cm/s and mN; decay: 600 samples at
 // 1 kHz from the release at t = 0, written in s and mm.) The strengths were chosen so that the base
 // model's best fit leaves an RMSE of about 1.5 to 4 times the noise (tests/sim/scenarios_test.cc
 // measures it): clearly visible, like a real lab artefact. RMSE/σ of the base fit, shipped seed

@@ -1,10 +1,12 @@
-// Effects of model `decay`: quadratic damping, Coulomb friction, second mode. Each closed form is
-// checked against a numerical integration (RK4) of its equation of motion; the generic checks
+// Effects of model `decay`: quadratic damping, Coulomb friction, second mode. Each is checked against
+// a numerical integration (RK4, small step) of its equation of motion; the generic checks
 // (nesting, Jacobian, recovery) are in tests/models/conformance_test.cc.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -52,9 +54,11 @@ std::vector<double> predict_with_gradient(double t, const std::vector<double>& b
 const std::vector<double> kExample = {1e-3, 0.14, 54.0, 0.0, 0.0};  // the decay example
 
 // ---------------------------------------------------------------------------------------------
-// Quadratic damping
+// Quadratic damping: the effect integrates x'' + 2ζω x' + κ|x'|x' + ω² x = 0 (x = y − offset) by RK4
+// on its own grid; these tests check it against an RK4 with a tiny step written here.
 
-// x'' + 2ζω x' + κ|x'|x' + ω² x = 0 by RK4 with step h; returns x at t = 0, dt, 2dt, ... (n samples).
+// x'' + 2ζω x' + κ|x'|x' + ω² x = 0 from (x, v) at t = 0 by RK4 with step h (h < 0: backwards);
+// returns x at t = 0, dt, 2dt, ... (n samples; dt has the sign of h).
 std::vector<double> integrate_quadratic(double zeta, double omega, double kappa, double x, double v, double dt,
                                         std::size_t n, double h) {
   const auto accel = [&](double x_, double v_) { return -2 * zeta * omega * v_ - kappa * std::abs(v_) * v_ - omega * omega * x_; };
@@ -74,121 +78,266 @@ std::vector<double> integrate_quadratic(double zeta, double omega, double kappa,
   return out;
 }
 
-// Largest |closed form − ODE| over 600 samples in 0.6 s, the ODE started at the closed form's own
-// position and velocity at t = 0.
-double quadratic_error(const std::vector<double>& base, double kappa) {
+// The base model's position and velocity at t = 0 (the effect's initial state), without offset.
+void base_state(const std::vector<double>& base, double* x, double* v) {
   const double y0 = base[0], zeta = base[1], omega = base[2], phi = base[3];
-  const double a = zeta * omega, b = 4 * kappa * omega / (3 * kPi), wd = omega * std::sqrt(1 - zeta * zeta);
-  const double x0 = y0 * std::cos(phi);
-  const double v0 = (-a * y0 - b * y0 * y0) * std::cos(phi) - y0 * wd * std::sin(phi);  // A'(0) cos φ − A(0) ω_d sin φ
-  const auto ode = integrate_quadratic(zeta, omega, kappa, x0, v0, 1e-3, 601, 1e-6);
-  double worst = 0.0;
+  const double wd = omega * std::sqrt(1 - zeta * zeta);
+  *x = y0 * std::cos(phi);
+  *v = -y0 * (zeta * omega * std::cos(phi) + wd * std::sin(phi));
+}
+
+std::vector<Decay> rows_at(const std::vector<double>& times) {
+  std::vector<Decay> rows;
+  for (double t : times) rows.push_back(Decay{t, 0.0});
+  return rows;
+}
+
+std::vector<double> grid(double t0, double dt, std::size_t n) {
+  std::vector<double> t;
+  for (std::size_t i = 0; i < n; ++i) t.push_back(t0 + static_cast<double>(i) * dt);
+  return t;
+}
+
+// Predictions of decay + quadratic_damping at `times` (h = 0: the effect's own step).
+std::vector<double> qd_predict(const std::vector<double>& times, const std::vector<double>& base, double kappa,
+                               double h = 0.0) {
+  std::vector<double> r(times.size());
+  const auto rows = rows_at(times);
+  const bool ok = h > 0 ? DecayQuadraticDamping::residuals_with_step(rows, base.data(), &kappa, r.data(), h)
+                        : DecayQuadraticDamping::residuals(rows, base.data(), &kappa, r.data());
+  EXPECT_TRUE(ok);
+  return r;  // observations are 0: residual = prediction
+}
+
+// The decay parameters of a release from rest at x(0) = X, x'(0) = 0: φ = −ψ, y0 = X / cos ψ.
+std::vector<double> quadratic_release(double X, double zeta, double omega) {
+  const double psi = std::asin(zeta);
+  return {X / std::cos(psi), zeta, omega, -psi, 0.0};
+}
+
+constexpr double kQdKappa = 150.0;  // the decay_101 strength
+
+TEST(DecayEffectQuadraticDamping, MatchesATinyStepRk4ForSeveralPhases) {
+  const auto times = grid(0.0, 1e-3, 601);
+  double worst = 0.0, effect = 0.0;
+  for (double phi : {-std::asin(0.14), 0.0, 1.0, 2.5, -2.0}) {
+    const std::vector<double> base = {1e-3, 0.14, 54.0, phi, 2e-4};
+    double x = 0, v = 0;
+    base_state(base, &x, &v);
+    const auto ode = integrate_quadratic(0.14, 54.0, kQdKappa, x, v, 1e-3, times.size(), 1e-6);
+    const auto model = qd_predict(times, base, kQdKappa);
+    const auto linear = qd_predict(times, base, 0.0);
+    double err = 0.0;
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      err = std::max(err, std::abs(model[i] - base[4] - ode[i]));
+      effect = std::max(effect, std::abs(model[i] - linear[i]));
+    }
+    EXPECT_LT(err, 1e-6 * base[0]) << "phi " << phi;
+    worst = std::max(worst, err);
+  }
+  std::printf("quadratic damping, kappa = %g /m: max |model - ODE (h = 1e-6 s)| = %.2e m = %.2e y0 = %.2e of the "
+              "effect (%.2e m)\n",
+              kQdKappa, worst, worst / 1e-3, worst / effect, effect);
+  EXPECT_LT(worst, 1e-3 * effect);
+  EXPECT_GT(effect, 5e-5);
+}
+
+TEST(DecayEffectQuadraticDamping, IntegratesBackwardsForNegativeTimes) {
+  // Backwards in time the drag feeds the oscillation: 0.1 s back, the amplitude is about 2.5 y0.
+  const std::vector<double> base = {1e-3, 0.14, 54.0, 0.4, 0.0};
+  double x = 0, v = 0;
+  base_state(base, &x, &v);
+  const auto times = grid(0.0, -1e-3, 101);
+  const auto ode = integrate_quadratic(0.14, 54.0, kQdKappa, x, v, -1e-3, times.size(), -1e-6);
+  const auto model = qd_predict(times, base, kQdKappa);
+  const auto linear = qd_predict(times, base, 0.0);
+  double err = 0.0, amplitude = 0.0, effect = 0.0;
   for (std::size_t i = 0; i < ode.size(); ++i) {
-    worst = std::max(worst, std::abs(predict<DecayQuadraticDamping>(i * 1e-3, base, {kappa}) - base[4] - ode[i]));
+    err = std::max(err, std::abs(model[i] - ode[i]));
+    amplitude = std::max(amplitude, std::abs(ode[i]));
+    effect = std::max(effect, std::abs(model[i] - linear[i]));
   }
-  return worst;
+  std::printf("quadratic damping, 0.1 s backwards: max |model - ODE| = %.2e of the largest |x| (%.2e m), %.2e of the "
+              "effect\n",
+              err / amplitude, amplitude, err / effect);
+  EXPECT_GT(amplitude, 2 * base[0]);
+  EXPECT_LT(err, 1e-6 * amplitude);
+  EXPECT_LT(err, 1e-4 * effect);
+  EXPECT_EQ(model[0], base[0] * std::cos(base[3]));
 }
 
-TEST(DecayEffectQuadraticDamping, ClosedFormAgreesWithTheOdeOnTheExample) {
-  const double kappa = DecayQuadraticDamping::spec().example[0];
-  const double err = quadratic_error(kExample, kappa);
-  std::printf("quadratic damping, kappa = %g /m: max |closed form - ODE| = %.3e m = %.3f %% of y0\n", kappa, err,
-              100 * err / kExample[0]);
-  EXPECT_LT(err, 0.005 * kExample[0]);
-  EXPECT_LT(err, 0.004 * kExample[0]);  // the header states 0.33 %
-  EXPECT_GT(err, 0.002 * kExample[0]);
-  // The effect is much larger than the approximation's error.
-  double effect = 0.0;
-  for (int i = 0; i <= 600; ++i) {
-    effect = std::max(effect, std::abs(predict<DecayQuadraticDamping>(i * 1e-3, kExample, {kappa}) -
-                                       predict<DecayQuadraticDamping>(i * 1e-3, kExample, {0.0})));
+TEST(DecayEffectQuadraticDamping, DifferenceTermAgainstAHundredTimesSmallerStep) {
+  const auto times = grid(0.0, 1e-3, 601);
+  const auto rows = rows_at(times);
+  for (double phi : {-std::asin(0.14), 1.0, 2.5}) {
+    const std::vector<double> base = {1e-3, 0.14, 54.0, phi, 0.0};
+    const double h = DecayQuadraticDamping::step(base[0], base[2], kQdKappa);
+    EXPECT_EQ(h, std::ldexp(1.0, -10));  // ≤ T/64 = 1.82 ms
+    const double period_64 = 2 * kPi / 54.0 / 64;
+    std::vector<double> lin(times.size());
+    for (std::size_t i = 0; i < times.size(); ++i) Decay{times[i], 0.0}(base.data(), &lin[i]);
+    double effect = 0.0, err = 0.0, err_64 = 0.0;
+    const auto fine = qd_predict(times, base, kQdKappa, h / 100);
+    const auto model = qd_predict(times, base, kQdKappa, h);
+    const auto coarse = qd_predict(times, base, kQdKappa, period_64);
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      effect = std::max(effect, std::abs(fine[i] - lin[i]));
+      err = std::max(err, std::abs((model[i] - lin[i]) - (fine[i] - lin[i])));
+      err_64 = std::max(err_64, std::abs((coarse[i] - lin[i]) - (fine[i] - lin[i])));
+    }
+    std::printf("quadratic damping, phi %.2f: difference term vs h/100: %.2e m (h = 2^-10 s), %.2e m (h = T/64); "
+                "effect %.2e m\n",
+                phi, err, err_64, effect);
+    EXPECT_LT(err, 1e-6 * base[0]);
+    EXPECT_LT(err, 1e-4 * effect);
+    EXPECT_LT(err_64, 1e-5 * base[0]);
+    EXPECT_LT(err_64, 1e-3 * effect);
   }
-  EXPECT_GT(effect, 10 * err);
 }
 
-TEST(DecayEffectQuadraticDamping, ErrorScalesWithKappaAndDependsOnThePhase) {
-  // Started from the closed form's own state, the ODE departs most for phases where the neglected
-  // third harmonic matters most at t = 0: the worst phase gives 0.92 % of y0 at κ = 100 /m.
-  double worst = 0.0;
-  for (double phi = -3.1; phi < 3.2; phi += 0.2) {
-    worst = std::max(worst, quadratic_error({1e-3, 0.14, 54.0, phi, 2e-4}, 100.0));
+TEST(DecayEffectQuadraticDamping, NestsTheBaseModelExactlyAtZeroKappa) {
+  // Unsorted times on both sides of 0, several base values: residuals and Jacobians equal the base's.
+  const std::vector<double> times = {0.31, 0.0, -0.02, 0.0047, 0.6, 0.17, -0.0031, 0.31, 1e-9, 0.4999};
+  std::vector<Decay> rows;
+  for (std::size_t i = 0; i < times.size(); ++i) rows.push_back(Decay{times[i], 1e-4 * static_cast<double>(i)});
+  using J = ceres::Jet<double, 6>;
+  for (const std::vector<double>& base : {kExample, std::vector<double>{2e-3, 0.05, 80.0, -2.2, 3e-4},
+                                          std::vector<double>{5e-4, 0.6, 20.0, 1.3, -1e-4}}) {
+    std::vector<double> r(rows.size());
+    const double kappa = 0.0;
+    ASSERT_TRUE(DecayQuadraticDamping::residuals(rows, base.data(), &kappa, r.data()));
+    std::vector<J> b(5), rj(rows.size());
+    for (int k = 0; k < 5; ++k) b[k] = J(base[k], k);
+    const J kj(0.0, 5);
+    ASSERT_TRUE(DecayQuadraticDamping::residuals(rows, b.data(), &kj, rj.data()));
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      double rb = 0.0;
+      J rbj;
+      ASSERT_TRUE(rows[i](base.data(), &rb));
+      ASSERT_TRUE(rows[i](b.data(), &rbj));
+      EXPECT_EQ(r[i], rb) << "t " << times[i];
+      EXPECT_EQ(rj[i].a, rb) << "t " << times[i];
+      for (int k = 0; k < 5; ++k) EXPECT_EQ(rj[i].v[k], rbj.v[k]) << "t " << times[i] << ", d/dp" << k;
+      // The effect's own direction is there.
+      if (std::abs(times[i]) > 1e-3) {
+        EXPECT_NE(rj[i].v[5], 0.0) << "t " << times[i];
+      }
+    }
   }
-  std::printf("quadratic damping, kappa = 100 /m, worst phase: %.3f %% of y0\n", 100 * worst / 1e-3);
-  EXPECT_LT(worst, 0.01 * 1e-3);
-  EXPECT_LT(quadratic_error(kExample, 20.0), 0.001 * 1e-3);
-  EXPECT_LT(quadratic_error(kExample, 200.0), 0.007 * 1e-3);
-  // Light linear damping, where the quadratic term dominates the decay.
-  EXPECT_LT(quadratic_error({1e-3, 0.01, 54.0, 0.0, 0.0}, 100.0), 0.01 * 1e-3);
 }
 
-// Fitted to noise-free ODE data, how well does the closed form represent the ODE, and how far is its
-// kappa from the ODE's? (what matters when refine compares candidates, notes §7)
-TEST(DecayEffectQuadraticDamping, FitToOdeDataLeavesLittleResidual) {
+TEST(DecayEffectQuadraticDamping, RowOrderAndRowCountDoNotChangeAnyRow) {
+  const std::vector<double> base = {1.1e-3, 0.12, 57.0, -0.7, 1e-4};
+  std::vector<double> times = grid(-0.01, 1e-3, 200);
+  times.push_back(0.1234567);
+  times.push_back(0.05);  // a duplicate
+  std::vector<std::size_t> order(times.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::reverse(order.begin(), order.end());
+  for (std::size_t i = 0; i + 3 < order.size(); i += 7) std::swap(order[i], order[i + 3]);
+  std::vector<double> shuffled;
+  for (std::size_t i : order) shuffled.push_back(times[i]);
+  const auto sorted_values = qd_predict(times, base, kQdKappa);
+  const auto shuffled_values = qd_predict(shuffled, base, kQdKappa);
+  using J = ceres::Jet<double, 6>;
+  std::vector<J> b(5);
+  for (int k = 0; k < 5; ++k) b[k] = J(base[k], k);
+  const J kj(kQdKappa, 5);
+  const auto rows = rows_at(times), shuffled_rows = rows_at(shuffled);
+  std::vector<J> jets(rows.size()), shuffled_jets(rows.size());
+  ASSERT_TRUE(DecayQuadraticDamping::residuals(rows, b.data(), &kj, jets.data()));
+  ASSERT_TRUE(DecayQuadraticDamping::residuals(shuffled_rows, b.data(), &kj, shuffled_jets.data()));
+  for (std::size_t j = 0; j < order.size(); ++j) {
+    const std::size_t i = order[j];
+    EXPECT_EQ(shuffled_values[j], sorted_values[i]) << "t " << times[i];
+    EXPECT_EQ(qd_predict({times[i]}, base, kQdKappa)[0], sorted_values[i]) << "t " << times[i];  // one row alone
+    EXPECT_EQ(jets[i].a, sorted_values[i]) << "t " << times[i];  // values do not depend on derivatives
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(shuffled_jets[j].v[k], jets[i].v[k]) << "t " << times[i];
+  }
+}
+
+// Noise-free data from the ODE of a release from rest (what decay_101 simulates, without noise):
+// the fit recovers κ and the base truth φ = −ψ, y0 = X / cos ψ.
+TEST(DecayEffectQuadraticDamping, FitToAReleaseFromRestRecoversTheTruth) {
   const Model& base = *Registry::instance().find("decay");
   const Model m = compose(base, {Registry::instance().find_effect("decay", "quadratic_damping")});
-  for (double phi : {0.0, -1.1}) {
-    const double y0 = 1e-3, zeta = 0.14, omega = 54.0, kappa = 100.0;
-    const double a = zeta * omega, b = 4 * kappa * omega / (3 * kPi), wd = omega * std::sqrt(1 - zeta * zeta);
-    const double v0 = (-a * y0 - b * y0 * y0) * std::cos(phi) - y0 * wd * std::sin(phi);
-    const auto x = integrate_quadratic(zeta, omega, kappa, y0 * std::cos(phi), v0, 1e-3, 600, 1e-6);
-    core::Dataset ds;
-    ds.card.path = "(test)";
-    ds.card.data_path = "(test)";
-    ds.data.units = {{"t", "s"}, {"y", "m"}};
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      ds.data.variables["t"].push_back(i * 1e-3);
-      ds.data.variables["y"].push_back(x[i]);
-    }
-    const std::vector<double> truth = {y0, zeta, omega, phi, 0.0, kappa};
-    core::ParameterTable table;
-    for (std::size_t k = 0; k < truth.size(); ++k) {
-      core::Parameter p;
-      p.name = m.spec.parameters[k].name;
-      p.unit = core::resolve_unit(m.spec.parameters[k].unit, ds.data);
-      p.lower = m.spec.parameters[k].lower;
-      p.upper = m.spec.parameters[k].upper;
-      p.initial = p.value = truth[k];
-      table.rows().push_back(p);
-    }
-    const core::FitResult result = core::fit(m, ds, table);
-    ASSERT_TRUE(result.converged()) << result.solver_message;
-    const double kappa_fit = result.parameters[5].parameter.value;
-    std::printf("quadratic damping fitted to ODE data, phi %.1f: rmse %.3f %% of y0, kappa %.2f (ODE %.0f); "
-                "scaled reciprocal condition %.1e, covariance %s\n",
-                phi, 100 * result.metrics.rmse / y0, kappa_fit, kappa, result.reciprocal_condition,
-                result.covariance_available ? "available" : result.covariance_message.c_str());
-    EXPECT_LT(result.metrics.rmse, 1e-3 * y0);
-    EXPECT_NEAR(kappa_fit, kappa, 0.1 * kappa);
+  const double X = 1e-3, zeta = 0.14, omega = 54.0, offset = 5e-5;
+  const auto x = integrate_quadratic(zeta, omega, kQdKappa, X, 0.0, 1e-3, 600, 1e-5);
+  core::Dataset ds;
+  ds.card.path = "(test)";
+  ds.card.data_path = "(test)";
+  ds.data.units = {{"t", "s"}, {"y", "m"}};
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    ds.data.variables["t"].push_back(static_cast<double>(i) * 1e-3);
+    ds.data.variables["y"].push_back(x[i] + offset);
   }
+  std::vector<double> truth = quadratic_release(X, zeta, omega);
+  truth[4] = offset;
+  truth.push_back(kQdKappa);
+  const std::vector<double> start = {truth[0] * 1.03, 0.15, 54.5, truth[3] + 0.05, 0.0, 100.0};
+  core::ParameterTable table;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    core::Parameter p;
+    p.name = m.spec.parameters[k].name;
+    p.unit = core::resolve_unit(m.spec.parameters[k].unit, ds.data);
+    p.lower = m.spec.parameters[k].lower;
+    p.upper = m.spec.parameters[k].upper;
+    p.initial = p.value = start[k];
+    table.rows().push_back(p);
+  }
+  const core::FitResult result = core::fit(m, ds, table);
+  ASSERT_TRUE(result.converged()) << result.solver_message;
+  std::printf("quadratic damping fitted to release-from-rest ODE data: rmse %.2e y0; relative errors", result.metrics.rmse / X);
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const double value = result.parameters[k].parameter.value;
+    const double scale = k == 4 ? X : std::abs(truth[k]);  // the offset relative to the amplitude
+    std::printf(" %s %.1e", m.spec.parameters[k].name.c_str(), (value - truth[k]) / scale);
+    EXPECT_NEAR(value, truth[k], 1e-5 * scale) << m.spec.parameters[k].name;
+  }
+  std::printf("\n");
+  EXPECT_LT(result.metrics.rmse, 1e-6 * X);
 }
 
-TEST(DecayEffectQuadraticDamping, PureQuadraticLimitAtZeroLinearDamping) {
-  // ζ = 0: A = y0 / (1 + b y0 t), with finite derivatives (no 0/0 in the Jets).
-  const double kappa = 100.0, omega = 54.0, y0 = 1e-3, b = 4 * kappa * omega / (3 * kPi);
-  for (double t : {0.0, 0.013, 0.3}) {
-    const double expected = y0 / (1 + b * y0 * t) * std::cos(omega * t);
-    EXPECT_NEAR(predict<DecayQuadraticDamping>(t, {y0, 0.0, omega, 0.0, 0.0}, {kappa}), expected, 1e-15);
-    const auto g = predict_with_gradient<DecayQuadraticDamping>(t, {y0, 0.0, omega, 0.0, 0.0}, {kappa});
-    for (double d : g) EXPECT_TRUE(std::isfinite(d));
-    // d/dζ at ζ = 0 against a one-sided difference.
-    const double h = 1e-7;
-    const double fd = (predict<DecayQuadraticDamping>(t, {y0, h, omega, 0.0, 0.0}, {kappa}) - g[0]) / h;
-    EXPECT_NEAR(g[2], fd, 1e-6 * std::max(1.0, std::abs(fd)) * std::max(t, 1e-3) + 1e-12) << "t = " << t;
-  }
+TEST(DecayEffectQuadraticDamping, EvaluationTime) {
+  // Rough timing, printed (the header quotes it): the fastest of 10 batches of 10 evaluations of 600
+  // rows, with DiffJets and with doubles, and the base model alone with DiffJets for comparison.
+  const std::vector<double> base = {1e-3, 0.14, 54.0, -0.14, 0.0};
+  const auto rows = rows_at(grid(0.0, 1e-3, 600));
+  std::vector<DiffJet> b(5), r(rows.size());
+  for (int k = 0; k < 5; ++k) b[k] = DiffJet(base[k], k);
+  const DiffJet kj(kQdKappa, 5);
+  std::vector<double> rd(rows.size());
+  const auto fastest = [](const auto& evaluate) {
+    double best = 1e300;
+    for (int batch = 0; batch < 10; ++batch) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int i = 0; i < 10; ++i) evaluate();
+      best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 10);
+    }
+    return best;
+  };
+  const double jets = fastest([&] { ASSERT_TRUE(DecayQuadraticDamping::residuals(rows, b.data(), &kj, r.data())); });
+  const double doubles = fastest([&] { ASSERT_TRUE(DecayQuadraticDamping::residuals(rows, base.data(), &kQdKappa, rd.data())); });
+  const double base_only = fastest([&] {
+    for (std::size_t i = 0; i < rows.size(); ++i) ASSERT_TRUE(rows[i](b.data(), &r[i]));
+  });
+  std::printf("quadratic damping, 600 rows per evaluation: %.3f ms with DiffJets, %.3f ms with doubles "
+              "(the base model alone with DiffJets: %.3f ms)\n",
+              jets, doubles, base_only);
+  ASSERT_TRUE(DecayQuadraticDamping::residuals(rows, b.data(), &kj, r.data()));
+  EXPECT_EQ(r[599].a, rd[599]);
 }
 
-TEST(DecayEffectQuadraticDamping, SeriesAndExpm1BranchesJoinSmoothly) {
-  // E(u) = (1 − e^{−u})/u switches from its series to expm1 at |u| = 1e-3.
-  using J = ceres::Jet<double, 1>;
-  for (double u : {1e-3, -1e-3}) {
-    const J below = DecayQuadraticDamping::one_minus_exp_over(J(u * (1 - 1e-12), 0));
-    const J above = DecayQuadraticDamping::one_minus_exp_over(J(u * (1 + 1e-12), 0));
-    EXPECT_NEAR(below.a, above.a, 1e-14);
-    EXPECT_NEAR(below.v[0], above.v[0], 1e-11);
-    EXPECT_NEAR(below.a, -std::expm1(-u) / u, 1e-15);
-    EXPECT_NEAR(below.v[0], (std::exp(-u) * u + std::expm1(-u)) / (u * u), 1e-9);
-  }
-  EXPECT_EQ(DecayQuadraticDamping::one_minus_exp_over(0.0), 1.0);
+TEST(DecayEffectQuadraticDamping, StepDependsOnlyOnTheParameters) {
+  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 54.0, 150.0), std::ldexp(1.0, -10));
+  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 54.0, 0.0), std::ldexp(1.0, -10));
+  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 40.0, 0.0), std::ldexp(1.0, -9));  // T/64 = 2.45 ms
+  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 54.0, 4000.0), std::ldexp(1.0, -12));  // κ y0 = 4
+  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 0.0, 0.0), 0.0);
+  double r = 0.0;
+  const double kappa = 1.0;
+  EXPECT_FALSE(DecayQuadraticDamping::residuals(rows_at({0.1}), std::vector<double>{1e-3, 0.1, 0.0, 0.0, 0.0}.data(),
+                                                &kappa, &r));
 }
 
 TEST(DecayEffectQuadraticDamping, SpecBoundsAndNull) {

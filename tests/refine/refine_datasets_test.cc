@@ -1,0 +1,156 @@
+// fitbench refine on data simulated from the physics (sim/scenarios.h), whose cards do not name the
+// effect in them: the shipped files under datasets/, and the behaviour over many seeds.
+//
+// Statistical tests (names contain "Statistical"): 100 seeded datasets per scenario at the shipped
+// strength, on small, fast records (drag: the shipped 12 speeds; ring-downs: the first 300 samples
+// of the 1 kHz record, where the effects are largest). Required: clean controls get an effect in at
+// most 2% of seeds; each effect is found first in at least 95% of seeds. The sanitizer build skips
+// them (tools/test.sh): they exercise no code the shipped-dataset tests do not.
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "fitbench/core/dataset.h"
+#include "fitbench/io/card.h"
+#include "fitbench/models/registry.h"
+#include "fitbench/refine/refine.h"
+#include "fitbench/sim/scenarios.h"
+
+namespace fitbench {
+namespace {
+
+std::string datasets_dir() { return std::string(FITBENCH_SOURCE_DIR) + "/datasets"; }
+
+nlohmann::json truth_of(const std::string& stem) {
+  std::ifstream in(datasets_dir() + "/truth/" + stem + ".truth.json");
+  return nlohmann::json::parse(in);
+}
+
+struct Refined {
+  core::Dataset dataset;
+  refine::RefineResult result;
+};
+
+Refined refine_file(const std::string& stem) {
+  const io::Card card = io::read_card(datasets_dir() + "/" + stem + ".json", datasets_dir() + "/" + stem + ".csv");
+  const models::Model& m = *models::Registry::instance().find(card.model);
+  Refined out;
+  out.dataset = core::load_dataset(card, m);
+  const core::ParameterTable table = core::make_parameter_table(m, out.dataset);
+  out.result = refine::refine(m, out.dataset, table);
+  return out;
+}
+
+bool covers(const core::ParameterEstimate& e, double truth) {
+  return e.ci95_low && e.ci95_high && *e.ci95_low <= truth && truth <= *e.ci95_high;
+}
+
+class ShippedUndeclaredEffect : public testing::TestWithParam<std::string> {};
+
+// The right effect first, the final error at the noise level, the base parameters recovered within
+// their intervals, and the baseline ones biased (at least one interval missing the truth).
+TEST_P(ShippedUndeclaredEffect, RefineNamesTheEffectAndRecoversTheBaseParameters) {
+  const std::string stem = GetParam();
+  const auto truth = truth_of(stem);
+  const Refined r = refine_file(stem);
+  const auto& res = r.result;
+  ASSERT_FALSE(res.effects_added.empty()) << res.report();
+  EXPECT_EQ(res.effects_added.front(), truth["effect"].get<std::string>()) << res.report();
+  EXPECT_EQ(res.verdict, "explained") << res.verdict_detail;
+  const double sigma = truth["noise_sigma"]["value"].get<double>();
+  EXPECT_NEAR(res.after.rmse / sigma, 1.0, 0.2) << "final rmse " << res.after.rmse << " against noise " << sigma;
+  EXPECT_GT(res.before.rmse, 1.3 * sigma);
+  bool baseline_biased = false;
+  for (std::size_t k = 0; k < res.bias.size(); ++k) {
+    const std::string& name = res.bias[k].name;
+    const double t = truth["base_truth"][name]["value"].get<double>();
+    EXPECT_TRUE(covers(res.final_fit.parameters[k], t))
+        << name << " = " << res.final_fit.parameters[k].parameter.value << ", truth " << t;
+    baseline_biased = baseline_biased || !covers(res.baseline.parameters[k], t);
+  }
+  EXPECT_TRUE(baseline_biased) << "no baseline interval misses the truth: the effect did not bias the base model";
+  // The effect's own parameters, too.
+  for (const auto& [name, v] : truth["effect_truth"].items()) {
+    const core::ParameterEstimate* e = nullptr;
+    for (const auto& p : res.final_fit.parameters) {
+      if (p.parameter.name == name) e = &p;
+    }
+    ASSERT_NE(e, nullptr) << name;
+    EXPECT_TRUE(covers(*e, v["value"].get<double>())) << name << " = " << e->parameter.value << ", truth " << v["value"];
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Datasets, ShippedUndeclaredEffect,
+                         testing::Values("drag_101", "drag_102", "decay_101", "decay_102", "decay_103"));
+
+TEST(ShippedCleanControl, NothingIsAddedAndTheResidualIsWhite) {
+  for (const std::string stem : {"drag_100", "decay_100"}) {
+    const Refined r = refine_file(stem);
+    EXPECT_TRUE(r.result.effects_added.empty()) << stem << "\n" << r.result.report();
+    EXPECT_EQ(r.result.verdict, "white") << stem << ": " << r.result.verdict_detail;
+  }
+}
+
+TEST(ShippedOutsideTheLibrary, HardeningSpringEndsUnexplainedWithoutAWrongEffect) {
+  const Refined r = refine_file("decay_104");
+  ASSERT_EQ(truth_of("decay_104")["effect"], "outside_library:hardening_spring");
+  EXPECT_EQ(r.result.verdict, "unexplained") << r.result.report();
+  EXPECT_TRUE(r.result.effects_added.empty()) << r.result.report();
+  EXPECT_NE(r.result.verdict_detail.find("no known effect explains it"), std::string::npos) << r.result.verdict_detail;
+  EXPECT_NE(r.result.verdict_detail.find("structured"), std::string::npos) << r.result.verdict_detail;
+}
+
+// --- over seeds --------------------------------------------------------------------------------
+
+struct SeedCase {
+  std::string stem;
+  std::size_t points;  // 0: the shipped count
+};
+
+class StatisticalRefine : public testing::TestWithParam<SeedCase> {};
+
+constexpr std::size_t kSeeds = 100;
+
+TEST_P(StatisticalRefine, RightEffectFirstOrNothingForCleanData) {
+  const SeedCase& c = GetParam();
+  const sim::Scenario& s = *sim::find_scenario(c.stem);
+  const models::Model& m = *models::Registry::instance().find(s.model);
+  std::size_t right = 0, added_any = 0;
+  std::map<std::string, int> first;
+  for (std::size_t i = 0; i < kSeeds; ++i) {
+    const sim::Simulated simulated = sim::simulate(s, 7000 + 13 * i, c.points);
+    core::Dataset ds = sim::in_memory_dataset(simulated);
+    const core::ParameterTable table = core::make_parameter_table(m, ds);
+    const auto r = refine::refine(m, ds, table);
+    if (!r.effects_added.empty()) {
+      ++added_any;
+      ++first[r.effects_added.front()];
+      if (r.effects_added.front() == s.effect) ++right;
+    }
+  }
+  std::string summary;
+  for (const auto& [e, k] : first) summary += " " + e + ":" + std::to_string(k);
+  if (s.effect.empty()) {
+    EXPECT_LE(added_any, kSeeds * 2 / 100) << c.stem << ": effects added to clean data in " << added_any << " of "
+                                           << kSeeds << " seeds (first effects:" << summary << ")";
+  } else {
+    EXPECT_GE(right, kSeeds * 95 / 100) << c.stem << ": " << s.effect << " found first in " << right << " of " << kSeeds
+                                        << " seeds (first effects:" << summary << ")";
+  }
+  std::cout << "[ stats    ] " << c.stem << ": " << (s.effect.empty() ? "clean" : s.effect) << ", effect added in "
+            << added_any << "/" << kSeeds << ", right first " << right << "; first:" << summary << "\n";
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, StatisticalRefine,
+                         testing::Values(SeedCase{"drag_100", 0}, SeedCase{"drag_101", 0}, SeedCase{"drag_102", 0},
+                                         SeedCase{"decay_100", 300}, SeedCase{"decay_101", 300},
+                                         SeedCase{"decay_102", 300}, SeedCase{"decay_103", 300}),
+                         [](const testing::TestParamInfo<SeedCase>& info) { return info.param.stem; });
+
+}  // namespace
+}  // namespace fitbench
