@@ -222,7 +222,9 @@ void effects_added(std::ostringstream& md, const refine::RefineResult& r) {
       md << "\n\n";
     }
     if (const auto* c = added_candidate(r, name)) {
-      md << "Added in round " << c->round << ": LR p = " << pval(c->lr_p_value) << ", \xCE\x94" "AICc = "
+      const std::string p_text = pval(c->lr_p_value);
+      md << "Added in round " << c->round << ": LR p " << (p_text.rfind("<", 0) == 0 ? "" : "= ") << p_text
+         << ", \xCE\x94" "AICc = "
          << fixed(c->delta_aicc, 1, true) << ", \xCE\x94" "BIC = " << fixed(c->delta_bic, 1, true)
          << ", explains " << (c->explained_fraction ? fixed(100.0 * *c->explained_fraction, 0) + "%" : kDash)
          << " of the excess residual.\n\n";

@@ -112,6 +112,8 @@ struct SeedCase {
   std::size_t points;  // 0: the shipped count
 };
 
+void PrintTo(const SeedCase& c, std::ostream* os) { *os << c.stem << " (" << c.points << " points)"; }
+
 class StatisticalRefine : public testing::TestWithParam<SeedCase> {};
 
 constexpr std::size_t kSeeds = 100;

@@ -21,6 +21,10 @@
 #include "fitbench/models/registry.h"
 
 namespace fitbench::sim {
+
+// gtest prints a scenario (a test parameter) by its stem, not as bytes.
+void PrintTo(const Scenario& s, std::ostream* os) { *os << s.stem; }
+
 namespace {
 
 namespace fs = std::filesystem;
