@@ -80,17 +80,37 @@ std::string basin_report(const fitbench::core::GlobalResult& g, const fitbench::
   return o.str();
 }
 
+// Renders each plot to a temporary path next to its destination; rename_all() moves them into place
+// once every output of the command succeeded (or removes them).
+struct PendingFiles {
+  std::vector<std::pair<std::string, std::string>> files;  // temporary, final
+  std::string add(const std::string& final_path) {
+    const std::string temp = final_path + ".tmp." + std::to_string(::getpid());
+    files.emplace_back(temp, final_path);
+    return temp;
+  }
+  void rename_all() {
+    for (const auto& [temp, final_path] : files) {
+      std::error_code ec;
+      fs::rename(temp, final_path, ec);
+      if (ec) throw InputError(final_path, "cannot write the file");
+    }
+    files.clear();
+  }
+  ~PendingFiles() {
+    for (const auto& f : files) {
+      std::error_code ec;
+      fs::remove(f.first, ec);
+    }
+  }
+};
+
 // Renders the plot next to its final place, then moves it there (see write_file_atomically).
 void write_plot(const FitOutcome& out, const std::string& path) {
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
   if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path());
-  fitbench::report::plot_fit_svg(*out.model, out.dataset, out.result, temp);
-  std::error_code ec;
-  fs::rename(temp, path, ec);
-  if (ec) {
-    fs::remove(temp, ec);
-    throw InputError(path, "cannot write the plot");
-  }
+  PendingFiles pending;
+  fitbench::report::plot_fit_svg(*out.model, out.dataset, out.result, pending.add(path));
+  pending.rename_all();
 }
 
 FitOutcome run_fit(const std::string& card_path, const std::string& data_path,
@@ -144,31 +164,6 @@ int cmd_fit(const std::string& data, const std::string& card, const std::string&
   }
   return fitbench::kExitSuccess;
 }
-
-// Renders each plot to a temporary path next to its destination; rename_all() moves them into place
-// once every output of the command succeeded (or removes them).
-struct PendingFiles {
-  std::vector<std::pair<std::string, std::string>> files;  // temporary, final
-  std::string add(const std::string& final_path) {
-    const std::string temp = final_path + ".tmp." + std::to_string(::getpid());
-    files.emplace_back(temp, final_path);
-    return temp;
-  }
-  void rename_all() {
-    for (const auto& [temp, final_path] : files) {
-      std::error_code ec;
-      fs::rename(temp, final_path, ec);
-      if (ec) throw InputError(final_path, "cannot write the file");
-    }
-    files.clear();
-  }
-  ~PendingFiles() {
-    for (const auto& f : files) {
-      std::error_code ec;
-      fs::remove(f.first, ec);
-    }
-  }
-};
 
 struct RefineOutputs {
   fitbench::refine::RefineResult result;

@@ -64,8 +64,6 @@ core::ParameterTable table_at(const core::ParameterTable& table, const std::vect
   return t;
 }
 
-std::size_t num_free(const core::ParameterTable& t) { return t.num_free(); }
-
 // Residuals (prediction − observation) and Jacobian of `model` at p, all rows.
 struct Linearization {
   Eigen::VectorXd r;
@@ -239,7 +237,7 @@ ScoreWork Refiner::score(const Current& cur, const Effect& e) const {
   } else {
     Q.resize(lin.J.rows(), 0);
   }
-  const std::size_t k_c = num_free(cur.table);
+  const std::size_t k_c = cur.table.num_free();
   const double sigma2 = ds_.output_sigma ? *ds_.output_sigma * *ds_.output_sigma
                                          : lin.r.squaredNorm() / static_cast<double>(std::max<std::size_t>(1, n_ - k_c));
 
@@ -465,7 +463,7 @@ void Refiner::evaluate(const Current& cur, const Effect& e, const ScoreWork& wor
       failed.push_back("held-out rmse does not fall (" + fmt(*c.heldout_rmse, 4) + " vs " + fmt(cur.heldout, 4) + " " +
                        cur.fit.output_unit + ")");
     }
-    const double excess = fc.ssr - static_cast<double>(n_ - num_free(cur.table)) * noise_variance(cur);
+    const double excess = fc.ssr - static_cast<double>(n_ - cur.table.num_free()) * noise_variance(cur);
     c.explained_fraction = excess > 0 ? (fc.ssr - f.metrics.ssr) / excess : kNaN;
     if (!(excess > 0)) {
       failed.push_back("the current residual shows no excess over the noise level to explain");
@@ -483,7 +481,6 @@ void Refiner::evaluate(const Current& cur, const Effect& e, const ScoreWork& wor
     c.reason = "rejected: ";
     for (std::size_t k = 0; k < failed.size(); ++k) c.reason += (k ? "; " : "") + failed[k];
   }
-  (void)Pc;
 }
 
 ErrorSummary Refiner::summary(const Current& cur) const {
@@ -519,7 +516,6 @@ RefineResult Refiner::run() {
   say("baseline rmse " + fmt(cur.fit.metrics.rmse, 4) + " " + cur.fit.output_unit + ", residual " + cur.diagnosis.verdict);
 
   const auto all = o_.candidates.empty() ? models::Registry::instance().effects_for(base_.spec.name) : o_.candidates;
-  bool stopped_white = false;
   if (cur.fit.converged()) {
     for (std::size_t round = 1; round <= o_.max_effects; ++round) {
       std::vector<const Effect*> remaining;
@@ -591,13 +587,9 @@ RefineResult Refiner::run() {
       out.effects_added.push_back(added.effect);
       say("added " + added.effect + ": rmse " + fmt(cur.fit.metrics.rmse, 4) + " " + cur.fit.output_unit + ", residual " +
           cur.diagnosis.verdict);
-      if (cur.diagnosis.white) {
-        stopped_white = true;
-        break;
-      }
+      if (cur.diagnosis.white) break;
     }
   }
-  (void)stopped_white;
   out.final_fit = cur.fit;
   out.final_model = cur.model;
   out.after = summary(cur);

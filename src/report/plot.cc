@@ -8,24 +8,15 @@
 #include <sys/wait.h>
 
 #include "fitbench/errors.h"
+#include "gnuplot_script.h"
 
 namespace fitbench::report {
 namespace {
 
 constexpr std::size_t kCurvePoints = 400;
 
-// Quotes a string for a gnuplot single-quoted literal.
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += (c == '\'') ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+using detail::number;
+using detail::quoted;
 
 std::string short_number(double v) {
   char buf[40];
@@ -84,10 +75,26 @@ void plot_fit_svg(const models::Model& model, const core::Dataset& ds, const cor
   }
   g << "e\nunset multiplot\n";
 
-  // gnuplot writes the drawing to stdout when it cannot open the output file: discard that.
+  detail::run_gnuplot(g.str(), path);
+}
+
+namespace detail {
+
+std::string quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += (c == '\'') ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+void run_gnuplot(const std::string& script, const std::string& path) {
   FILE* pipe = popen("gnuplot > /dev/null", "w");
   if (!pipe) throw InputError(path, "cannot start gnuplot");
-  const std::string script = g.str();
   std::fwrite(script.data(), 1, script.size(), pipe);
   const int status = pclose(pipe);
   if (status != 0) {
@@ -96,4 +103,5 @@ void plot_fit_svg(const models::Model& model, const core::Dataset& ds, const cor
   }
 }
 
+}  // namespace detail
 }  // namespace fitbench::report

@@ -16,6 +16,7 @@
 #include "fitbench/errors.h"
 #include "fitbench/models/registry.h"
 #include "fitbench/report/plot.h"
+#include "gnuplot_script.h"
 
 namespace fitbench::report {
 namespace {
@@ -344,31 +345,11 @@ void settings(std::ostringstream& md, const refine::RefineResult& r) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// gnuplot. (The quoting, number formatting and pipe below are also in plot.cc: to be shared.)
+// gnuplot (shared helpers: gnuplot_script.h).
 
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += (c == '\'') ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string data_number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-
-void run_gnuplot(const std::string& script, const std::string& path) {
-  // gnuplot writes the drawing to stdout when it cannot open the output file: discard that.
-  FILE* pipe = popen("gnuplot > /dev/null", "w");
-  if (!pipe) throw InputError(path, "cannot start gnuplot");
-  std::fwrite(script.data(), 1, script.size(), pipe);
-  const int status = pclose(pipe);
-  if (status != 0) {
-    std::remove(path.c_str());
-    throw InputError(path, "gnuplot failed (exit status " + std::to_string(WEXITSTATUS(status)) + ")");
-  }
-}
+using detail::quoted;
+using detail::run_gnuplot;
+std::string data_number(double v) { return detail::number(v); }
 
 std::string preamble(const std::string& path, int height) {
   std::ostringstream g;
