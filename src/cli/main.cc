@@ -581,6 +581,25 @@ int cmd_models(bool as_json) {
         mj["constants"].push_back({{"name", c.name}, {"unit", c.si_unit}, {"required", c.required}, {"description", c.description}});
       }
     }
+    const auto effects = registry.effects_for(s.name);
+    if (!effects.empty()) o << "  effects (fitbench refine; {" << s.output.name << "} is the unit of " << s.output.name << "):\n";
+    mj["effects"] = nlohmann::json::array();
+    for (const auto* e : effects) {
+      const auto& es = e->spec;
+      o << "    " << es.name << ": " << es.title << "   " << es.equation << "\n";
+      nlohmann::json ej = {{"name", es.name}, {"title", es.title}, {"equation", es.equation}, {"physics", es.physics},
+                           {"multimodal", es.multimodal}, {"parameters", nlohmann::json::array()}};
+      for (const auto& p : es.parameters) {
+        const std::string& unit = p.unit;
+        o << "      " << p.name << " [" << unit << "] " << p.description << ", null " << fmt(p.default_initial)
+          << ", bounds [" << fmt(p.lower) << ", " << fmt(p.upper) << "]\n";
+        ej["parameters"].push_back({{"name", p.name}, {"unit", unit}, {"description", p.description},
+                                    {"null", p.default_initial},
+                                    {"min", std::isfinite(p.lower) ? nlohmann::json(p.lower) : nlohmann::json(nullptr)},
+                                    {"max", std::isfinite(p.upper) ? nlohmann::json(p.upper) : nlohmann::json(nullptr)}});
+      }
+      mj["effects"].push_back(ej);
+    }
     o << "\n";
     j.push_back(mj);
   }

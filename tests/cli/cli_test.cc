@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fitbench/models/registry.h"
+
 #include "../support/example_data.h"
 
 namespace {
@@ -312,6 +314,14 @@ TEST_F(CliTest, ModelsListsDragAndDecayWithParametersAndUnits) {
   EXPECT_CONTAINS(r.out, "    omega [rad/s] undamped natural angular frequency, bounds [0, inf]\n");
   EXPECT_CONTAINS(r.out, "    phi [rad] phase at t = 0, bounds [-inf, inf]\n");
   EXPECT_CONTAINS(r.out, "    offset [unit of y] sensor offset, bounds [-inf, inf]\n");
+  // Every registered effect, under its model, with its parameters' units, null values and bounds.
+  EXPECT_CONTAINS(r.out, "  effects (fitbench refine; {F} is the unit of F):\n    offset: Force-gauge zero offset   F = f + F0\n");
+  EXPECT_CONTAINS(r.out, "      F0 [N] gauge zero offset, null 0, bounds [-inf, inf]\n");
+  EXPECT_CONTAINS(r.out, "      b [N.s/m] linear drag coefficient, null 0, bounds [0, inf]\n");
+  EXPECT_CONTAINS(r.out, "      d [{y}/s] drift rate, null 0, bounds [-inf, inf]\n");
+  for (const auto& e : fitbench::models::Registry::instance().all_effects()) {
+    EXPECT_CONTAINS(r.out, "    " + e.spec.name + ": " + e.spec.title);
+  }
 }
 
 TEST_F(CliTest, ModelsJsonIsValidAndDescribesTheModels) {
@@ -328,6 +338,15 @@ TEST_F(CliTest, ModelsJsonIsValidAndDescribesTheModels) {
   }
   ASSERT_NE(drag, nullptr);
   ASSERT_NE(decay, nullptr);
+
+  ASSERT_EQ(drag->at("effects").size(), 3u);
+  EXPECT_EQ(drag->at("effects")[0].at("name"), "offset");
+  EXPECT_EQ(drag->at("effects")[0].at("parameters")[0].at("name"), "F0");
+  EXPECT_EQ(drag->at("effects")[0].at("parameters")[0].at("null"), 0.0);
+  EXPECT_TRUE(drag->at("effects")[0].at("parameters")[0].at("min").is_null());
+  ASSERT_EQ(decay->at("effects").size(), 4u);
+  EXPECT_EQ(decay->at("effects")[3].at("name"), "second_mode");
+  EXPECT_EQ(decay->at("effects")[3].at("multimodal"), true);
 
   ASSERT_EQ(drag->at("parameters").size(), 1u);
   const json& cd = drag->at("parameters")[0];
