@@ -2,7 +2,6 @@
 #include "fitbench/diagnostics/residuals.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <iostream>
@@ -493,17 +492,15 @@ TEST(DiagnosticsEdgeCases, JsonAndReportCarryEveryTest) {
   EXPECT_EQ(std::count(report.begin(), report.end(), '\n'), 11);  // title, header, 7 tests, verdict, noise
 }
 
-// O(n log n) by design (Bluestein FFT of length 2^21 here); measured by hand, no timing assertion.
+// A million samples: O(n log n) by design (Bluestein FFT of length 2^21 here); speed is not a unit
+// test's business (about 0.3 s on the development machine, measured by hand).
 TEST(DiagnosticsEdgeCases, MillionUniformSamples) {
   constexpr std::size_t kN = 1000000;
   Gaussian random(51);
   const std::vector<double> t = uniform_times(kN, 1e-4);
   std::vector<double> e = white_noise(kN, 1.0, random);
   for (std::size_t i = 0; i < kN; ++i) e[i] += 0.05 * std::sin(2.0 * kPi * 54.1 * t[i]);
-  const auto start = std::chrono::steady_clock::now();
   const ResidualDiagnostics d = diagnose(e, t, t, true);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cout << "diagnose on " << kN << " uniform samples: " << seconds << " s\n";
   EXPECT_TRUE(d.spectral_peak.rejects);
   EXPECT_NEAR(d.dominant_frequency_hz, 54.1, 0.01);
   EXPECT_TRUE(contains(d.verdict, "periodic at 54.1 Hz")) << d.verdict;

@@ -2,7 +2,6 @@
 // a numerical integration (RK4, small step) of its equation of motion; the generic checks
 // (nesting, Jacobian, recovery) are in tests/models/conformance_test.cc.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -298,34 +297,17 @@ TEST(DecayEffectQuadraticDamping, FitToAReleaseFromRestRecoversTheTruth) {
   EXPECT_LT(result.metrics.rmse, 1e-6 * X);
 }
 
-TEST(DecayEffectQuadraticDamping, EvaluationTime) {
-  // Rough timing, printed (the header quotes it): the fastest of 10 batches of 10 evaluations of 600
-  // rows, with DiffJets and with doubles, and the base model alone with DiffJets for comparison.
+// The value does not depend on whether derivatives are asked for (Jets and doubles agree exactly).
+TEST(DecayEffectQuadraticDamping, JetAndDoubleEvaluationsAgree) {
   const std::vector<double> base = {1e-3, 0.14, 54.0, -0.14, 0.0};
   const auto rows = rows_at(grid(0.0, 1e-3, 600));
   std::vector<DiffJet> b(5), r(rows.size());
   for (int k = 0; k < 5; ++k) b[k] = DiffJet(base[k], k);
   const DiffJet kj(kQdKappa, 5);
   std::vector<double> rd(rows.size());
-  const auto fastest = [](const auto& evaluate) {
-    double best = 1e300;
-    for (int batch = 0; batch < 10; ++batch) {
-      const auto t0 = std::chrono::steady_clock::now();
-      for (int i = 0; i < 10; ++i) evaluate();
-      best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 10);
-    }
-    return best;
-  };
-  const double jets = fastest([&] { ASSERT_TRUE(DecayQuadraticDamping::residuals(rows, b.data(), &kj, r.data())); });
-  const double doubles = fastest([&] { ASSERT_TRUE(DecayQuadraticDamping::residuals(rows, base.data(), &kQdKappa, rd.data())); });
-  const double base_only = fastest([&] {
-    for (std::size_t i = 0; i < rows.size(); ++i) ASSERT_TRUE(rows[i](b.data(), &r[i]));
-  });
-  std::printf("quadratic damping, 600 rows per evaluation: %.3f ms with DiffJets, %.3f ms with doubles "
-              "(the base model alone with DiffJets: %.3f ms)\n",
-              jets, doubles, base_only);
   ASSERT_TRUE(DecayQuadraticDamping::residuals(rows, b.data(), &kj, r.data()));
-  EXPECT_EQ(r[599].a, rd[599]);
+  ASSERT_TRUE(DecayQuadraticDamping::residuals(rows, base.data(), &kQdKappa, rd.data()));
+  for (std::size_t i = 0; i < rows.size(); ++i) EXPECT_EQ(r[i].a, rd[i]) << "row " << i;
 }
 
 TEST(DecayEffectQuadraticDamping, StepDependsOnlyOnTheParameters) {
