@@ -40,7 +40,8 @@ file(GLOB_RECURSE FITBENCH_CORE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/src/diagnostics/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/src/refine/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/report/*.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/report/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/tables/*.cc)
 add_library(fitbench_core ${FITBENCH_CORE_SOURCES})
 add_library(fitbench::core ALIAS fitbench_core)
 target_include_directories(fitbench_core PUBLIC
