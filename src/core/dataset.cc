@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -20,6 +21,30 @@ std::string format_number(double v) {
 }
 
 std::string card_where(const io::Card& card, const std::string& field) { return "card " + card.path + ": " + field; }
+
+// Replaces the channel columns of a multi-output dataset by the stacked output and channel number
+// (models/model.h, ModelSpec::channels): channel after channel, each with every kept file row.
+void stack_channels(const models::ModelSpec& spec, Dataset& ds) {
+  auto& vars = ds.data.variables;
+  const std::size_t n = ds.line_numbers.size();
+  std::map<std::string, std::vector<double>> stacked;
+  for (const auto& in : spec.inputs) {
+    auto& column = stacked[in.name];
+    for (std::size_t c = 0; c < spec.channels.size(); ++c) column.insert(column.end(), vars[in.name].begin(), vars[in.name].end());
+  }
+  auto& out = stacked[spec.output.name];
+  auto& channel = stacked[spec.channel_variable];
+  std::vector<int> lines;
+  for (std::size_t c = 0; c < spec.channels.size(); ++c) {
+    const auto& column = vars.at(spec.channels[c].name);
+    out.insert(out.end(), column.begin(), column.end());
+    channel.insert(channel.end(), n, static_cast<double>(c + 1));
+    lines.insert(lines.end(), ds.line_numbers.begin(), ds.line_numbers.end());
+    ds.data.units.erase(spec.channels[c].name);
+  }
+  vars = std::move(stacked);
+  ds.line_numbers = std::move(lines);
+}
 
 }  // namespace
 
@@ -74,8 +99,21 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
   Dataset ds;
   ds.card = card;
 
+  // The columns the card maps: the inputs, then the output or, for a multi-output model, each channel.
+  const bool stacked = !spec.channels.empty();
   std::vector<models::VariableSpec> variables = spec.inputs;
-  variables.push_back(spec.output);
+  if (stacked) {
+    for (const auto& c : spec.channels) variables.push_back(c);
+  } else {
+    variables.push_back(spec.output);
+  }
+  const auto is_response = [&](const std::string& name) {
+    if (!stacked) return name == spec.output.name;
+    for (const auto& c : spec.channels) {
+      if (c.name == name) return true;
+    }
+    return false;
+  };
   std::set<std::string> variable_names;
   std::string variable_list;
   for (const auto& v : variables) {
@@ -99,6 +137,11 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
     if (variable_names.count(name) == 0) {
       throw InputError(card_where(card, "range." + name),
                        "the model " + spec.name + " has no variable '" + name + "' (its variables: " + variable_list + ")");
+    }
+    if (stacked && is_response(name)) {
+      throw InputError(card_where(card, "range." + name),
+                       "a window on one of several measured responses would drop rows of the others: put the window on " +
+                           spec.inputs.front().name);
     }
   }
 
@@ -161,13 +204,35 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
     conversions[v.name] = units.to_si(mapping.unit, si, where);
     ds.data.units[v.name] = si;
     if (mapping.sigma) {
-      if (v.name == spec.output.name) {
+      if (is_response(v.name)) {
         ds.output_sigma = conversions[v.name].difference(*mapping.sigma);
       } else {
         ds.warnings.push_back("columns." + v.name + ".sigma is recorded but not used: only the output's sigma (" +
                               spec.output.name + ") weights the fit; errors in the inputs are not modelled");
       }
     }
+  }
+  if (stacked) {
+    // One unit and one sigma for all channels (the fit weights every row alike).
+    const std::string& first = spec.channels.front().name;
+    for (const auto& c : spec.channels) {
+      if (ds.data.units.at(c.name) != ds.data.units.at(first)) {
+        throw InputError(card_where(card, "columns." + c.name + ".unit"),
+                         "'" + card.columns.at(c.name).unit + "' is not of the dimension of " + first + " ('" +
+                             card.columns.at(first).unit + "'): the channels of " + spec.output.name + " share one dimension");
+      }
+      const auto& a = card.columns.at(c.name).sigma;
+      const auto& b = card.columns.at(first).sigma;
+      const bool same = a.has_value() == b.has_value() &&
+                        (!a || conversions.at(c.name).difference(*a) == conversions.at(first).difference(*b));
+      if (!same) {
+        throw InputError(card_where(card, "columns." + c.name + ".sigma"),
+                         "differs from columns." + first + ".sigma: give every channel of " + spec.output.name +
+                             " the same sigma, or none (per-channel weights are not supported)");
+      }
+    }
+    ds.data.units[spec.output.name] = ds.data.units.at(first);
+    ds.data.units[spec.channel_variable] = "1";
   }
 
   // Rows inside the window.
@@ -185,6 +250,7 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
     throw InputError(card_where(card, "range"), "no rows of " + card.data_path + " (" + std::to_string(table.rows()) +
                                                     " rows) fall inside the window: widen it");
   }
+  if (stacked) stack_channels(spec, ds);
   return ds;
 }
 
@@ -217,7 +283,8 @@ ParameterTable make_parameter_table(const models::Model& model, Dataset& ds) {
     p.description = ps.description;
     p.lower = ps.lower;
     p.upper = ps.upper;
-    if (!guess.empty()) {
+    p.fixed = ps.fixed;
+    if (!guess.empty() && !ps.fixed) {
       // Our own estimate: keep it strictly inside the physical bounds.
       p.initial = std::min(std::max(guess[k], ps.lower), ps.upper);
       p.initial_source = "data";

@@ -1,5 +1,6 @@
 #include "fitbench/core/synth.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -54,13 +55,19 @@ models::Observations synthesize_observations(const models::Model& model, const S
   if (o.noise_sigma < 0.0) throw InputError("synth: --noise", "must be >= 0");
   const double lo = (o.input_min == 0.0 && o.input_max == 0.0) ? spec.example.input_min : o.input_min;
   const double hi = (o.input_min == 0.0 && o.input_max == 0.0) ? spec.example.input_max : o.input_max;
+  // A multi-output model gets the grid once per channel (stacked as the loader stacks them).
+  const std::size_t channels = std::max<std::size_t>(1, spec.channels.size());
   auto& x = data.variables[input.name];
   auto& y = data.variables[output.name];
-  for (std::size_t i = 0; i < n; ++i) x.push_back(lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1));
-  y.assign(n, 0.0);
+  for (std::size_t c = 0; c < channels; ++c) {
+    for (std::size_t i = 0; i < n; ++i) x.push_back(lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1));
+    if (!spec.channels.empty()) data.variables[spec.channel_variable].insert(data.variables[spec.channel_variable].end(), n, static_cast<double>(c + 1));
+  }
+  y.assign(n * channels, 0.0);
+  if (!spec.channels.empty()) data.units[spec.channel_variable] = "1";
 
   NormalSource noise(o.seed);
-  for (std::size_t i = 0; i < n; ++i) y[i] = model.predict(data, i, p) + o.noise_sigma * noise.next();
+  for (std::size_t i = 0; i < y.size(); ++i) y[i] = model.predict(data, i, p) + o.noise_sigma * noise.next();
   data.units[input.name] = input.si_unit;
   data.units[output.name] = !output.si_unit.empty() ? output.si_unit
                             : !o.output_unit.empty() ? o.output_unit
@@ -74,7 +81,9 @@ SynthData synthesize(const models::Model& model, const SynthOptions& o, const st
   const std::vector<double> p = synthesis_parameters(model, o);
   const auto& input = spec.inputs[0];
   const auto& output = spec.output;
-  const std::size_t n = data.size();
+  // Rows of the file; a multi-output model writes one column per channel.
+  const std::vector<models::VariableSpec> responses = spec.channels.empty() ? std::vector<models::VariableSpec>{output} : spec.channels;
+  const std::size_t n = data.size() / responses.size();
   const auto& x = data.variable(input.name);
   const auto& out = data.variable(output.name);
 
@@ -88,27 +97,36 @@ SynthData synthesize(const models::Model& model, const SynthOptions& o, const st
   for (const auto& [name, u] : o.units) {
     if (name != input.name && name != output.name) throw InputError("synth: --unit " + name, "the model has no such variable");
   }
+  // (--unit of the output applies to every channel.)
   const std::string in_unit = file_unit(input, input.si_unit), out_unit = file_unit(output, out_si);
   const auto in_conv = units.to_si(in_unit, input.si_unit, "synth: --unit " + input.name);
   const auto out_conv = units.to_si(out_unit, out_si, "synth: --unit " + output.name);
 
   std::ostringstream csv;
   csv << "# synthetic data from fitbench synth: model " << spec.name << ", seed " << o.seed << "\n";
-  csv << input.name << "," << output.name << "\n";
-  char buf[96];
+  csv << input.name;
+  for (const auto& r : responses) csv << "," << r.name;
+  csv << "\n";
+  char buf[40];
   for (std::size_t i = 0; i < n; ++i) {
-    const double xv = (x[i] - in_conv.offset) / in_conv.scale;
-    const double yv = (out[i] - out_conv.offset) / out_conv.scale;
-    std::snprintf(buf, sizeof buf, "%.10g,%.10g\n", xv, yv);
+    std::snprintf(buf, sizeof buf, "%.10g", (x[i] - in_conv.offset) / in_conv.scale);
     csv << buf;
+    for (std::size_t c = 0; c < responses.size(); ++c) {
+      std::snprintf(buf, sizeof buf, ",%.10g", (out[c * n + i] - out_conv.offset) / out_conv.scale);
+      csv << buf;
+    }
+    csv << "\n";
   }
 
   nlohmann::json card;
   card["model"] = spec.name;
   card["title"] = o.title.empty() ? "Synthetic " + spec.name + " data" : o.title;
-  nlohmann::json out_column = {{"column", output.name}, {"unit", out_unit}};
-  if (o.noise_sigma > 0.0) out_column["sigma"] = o.noise_sigma / out_conv.scale;
-  card["columns"] = {{input.name, {{"column", input.name}, {"unit", in_unit}}}, {output.name, out_column}};
+  card["columns"] = {{input.name, {{"column", input.name}, {"unit", in_unit}}}};
+  for (const auto& r : responses) {
+    nlohmann::json out_column = {{"column", r.name}, {"unit", out_unit}};
+    if (o.noise_sigma > 0.0) out_column["sigma"] = o.noise_sigma / out_conv.scale;
+    card["columns"][r.name] = out_column;
+  }
   nlohmann::json constants = nlohmann::json::object();
   for (const auto& c : spec.constants) {
     const auto it = data.constants.find(c.name);

@@ -2,6 +2,7 @@
 
 #include <cassert>
 
+#include "fitbench/models/cam_joint.h"
 #include "fitbench/models/decay.h"
 #include "fitbench/models/drag.h"
 #include "fitbench/models/effects/decay_coulomb_friction.h"
@@ -11,6 +12,16 @@
 #include "fitbench/models/effects/drag_laminar.h"
 #include "fitbench/models/effects/drag_linear.h"
 #include "fitbench/models/effects/drag_offset.h"
+#include "fitbench/models/effects/link_bias.h"
+#include "fitbench/models/effects/link_cam_law.h"
+#include "fitbench/models/effects/link_harmonic.h"
+#include "fitbench/models/effects/link_saturation.h"
+#include "fitbench/models/effects/tail_bias.h"
+#include "fitbench/models/effects/tail_cam_law.h"
+#include "fitbench/models/effects/tail_harmonic.h"
+#include "fitbench/models/effects/tail_saturation.h"
+#include "fitbench/models/link_harmonics.h"
+#include "fitbench/models/tail_sine.h"
 
 namespace fitbench::models {
 
@@ -20,6 +31,9 @@ const Registry& Registry::instance() {
     // One line per model.
     r.add<Drag>();
     r.add<Decay>();
+    r.add<TailSine>();
+    r.add<LinkHarmonics>();
+    r.add<CamJoint>();
     // One line per effect.
     r.add_effect<DragOffset>();
     r.add_effect<DragLinear>();
@@ -28,6 +42,16 @@ const Registry& Registry::instance() {
     r.add_effect<DecayQuadraticDamping>();
     r.add_effect<DecayCoulombFriction>();
     r.add_effect<DecaySecondMode>();
+    r.add_effect<TailBias>();
+    r.add_effect<TailHarmonic<2>>();
+    r.add_effect<TailHarmonic<3>>();
+    r.add_effect<TailCamLaw>();
+    r.add_effect<TailSaturation>();
+    r.add_effect<LinkBias>();
+    r.add_effect<LinkHarmonic<2>>();
+    r.add_effect<LinkHarmonic<3>>();
+    r.add_effect<LinkCamLaw>();
+    r.add_effect<LinkSaturation>();
     return r;
   }();
   return registry;

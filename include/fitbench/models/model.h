@@ -53,6 +53,8 @@ struct ParameterSpec {
   double lower = -kInf;
   double upper = kInf;
   std::string description;
+  // Held at default_initial unless the card frees it ("fixed": false), e.g. a phase a paper sets to 0.
+  bool fixed = false;
 };
 
 // A known constant the equation needs, given in the card (`constants`), converted to SI.
@@ -80,6 +82,14 @@ struct ModelSpec {
   std::string reference;  // paper and equation number
   std::vector<VariableSpec> inputs;
   VariableSpec output;    // one response per row
+  // Several responses measured together, one file column each (e.g. the angles of three links):
+  // `output` is then measured in each of `channels`, the card maps every CHANNEL name (not the
+  // output's) to a column, and the loader stacks them, channel after channel: file row r of channel
+  // c becomes a row with the inputs of r, output = that column's value, and the variable
+  // `channel_variable` = c + 1 (1, 2, …), from which the model reads which response a row is.
+  // All channels share the output's unit dimension. Empty: the usual single output column.
+  std::vector<VariableSpec> channels;
+  std::string channel_variable;  // e.g. "link"; required when channels is not empty
   std::vector<ParameterSpec> parameters;
   std::vector<ConstantSpec> constants;
   ExampleSpec example;
