@@ -250,7 +250,10 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
     throw InputError(card_where(card, "range"), "no rows of " + card.data_path + " (" + std::to_string(table.rows()) +
                                                     " rows) fall inside the window: widen it");
   }
-  if (stacked) stack_channels(spec, ds);
+  if (stacked) {
+    stack_channels(spec, ds);
+    ds.channels = spec.channels.size();
+  }
   return ds;
 }
 

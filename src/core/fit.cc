@@ -405,6 +405,7 @@ nlohmann::json make_provenance(const Dataset& ds, const FitOptions& options) {
   p["solver"] = options.to_json();
   p["rows_in_file"] = ds.rows_in_file;
   p["rows_used"] = ds.size();
+  if (ds.channels > 1) p["channels"] = ds.channels;
   nlohmann::json range = nlohmann::json::object();
   for (const auto& [name, w] : ds.card.range) {
     range[name] = {w.first ? nlohmann::json(*w.first) : nlohmann::json(nullptr),

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -109,8 +110,14 @@ json FitResult::to_json() const {
 std::string FitResult::report() const {
   std::ostringstream o;
   o << "fitbench fit: model " << model << (title.empty() ? "" : "  (" + title + ")") << "\n";
-  o << "  data   " << provenance.value("dataset", "") << "  (" << metrics.n << " of "
-    << provenance.value("rows_in_file", 0) << " rows used)\n";
+  const std::size_t channels = provenance.value("channels", std::size_t{1});
+  o << "  data   " << provenance.value("dataset", "") << "  (";
+  if (channels > 1) {
+    o << metrics.n << " rows: " << metrics.n / channels << " of " << provenance.value("rows_in_file", 0) << " file rows x "
+      << channels << " channels)\n";
+  } else {
+    o << metrics.n << " of " << provenance.value("rows_in_file", 0) << " rows used)\n";
+  }
   o << "  card   " << provenance.value("card", "") << "\n";
   o << "  status " << to_string(status) << " after " << iterations << " iterations, " << residual_evaluations
     << " residual / " << jacobian_evaluations << " Jacobian evaluations\n";
@@ -143,8 +150,10 @@ std::string FitResult::report() const {
   }
   if (!derived.empty()) {
     o << "\nDerived quantities (delta method)\n";
+    std::size_t name_width = 10;
+    for (const auto& d : derived) name_width = std::max(name_width, d.name.size() + 2);
     for (const auto& d : derived) {
-      o << "  " << pad(d.name, 10) << pad(fmt(d.value, 6), 15) << pad(d.stderr_value ? "± " + fmt(*d.stderr_value, 3) : "", 13)
+      o << "  " << pad(d.name, name_width) << pad(fmt(d.value, 6), 15) << pad(d.stderr_value ? "± " + fmt(*d.stderr_value, 3) : "", 13)
         << pad(d.unit, 10) << d.description << "\n";
     }
   }

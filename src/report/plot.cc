@@ -1,6 +1,8 @@
 #include "fitbench/report/plot.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -41,15 +43,8 @@ void plot_fit_svg(const models::Model& model, const core::Dataset& ds, const cor
   const std::string yunit = result.output_unit;
 
   // The fitted curve on a dense grid over the data's input range.
-  models::Observations grid;
-  grid.constants = ds.data.constants;
-  grid.units = ds.data.units;
-  const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
-  auto& gx = grid.variables[xname];
-  for (std::size_t i = 0; i < kCurvePoints; ++i) {
-    gx.push_back(*lo + (*hi - *lo) * static_cast<double>(i) / static_cast<double>(kCurvePoints - 1));
-  }
-  grid.variables[yname].assign(kCurvePoints, 0.0);
+  const models::Observations grid = detail::curve_grid(spec, ds.data, kCurvePoints);
+  const auto& gx = grid.variable(xname);
   const std::vector<double> p = result.values();
 
   std::ostringstream g;
@@ -64,7 +59,14 @@ void plot_fit_svg(const models::Model& model, const core::Dataset& ds, const cor
        "'-' using 1:2 with lines lw 2 lc rgb '#d62728' title 'fit (" << core::to_string(result.status) << ")'\n";
   for (std::size_t i = 0; i < x.size(); ++i) g << number(x[i]) << " " << number(y[i]) << "\n";
   g << "e\n";
-  for (std::size_t i = 0; i < kCurvePoints; ++i) g << number(gx[i]) << " " << number(model.predict(grid, i, p)) << "\n";
+  for (std::size_t i = 0; i < gx.size(); ++i) {
+    const double yv = model.predict(grid, i, p);
+    if (std::isfinite(gx[i]) && std::isfinite(yv)) {
+      g << number(gx[i]) << " " << number(yv) << "\n";
+    } else {
+      g << "\n";  // a break in the line (between channels, or where the model is undefined)
+    }
+  }
   g << "e\n";
   g << "set ylabel " << quoted("residual [" + yunit + "]") << "\n";
   g << "plot '-' using 1:2 with points pt 7 ps 0.4 lc rgb '#1f77b4' title "
@@ -90,6 +92,31 @@ std::string number(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.10g", v);
   return buf;
+}
+
+models::Observations curve_grid(const models::ModelSpec& spec, const models::Observations& data, std::size_t points) {
+  models::Observations grid;
+  grid.constants = data.constants;
+  grid.units = data.units;
+  const std::string& xname = spec.inputs.front().name;
+  const auto& x = data.variable(xname);
+  const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
+  auto& gx = grid.variables[xname];
+  const std::size_t channels = spec.channels.empty() ? 1 : spec.channels.size();
+  std::vector<double> channel;
+  for (std::size_t c = 0; c < channels; ++c) {
+    if (c > 0) {
+      gx.push_back(std::numeric_limits<double>::quiet_NaN());
+      channel.push_back(static_cast<double>(c));
+    }
+    for (std::size_t i = 0; i < points; ++i) {
+      gx.push_back(*lo + (*hi - *lo) * static_cast<double>(i) / static_cast<double>(points - 1));
+      channel.push_back(static_cast<double>(c + 1));
+    }
+  }
+  if (!spec.channels.empty()) grid.variables[spec.channel_variable] = channel;
+  grid.variables[spec.output.name].assign(gx.size(), 0.0);
+  return grid;
 }
 
 void run_gnuplot(const std::string& script, const std::string& path) {

@@ -401,17 +401,10 @@ std::string legend_rmse(const std::string& what, double rmse, const std::string&
 void plot_fit(const core::Dataset& ds, const refine::RefineResult& r, const PlotContext& c, const std::string& path) {
   const auto& x = ds.data.variable(c.xname);
   const auto& y = ds.data.variable(c.yname);
-  const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
   std::size_t points = kCurvePoints;
   if (c.base->spec.time_series) points = std::clamp<std::size_t>(2 * x.size(), kCurvePoints, kMaxCurvePoints);
-  models::Observations grid;
-  grid.constants = ds.data.constants;
-  grid.units = ds.data.units;
-  auto& gx = grid.variables[c.xname];
-  for (std::size_t i = 0; i < points; ++i) {
-    gx.push_back(*lo + (*hi - *lo) * static_cast<double>(i) / static_cast<double>(points - 1));
-  }
-  grid.variables[c.yname].assign(points, 0.0);
+  const models::Observations grid = detail::curve_grid(c.base->spec, ds.data, points);
+  const auto& gx = grid.variable(c.xname);
   const bool refined = !r.effects_added.empty();
 
   std::ostringstream g;

@@ -28,6 +28,7 @@ struct Dataset {
   models::Observations data;          // SI; only the rows inside the card's range
   std::optional<double> output_sigma;  // SI std. dev. of the output, if the card gives one
   std::size_t rows_in_file = 0;
+  std::size_t channels = 1;            // responses per file row (ModelSpec::channels); rows = kept file rows × channels
   std::vector<int> line_numbers;       // file line of each row used
   std::vector<std::string> warnings;
 
