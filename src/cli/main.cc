@@ -31,6 +31,7 @@
 #include "fitbench/report/plot.h"
 #include "fitbench/version.h"
 #include "simulate_command.h"
+#include "tables_command.h"
 
 namespace fs = std::filesystem;
 using fitbench::InputError;
@@ -738,6 +739,7 @@ int main(int argc, char** argv) {
   synth->add_option("--source", synth_source, "what the data imitates (recorded in the card)");
 
   auto* simulate = fitbench::cli::add_simulate_command(app);
+  auto* tables = fitbench::cli::add_tables_command(app);
 
   // A misspelt command deserves better than CLI11's "A subcommand is required".
   if (argc > 1 && argv[1][0] != '-') {
@@ -773,6 +775,7 @@ int main(int argc, char** argv) {
     }
     if (*models) return cmd_models(models_json);
     if (*simulate) return fitbench::cli::run_simulate_command();
+    if (*tables) return fitbench::cli::run_tables_command();
     if (*nist) return cmd_nist(nist_dir, nist_out, fit_options);
     if (*bench) return cmd_bench(bench_nist, bench_datasets, bench_repeat, bench_seeds, fit_options);
     if (*synth) {
