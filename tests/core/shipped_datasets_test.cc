@@ -55,6 +55,11 @@ TEST_P(ShippedDataset, FitRecoversTheGeneratingParametersWithinTheirIntervals) {
   const auto& truth = card.provenance.at("true_parameters");
   for (const auto& e : r.parameters) {
     const double t = truth.at(e.parameter.name).at("value").get<double>();
+    if (e.parameter.fixed) {  // held by the model or the card: it must be the generating value
+      EXPECT_EQ(e.parameter.value, t) << e.parameter.name;
+      continue;
+    }
+    ASSERT_TRUE(e.ci95_low && e.ci95_high) << e.parameter.name;
     EXPECT_LE(*e.ci95_low, t) << e.parameter.name << " = " << e.parameter.value << " ± " << *e.stderr_value;
     EXPECT_GE(*e.ci95_high, t) << e.parameter.name << " = " << e.parameter.value << " ± " << *e.stderr_value;
   }
