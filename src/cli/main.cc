@@ -562,9 +562,20 @@ int cmd_models(bool as_json) {
       mj["variables"].push_back({{"name", v.name}, {"unit", v.si_unit}, {"role", "input"}, {"description", v.description}});
     }
     o << " " << s.output.name << " [" << (s.output.si_unit.empty() ? "any" : s.output.si_unit) << "] (output, "
-      << s.output.description << ")\n";
+      << s.output.description << ")";
     mj["variables"].push_back({{"name", s.output.name}, {"unit", s.output.si_unit.empty() ? "any" : s.output.si_unit},
                                {"role", "output"}, {"description", s.output.description}});
+    if (!s.channels.empty()) {
+      // A multi-output model: the card maps each channel, not the output.
+      std::string names;
+      for (const auto& c : s.channels) {
+        names += (names.empty() ? "" : ", ") + c.name;
+        mj["channels"].push_back({{"name", c.name}, {"unit", c.si_unit}, {"description", c.description}});
+      }
+      o << "\n  channels: " << names << " (one column each in the card's columns; stacked as " << s.output.name
+        << ", with " << s.channel_variable << " = 1.." << s.channels.size() << ")";
+    }
+    o << "\n";
     o << "  parameters:\n";
     for (const auto& p : s.parameters) {
       const std::string unit = p.unit == "{" + s.output.name + "}" ? "unit of " + s.output.name : p.unit;
