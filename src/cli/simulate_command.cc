@@ -28,9 +28,9 @@ SimulateOptions& options() {
 }
 
 int list_scenarios() {
-  std::printf("%-10s %-6s %-10s %s\n", "stem", "model", "seed", "effect (also in the truth file; never on the card)");
+  std::printf("%-10s %-14s %-10s %s\n", "stem", "model", "seed", "effect (also in the truth file; never on the card)");
   for (const auto& s : sim::scenarios()) {
-    std::printf("%-10s %-6s %-10llu %s\n", s.stem.c_str(), s.model.c_str(), static_cast<unsigned long long>(s.seed),
+    std::printf("%-10s %-14s %-10llu %s\n", s.stem.c_str(), s.model.c_str(), static_cast<unsigned long long>(s.seed),
                 s.effect.empty() ? "none (clean control)" : s.effect.c_str());
   }
   return kExitSuccess;

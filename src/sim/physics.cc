@@ -193,4 +193,115 @@ std::vector<double> drag_signal(const DragPhysics& p, const std::vector<double>&
   return F;
 }
 
+namespace {
+
+constexpr double kHalfPi = 1.57079632679489661923;
+
+void check_sigma(double sigma) {
+  if (!(sigma >= 0.0 && std::isfinite(sigma))) throw InputError("simulate: noise sigma", "must be finite and >= 0");
+}
+
+void check_tail(const TailPhysics& p) {
+  if (!(p.k > 0.0 && p.k <= kHalfPi)) throw InputError("simulate: tail k", "must be in (0, pi/2] rad");
+  if (!std::isfinite(p.b)) throw InputError("simulate: tail b", "must be finite");
+  if (!(p.theta_limit > 0.0)) throw InputError("simulate: tail theta_limit", "must be > 0 (infinity: no stop)");
+}
+
+void check_links(const LinkTailPhysics& p) {
+  const bool servo = p.drive == LinkTailPhysics::Drive::servo;
+  const double f = servo ? p.servo.f : p.cam.f;
+  const LinkAngles& a = servo ? p.servo.A : p.cam.lambda;
+  const LinkAngles& ph = servo ? p.servo.Delta : p.cam.delta;
+  if (!(std::isfinite(f) && f > 0.0)) throw InputError("simulate: link tail f", "must be > 0");
+  for (std::size_t j = 0; j < kLinks; ++j) {
+    if (!(std::isfinite(a[j]) && a[j] >= 0.0)) {
+      throw InputError("simulate: link tail " + std::string(servo ? "A" : "lambda") + std::to_string(j + 1),
+                       "must be finite and >= 0");
+    }
+    if (!std::isfinite(ph[j])) {
+      throw InputError("simulate: link tail " + std::string(servo ? "Delta" : "delta") + std::to_string(j + 1),
+                       "must be finite");
+    }
+  }
+}
+
+}  // namespace
+
+double tail_angle(const TailPhysics& p, double gamma) {
+  check_tail(p);
+  const double free = p.k * std::sin(gamma);
+  return p.b + std::max(-p.theta_limit, std::min(p.theta_limit, free));
+}
+
+std::vector<double> tail_signal(const TailPhysics& p, const std::vector<double>& gammas, double sigma,
+                                core::NormalSource& noise) {
+  check_sigma(sigma);
+  check_tail(p);
+  std::vector<double> theta(gammas.size());
+  for (std::size_t i = 0; i < gammas.size(); ++i) {
+    if (!std::isfinite(gammas[i])) {
+      throw InputError("simulate: tail disc angles", "must be finite (row " + std::to_string(i) + ")");
+    }
+    theta[i] = tail_angle(p, gammas[i]) + sigma * noise.next();
+  }
+  return theta;
+}
+
+LinkAngles harmonic_link_angles(const HarmonicLinksPhysics& p, double t) {
+  LinkAngles out{};
+  for (std::size_t j = 0; j < kLinks; ++j) out[j] = p.A[j] * std::sin(kTwoPi * p.f * t + p.Delta[j]);
+  return out;
+}
+
+double cam_joint_angle(double lambda, double delta, double f, double t) {
+  return std::atan(lambda * std::sin(kTwoPi * f * t + delta));
+}
+
+LinkAngles cam_chain_angles(const CamChainPhysics& p, double t) {
+  LinkAngles out{};
+  double sum = 0.0;
+  for (std::size_t j = 0; j < kLinks; ++j) {
+    sum += cam_joint_angle(p.lambda[j], p.delta[j], p.f, t);
+    out[j] = sum;
+  }
+  return out;
+}
+
+HarmonicLinksPhysics small_angle_links(const CamChainPhysics& p) {
+  HarmonicLinksPhysics out;
+  out.f = p.f;
+  double re = 0.0, im = 0.0;
+  for (std::size_t j = 0; j < kLinks; ++j) {
+    re += p.lambda[j] * std::cos(p.delta[j]);
+    im += p.lambda[j] * std::sin(p.delta[j]);
+    out.A[j] = std::hypot(re, im);
+    out.Delta[j] = std::atan2(im, re);  // in [−π, π]; atan2 gives −π only for im = −0, turned to π below
+    if (out.Delta[j] == -kTwoPi / 2.0) out.Delta[j] = kTwoPi / 2.0;
+  }
+  return out;
+}
+
+LinkAngles link_angles(const LinkTailPhysics& p, double t) {
+  return p.drive == LinkTailPhysics::Drive::servo ? harmonic_link_angles(p.servo, t) : cam_chain_angles(p.cam, t);
+}
+
+std::array<std::vector<double>, kLinks> link_signal(const LinkTailPhysics& p, const std::vector<double>& times,
+                                                    double sigma, core::NormalSource& noise) {
+  check_sigma(sigma);
+  check_links(p);
+  std::vector<LinkAngles> clean(times.size());
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    if (!std::isfinite(times[i])) {
+      throw InputError("simulate: link tail times", "must be finite (row " + std::to_string(i) + ")");
+    }
+    clean[i] = link_angles(p, times[i]);
+  }
+  std::array<std::vector<double>, kLinks> out;
+  for (std::size_t j = 0; j < kLinks; ++j) {  // channel after channel
+    out[j].resize(times.size());
+    for (std::size_t i = 0; i < times.size(); ++i) out[j][i] = clean[i][j] + sigma * noise.next();
+  }
+  return out;
+}
+
 }  // namespace fitbench::sim

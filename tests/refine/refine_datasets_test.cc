@@ -3,7 +3,7 @@
 //
 // Statistical tests (names contain "Statistical"): 100 seeded datasets per scenario at the shipped
 // strength, on small, fast records (drag: the shipped 12 speeds; ring-downs: the first 300 samples
-// of the 1 kHz record, where the effects are largest). Required: clean controls get an effect in at
+// of the 1 kHz record, where the effects are largest; tails and links: the shipped records). Required: clean controls get an effect in at
 // most 2% of seeds; each effect is found first in at least 95% of seeds. The sanitizer build skips
 // them (tools/test.sh): they exercise no code the shipped-dataset tests do not.
 #include <cmath>
@@ -69,11 +69,21 @@ TEST_P(ShippedUndeclaredEffect, RefineNamesTheEffectAndRecoversTheBaseParameters
   for (std::size_t k = 0; k < res.bias.size(); ++k) {
     const std::string& name = res.bias[k].name;
     const double t = truth["base_truth"][name]["value"].get<double>();
+    if (res.final_fit.parameters[k].parameter.fixed) {  // held by the model (tail_sine's gamma0): no interval
+      EXPECT_EQ(res.final_fit.parameters[k].parameter.value, t) << name;
+      continue;
+    }
     EXPECT_TRUE(covers(res.final_fit.parameters[k], t))
         << name << " = " << res.final_fit.parameters[k].parameter.value << ", truth " << t;
     baseline_biased = baseline_biased || !covers(res.baseline.parameters[k], t);
   }
-  EXPECT_TRUE(baseline_biased) << "no baseline interval misses the truth: the effect did not bias the base model";
+  if (stem == "tail_101") {
+    // A constant offset is orthogonal to k sin γ over a full revolution of evenly spaced angles: the
+    // baseline k is unbiased, and with the card's sigma its interval is not widened either.
+    EXPECT_FALSE(baseline_biased) << "a bias of the tail angle should not move k";
+  } else {
+    EXPECT_TRUE(baseline_biased) << "no baseline interval misses the truth: the effect did not bias the base model";
+  }
   // The effect's own parameters, too.
   for (const auto& [name, v] : truth["effect_truth"].items()) {
     const core::ParameterEstimate* e = nullptr;
@@ -86,10 +96,11 @@ TEST_P(ShippedUndeclaredEffect, RefineNamesTheEffectAndRecoversTheBaseParameters
 }
 
 INSTANTIATE_TEST_SUITE_P(Datasets, ShippedUndeclaredEffect,
-                         testing::Values("drag_101", "drag_102", "decay_101", "decay_102", "decay_103"));
+                         testing::Values("drag_101", "drag_102", "decay_101", "decay_102", "decay_103", "tail_101",
+                                         "tail_102", "links_101"));
 
 TEST(ShippedCleanControl, NothingIsAddedAndTheResidualIsWhite) {
-  for (const std::string stem : {"drag_100", "decay_100"}) {
+  for (const std::string stem : {"drag_100", "decay_100", "tail_100", "links_100"}) {
     const Refined r = refine_file(stem);
     EXPECT_TRUE(r.result.effects_added.empty()) << stem << "\n" << r.result.report();
     EXPECT_EQ(r.result.verdict, "white") << stem << ": " << r.result.verdict_detail;
@@ -151,7 +162,9 @@ TEST_P(StatisticalRefine, RightEffectFirstOrNothingForCleanData) {
 INSTANTIATE_TEST_SUITE_P(Scenarios, StatisticalRefine,
                          testing::Values(SeedCase{"drag_100", 0}, SeedCase{"drag_101", 0}, SeedCase{"drag_102", 0},
                                          SeedCase{"decay_100", 300}, SeedCase{"decay_101", 300},
-                                         SeedCase{"decay_102", 300}, SeedCase{"decay_103", 300}),
+                                         SeedCase{"decay_102", 300}, SeedCase{"decay_103", 300},
+                                         SeedCase{"tail_100", 0}, SeedCase{"tail_101", 0}, SeedCase{"tail_102", 0},
+                                         SeedCase{"links_100", 0}, SeedCase{"links_101", 0}),
                          [](const testing::TestParamInfo<SeedCase>& info) { return info.param.stem; });
 
 }  // namespace

@@ -1,13 +1,18 @@
 // The simulators against textbook solutions: the linear ring-down is the analytic damped cosine,
-// Coulomb friction without viscous damping loses 4Δ of amplitude per cycle and sticks inside ±Δ.
+// Coulomb friction without viscous damping loses 4Δ of amplitude per cycle and sticks inside ±Δ;
+// the tail is its clamped, clipped sine; the cam chain is the sum of the joints' arctans and, for
+// small cams, the harmonic chain with the phasor relation of models/kinematics.h.
 #include "fitbench/sim/physics.h"
 
 #include <cmath>
+#include <complex>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "fitbench/errors.h"
+#include "fitbench/models/kinematics.h"
 
 namespace fitbench::sim {
 namespace {
@@ -157,6 +162,182 @@ TEST(SimPhysics, RejectsPhysicsOutOfRange) {
   EXPECT_THROW(integrate_ring_down(p, {0.0}), InputError);
   p = {};
   EXPECT_THROW(integrate_ring_down(p, {0.1, 0.05}), InputError);
+}
+
+TEST(SimPhysics, TailAngleIsTheWireSinePlusTheClampOffsetExactly) {
+  TailPhysics p;
+  p.k = 0.894;
+  p.b = 0.03;
+  for (int deg = 0; deg < 360; deg += 5) {
+    const double g = deg * kPi / 180.0;
+    EXPECT_EQ(tail_angle(p, g), 0.03 + 0.894 * std::sin(g)) << deg;
+  }
+  p.b = 0.0;
+  EXPECT_EQ(tail_angle(p, kPi / 2), 0.894);  // no stop by default
+  EXPECT_EQ(tail_angle(p, 0.0), 0.0);
+}
+
+TEST(SimPhysics, TailRestsOnItsStopThroughTheTopOfEachSwing) {
+  TailPhysics p;
+  p.k = 0.894;
+  p.theta_limit = 0.9 * 0.894;  // sin γ > 0.9 between 64.2° and 115.8°
+  int clipped = 0;
+  for (int deg = 0; deg < 360; deg += 5) {
+    const double g = deg * kPi / 180.0, free = p.k * std::sin(g);
+    const double theta = tail_angle(p, g);
+    if (std::fabs(free) > p.theta_limit) {
+      EXPECT_EQ(theta, std::copysign(p.theta_limit, free)) << deg;
+      ++clipped;
+    } else {
+      EXPECT_EQ(theta, free) << deg;
+    }
+  }
+  EXPECT_EQ(clipped, 2 * 11);  // 65°..115° and 245°..295°: eleven angles each
+  // The stop is on the mount, about the tail's own zero: a clamp offset shifts the clipped tops too.
+  p.b = 0.03;
+  EXPECT_EQ(tail_angle(p, kPi / 2), 0.03 + p.theta_limit);
+  EXPECT_EQ(tail_angle(p, -kPi / 2), 0.03 - p.theta_limit);
+}
+
+TEST(SimPhysics, TailSignalAddsSeededNoiseInDiscAngleOrder) {
+  TailPhysics p;
+  p.b = 0.01;
+  p.theta_limit = 0.8;
+  const std::vector<double> g = {0.0, 0.5, 1.5, 3.0, 4.7};
+  core::NormalSource a(11), b(11);
+  const auto theta = tail_signal(p, g, 0.01, a);
+  ASSERT_EQ(theta.size(), g.size());
+  for (std::size_t i = 0; i < g.size(); ++i) EXPECT_EQ(theta[i], tail_angle(p, g[i]) + 0.01 * b.next());
+}
+
+// 004 Table 3: the cams of the cam-driven tail at 1 Hz.
+CamChainPhysics table3_cams() { return CamChainPhysics{}; }
+
+TEST(SimPhysics, CamJointFollowsTheExactCamLaw) {
+  const CamChainPhysics c = table3_cams();
+  for (int k = 0; k < 200; ++k) {
+    const double t = k * 0.02;
+    const double x = 2.0 * kPi * c.f * t;
+    for (std::size_t j = 0; j < kLinks; ++j) {
+      const double theta = cam_joint_angle(c.lambda[j], c.delta[j], c.f, t);
+      // Independently: the joint angle whose tangent is the cam's rise over its run, λ sin(x + δ) : 1,
+      // and the paper's form λ cos(φ + δ) with φ = x − π/2.
+      EXPECT_NEAR(theta, std::atan2(c.lambda[j] * std::sin(x + c.delta[j]), 1.0), 1e-15);
+      EXPECT_NEAR(std::tan(theta), c.lambda[j] * std::cos(x - kPi / 2 + c.delta[j]), 1e-14);
+      EXPECT_LT(std::fabs(theta), std::atan(c.lambda[j]) + 1e-15);
+    }
+  }
+}
+
+TEST(SimPhysics, CamChainAddsTheJointAnglesAlongTheTail) {
+  const CamChainPhysics c = table3_cams();
+  for (int k = 0; k < 200; ++k) {
+    const double t = k * 0.02;
+    const LinkAngles p = cam_chain_angles(c, t);
+    // An independent evaluation: each joint from its complex rise (Im of λ e^{i(x+δ)}), summed.
+    double sum = 0.0;
+    for (std::size_t j = 0; j < kLinks; ++j) {
+      const std::complex<double> rise = std::polar(c.lambda[j], 2.0 * kPi * c.f * t + c.delta[j]);
+      sum += std::atan(rise.imag());
+      EXPECT_NEAR(p[j], sum, 1e-15) << "link " << j + 1 << ", t = " << t;
+    }
+  }
+  LinkTailPhysics rig;
+  rig.drive = LinkTailPhysics::Drive::cam;
+  rig.cam = c;
+  EXPECT_EQ(link_angles(rig, 0.37), cam_chain_angles(c, 0.37));
+}
+
+TEST(SimPhysics, ServoLinksFollowTheirHarmonics) {
+  LinkTailPhysics rig;  // servo drive, 004 Table 2
+  for (const double t : {0.0, 0.13, 0.5, 1.77}) {
+    const LinkAngles p = link_angles(rig, t);
+    for (std::size_t j = 0; j < kLinks; ++j) {
+      EXPECT_EQ(p[j], rig.servo.A[j] * std::sin(2.0 * kPi * rig.servo.f * t + rig.servo.Delta[j]));
+    }
+  }
+}
+
+// The phasors of the small-angle chain, A_j e^{iΔ_j} = Σ_{i≤j} λ_i e^{iδ_i}, are what
+// models::kinematics::cam_from_link_harmonics inverts; for small cams the exact chain is that
+// harmonic chain, up to the cubic term of the arctan (|atan x − x| ≤ |x|³/3 per joint).
+TEST(SimPhysics, SmallCamsAreTheHarmonicChainWithThePhasorRelation) {
+  const CamChainPhysics c = table3_cams();
+  const HarmonicLinksPhysics h = small_angle_links(c);
+  EXPECT_EQ(h.f, c.f);
+  std::vector<models::kinematics::Harmonic> links;
+  for (std::size_t j = 0; j < kLinks; ++j) {
+    links.push_back({h.A[j], h.Delta[j]});
+    EXPECT_GT(h.Delta[j], -kPi);
+    EXPECT_LE(h.Delta[j], kPi);
+  }
+  const auto cams = models::kinematics::cam_from_link_harmonics(links);
+  for (std::size_t j = 0; j < kLinks; ++j) {
+    EXPECT_NEAR(cams[j].amplitude, c.lambda[j], 1e-15) << j;
+    EXPECT_NEAR(cams[j].phase_rad, c.delta[j], 1e-14) << j;
+  }
+  EXPECT_NEAR(h.A[0], 4.0 / 54.0, 1e-17);
+  EXPECT_EQ(h.Delta[0], 0.0);
+
+  for (const double scale : {1e-2, 1e-3}) {
+    CamChainPhysics small = c;
+    double bound = 0.0;
+    for (std::size_t j = 0; j < kLinks; ++j) {
+      small.lambda[j] *= scale;
+      bound += std::pow(small.lambda[j], 3) / 3.0;
+    }
+    const HarmonicLinksPhysics hs = small_angle_links(small);
+    double worst = 0.0;
+    for (int k = 0; k < 200; ++k) {
+      const double t = k * 0.02;
+      const LinkAngles exact = cam_chain_angles(small, t), harmonic = harmonic_link_angles(hs, t);
+      for (std::size_t j = 0; j < kLinks; ++j) worst = std::max(worst, std::fabs(exact[j] - harmonic[j]));
+    }
+    EXPECT_LE(worst, bound * (1.0 + 1e-6) + 1e-17) << "scale " << scale;
+    EXPECT_GT(worst, 0.1 * bound) << "scale " << scale;  // and the cubic term is really there
+  }
+}
+
+TEST(SimPhysics, LinkSignalDrawsItsNoiseChannelAfterChannel) {
+  LinkTailPhysics rig;
+  rig.drive = LinkTailPhysics::Drive::cam;
+  const std::vector<double> t = {0.0, 0.02, 0.04, 0.06};
+  core::NormalSource a(5), b(5);
+  const auto p = link_signal(rig, t, 0.002, a);
+  for (std::size_t j = 0; j < kLinks; ++j) {
+    ASSERT_EQ(p[j].size(), t.size());
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      EXPECT_EQ(p[j][i], cam_chain_angles(rig.cam, t[i])[j] + 0.002 * b.next());
+    }
+  }
+}
+
+TEST(SimPhysics, RejectsKinematicsOutOfRange) {
+  core::NormalSource noise(1);
+  TailPhysics tail;
+  tail.k = 0.0;
+  EXPECT_THROW(tail_angle(tail, 0.1), InputError);
+  tail.k = 1.6;  // beyond π/2
+  EXPECT_THROW(tail_signal(tail, {0.1}, 0.01, noise), InputError);
+  tail = {};
+  tail.theta_limit = 0.0;
+  EXPECT_THROW(tail_angle(tail, 0.1), InputError);
+  tail = {};
+  EXPECT_THROW(tail_signal(tail, {std::nan("")}, 0.01, noise), InputError);
+  EXPECT_THROW(tail_signal(tail, {0.1}, -1.0, noise), InputError);
+
+  LinkTailPhysics rig;
+  rig.servo.f = 0.0;
+  EXPECT_THROW(link_signal(rig, {0.0}, 0.002, noise), InputError);
+  rig = {};
+  rig.drive = LinkTailPhysics::Drive::cam;
+  rig.cam.lambda[1] = -0.1;
+  EXPECT_THROW(link_signal(rig, {0.0}, 0.002, noise), InputError);
+  rig = {};
+  rig.servo.Delta[2] = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(link_signal(rig, {0.0}, 0.002, noise), InputError);
+  rig = {};
+  EXPECT_THROW(link_signal(rig, {0.0, std::nan("")}, 0.002, noise), InputError);
 }
 
 }  // namespace

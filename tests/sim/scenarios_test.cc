@@ -1,6 +1,8 @@
-// The simulated scenarios: the shipped files are what the table generates, byte for byte; the cards
-// and CSV comments do not give the effect away; the base model fits the clean controls (its 95%
-// intervals cover the base truth) and visibly misses on every effect dataset.
+// The simulated scenarios: the shipped files are what the table generates, byte for byte, and load as
+// the in-memory rows; the cards and CSV comments do not give the effect away; the base model fits the
+// clean controls (its 95% intervals cover the base truth) and visibly misses on every effect dataset;
+// for the kinematics scenarios the base model with the effect, at the truth file's values, is the
+// simulated physics exactly.
 #include "fitbench/sim/scenarios.h"
 
 #include <algorithm>
@@ -18,6 +20,8 @@
 #include "fitbench/core/fit.h"
 #include "fitbench/errors.h"
 #include "fitbench/io/card.h"
+#include "fitbench/io/units.h"
+#include "fitbench/models/effect.h"
 #include "fitbench/models/registry.h"
 
 namespace fitbench::sim {
@@ -84,7 +88,7 @@ class SimScenario : public testing::TestWithParam<Scenario> {};
 
 std::string scenario_name(const testing::TestParamInfo<Scenario>& info) { return info.param.stem; }
 
-TEST(SimScenarioTable, HasTheEightNeutralStemsWithDistinctSeeds) {
+TEST(SimScenarioTable, HasTheThirteenNeutralStemsWithDistinctSeeds) {
   std::set<std::string> stems;
   std::set<std::uint64_t> seeds;
   for (const auto& s : scenarios()) {
@@ -93,10 +97,13 @@ TEST(SimScenarioTable, HasTheEightNeutralStemsWithDistinctSeeds) {
     EXPECT_EQ(find_scenario(s.stem), &s);
   }
   EXPECT_EQ(stems, (std::set<std::string>{"drag_100", "drag_101", "drag_102", "decay_100", "decay_101", "decay_102",
-                                           "decay_103", "decay_104"}));
+                                           "decay_103", "decay_104", "tail_100", "tail_101", "tail_102", "links_100",
+                                           "links_101"}));
   EXPECT_EQ(seeds.size(), scenarios().size());
   EXPECT_EQ(find_scenario("decay_999"), nullptr);
-  EXPECT_EQ(scenario_stems(), "drag_100, drag_101, drag_102, decay_100, decay_101, decay_102, decay_103, decay_104");
+  EXPECT_EQ(scenario_stems(),
+            "drag_100, drag_101, drag_102, decay_100, decay_101, decay_102, decay_103, decay_104, tail_100, tail_101, "
+            "tail_102, links_100, links_101");
 }
 
 TEST_P(SimScenario, SameSeedSameBytesOtherSeedOtherNoise) {
@@ -106,8 +113,9 @@ TEST_P(SimScenario, SameSeedSameBytesOtherSeedOtherNoise) {
   EXPECT_EQ(card_text(a), card_text(b));
   EXPECT_EQ(truth_text(a), truth_text(b));
   EXPECT_NE(a.csv, c.csv);
-  EXPECT_EQ(a.observations.size(), s.points);
-  EXPECT_EQ(simulate(s, s.seed, 40).observations.size(), 40u);
+  EXPECT_EQ(a.observations.size(), s.points * a.channels);
+  EXPECT_EQ(simulate(s, s.seed, 40).observations.size(), 40u * a.channels);
+  EXPECT_EQ(a.channels, model_of(s).spec.channels.empty() ? 1u : model_of(s).spec.channels.size());
   EXPECT_THROW(simulate(s, s.seed, 1), InputError);
 }
 
@@ -125,6 +133,37 @@ TEST_P(SimScenario, ShippedFilesAreWhatTheScenarioGeneratesByteForByte) {
                                         " -o datasets/" + s.stem + ".csv");
 }
 
+// The in-memory rows (what the fits of the tests below use) are the shipped file as the loader reads
+// it: the same rows in the same order (a multi-output model's channels stacked channel after
+// channel), equal to the file's 10 significant digits.
+TEST_P(SimScenario, ShippedFileLoadsAsTheInMemoryRows) {
+  const Scenario& s = GetParam();
+  const Simulated sim = simulate(s, s.seed);
+  const std::string base = (kDatasets / s.stem).string();
+  const io::Card card = io::read_card(base + ".json", base + ".csv");
+  const core::Dataset ds = core::load_dataset(card, model_of(s));
+  const core::Dataset memory = in_memory_dataset(sim);
+  EXPECT_EQ(ds.channels, memory.channels);
+  EXPECT_EQ(ds.rows_in_file, memory.rows_in_file);
+  ASSERT_TRUE(ds.output_sigma.has_value());
+  EXPECT_NEAR(*ds.output_sigma, *memory.output_sigma, 5e-12 * s.sigma);
+  EXPECT_EQ(ds.data.constants.size(), memory.data.constants.size());
+  for (const auto& [name, value] : memory.data.constants) {
+    EXPECT_NEAR(ds.data.constants.at(name), value, 1e-12 * value) << name;
+  }
+  ASSERT_EQ(ds.data.variables.size(), memory.data.variables.size());
+  for (const auto& [name, column] : memory.data.variables) {
+    const auto& loaded = ds.data.variable(name);
+    ASSERT_EQ(loaded.size(), column.size()) << name;
+    EXPECT_EQ(ds.data.units.at(name), memory.data.units.at(name)) << name;
+    double scale = 0.0;
+    for (const double v : column) scale = std::max(scale, std::fabs(v));
+    for (std::size_t i = 0; i < column.size(); ++i) {
+      ASSERT_NEAR(loaded[i], column[i], 1e-9 * scale) << s.stem << " " << name << " row " << i;
+    }
+  }
+}
+
 TEST_P(SimScenario, CardAndCsvCommentsDoNotGiveTheEffectAway) {
   const Scenario& s = GetParam();
   const Simulated sim = simulate(s, s.seed);
@@ -132,15 +171,28 @@ TEST_P(SimScenario, CardAndCsvCommentsDoNotGiveTheEffectAway) {
   const std::set<std::string> found = words(text);
   for (const char* w : {"offset", "friction", "quadratic", "mode", "modes", "hardening", "drift", "linear", "coulomb",
                         "damping", "damped", "spring", "stick", "sticking", "second", "nonlinear", "laminar", "kappa",
-                        "beta", "delta", "effect", "clean", "control", "gauge", "harmonic"}) {
+                        "beta", "delta", "effect", "clean", "control", "gauge", "harmonic", "bias",
+                        "saturation", "saturates", "saturated", "clip", "clipped", "cam", "cams", "law", "arctan",
+                        "atan", "stop", "stops", "limit", "flat", "clamp", "clamped", "lambda"}) {
     EXPECT_EQ(found.count(w), 0u) << "the card or CSV comments of " << s.stem << " say \"" << w << "\"";
   }
   for (const auto& other : scenarios()) {
     if (!other.effect.empty()) EXPECT_EQ(text.find(other.effect), std::string::npos) << other.effect;
   }
-  // What the card does say: the sensor's noise, in the column's unit.
-  const double sigma_file = sim.card["columns"][s.model == "drag" ? "F" : "y"]["sigma"].get<double>();
-  EXPECT_NEAR(sigma_file * 1e-3, s.sigma, 1e-12 * s.sigma);
+  // What the card does say: the sensor's noise, in the column's unit, on the output (every channel).
+  const auto& spec = model_of(s).spec;
+  std::vector<models::VariableSpec> responses = spec.channels;
+  if (responses.empty()) responses = {spec.output};
+  for (const auto& r : responses) {
+    const json& column = sim.card["columns"].at(r.name);
+    ASSERT_TRUE(column.contains("sigma")) << r.name;
+    const io::Units& units = io::Units::instance();
+    const std::string unit = column["unit"].get<std::string>();
+    const std::string si = !r.si_unit.empty() ? r.si_unit : units.si_unit_for(unit, r.name);  // decay's y: any unit
+    const double sigma_si = units.to_si(unit, si, r.name).difference(column["sigma"].get<double>());
+    // 12 significant digits on the card (2e-6 m is 0.002 mm, not 0.0019999999999999996).
+    EXPECT_NEAR(sigma_si, s.sigma, 5e-12 * s.sigma) << r.name;
+  }
 }
 
 TEST_P(SimScenario, TruthFileGivesEveryNumberWithItsUnit) {
@@ -172,6 +224,10 @@ TEST(SimScenarioFit, CleanControlsFitCoverTheBaseTruthWithinTheirIntervals) {
     const json truth = simulate(s, s.seed).truth;
     for (const auto& e : r.parameters) {
       const double t = truth_value(truth, "base_truth", e.parameter.name);
+      if (e.parameter.fixed) {  // tail_sine's gamma0, held at its truth
+        EXPECT_EQ(e.parameter.value, t) << s.stem << " " << e.parameter.name;
+        continue;
+      }
       EXPECT_LE(*e.ci95_low, t) << s.stem << " " << e.parameter.name << " = " << e.parameter.value;
       EXPECT_GE(*e.ci95_high, t) << s.stem << " " << e.parameter.name << " = " << e.parameter.value;
     }
@@ -182,7 +238,7 @@ TEST(SimScenarioFit, CleanControlsFitCoverTheBaseTruthWithinTheirIntervals) {
 // Over 100 seeds the intervals of the clean controls cover the base truth about 95% of the time:
 // the base truth (y0 = X/cos ψ, φ = −ψ) is what the model means, and the simulator is unbiased.
 TEST(SimScenarioFit, CleanControlIntervalsCoverTheBaseTruthAbout95PercentOfSeeds) {
-  for (const char* stem : {"drag_100", "decay_100"}) {
+  for (const char* stem : {"drag_100", "decay_100", "tail_100", "links_100"}) {
     const Scenario& s = *find_scenario(stem);
     const auto& model = model_of(s);
     const json truth = simulate(s, s.seed).truth;
@@ -193,6 +249,10 @@ TEST(SimScenarioFit, CleanControlIntervalsCoverTheBaseTruthAbout95PercentOfSeeds
       ASSERT_TRUE(r.converged() && r.covariance_available) << stem << " seed " << 1000 + k;
       for (std::size_t j = 0; j < r.parameters.size(); ++j) {
         const auto& e = r.parameters[j];
+        if (e.parameter.fixed) {
+          ++covered[j];  // held at its truth
+          continue;
+        }
         const double t = truth_value(truth, "base_truth", e.parameter.name);
         covered[j] += *e.ci95_low <= t && t <= *e.ci95_high;
       }
@@ -222,6 +282,57 @@ TEST(SimScenarioFit, EffectDatasetsLeaveTheBaseModelWellAboveTheNoise) {
       lowest = std::min(lowest, other.metrics.rmse / s.sigma);
     }
     EXPECT_GT(lowest, 1.25) << s.stem;
+  }
+}
+
+// The kinematics scenarios' truth is exact: the base model extended by the scenario's effect,
+// evaluated at base_truth followed by effect_truth, is the noise-free simulation (for links_101: the
+// small-angle phasors A_j e^{iDelta_j} = sum lambda_i e^{i delta_i} with c_cam = 1 give the exact cam
+// chain), to rounding.
+TEST(SimScenarioTruth, KinematicsTruthWithItsEffectIsTheNoiseFreePhysics) {
+  const auto& registry = models::Registry::instance();
+  int checked = 0;
+  for (Scenario s : scenarios()) {
+    if (s.model != "tail_sine" && s.model != "link_harmonics") continue;
+    const json truth = simulate(s, s.seed).truth;
+    s.sigma = 0.0;
+    const Simulated clean = simulate(s, s.seed);
+    const models::Model& base = model_of(s);
+    std::vector<const models::Effect*> effects;
+    std::vector<double> p;
+    for (const auto& ps : base.spec.parameters) p.push_back(truth_value(truth, "base_truth", ps.name));
+    if (!s.effect.empty()) {
+      const models::Effect* e = registry.find_effect(s.model, s.effect);
+      ASSERT_NE(e, nullptr) << s.stem << ": " << s.effect;
+      effects.push_back(e);
+      for (const auto& ps : e->spec.parameters) p.push_back(truth_value(truth, "effect_truth", ps.name));
+      ASSERT_EQ(truth["effect_truth"].size(), e->spec.parameters.size()) << s.stem;
+    }
+    const models::Model composed = models::compose(base, effects);
+    const auto& obs = clean.observations;
+    const auto& y = obs.variable(base.spec.output.name);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < obs.size(); ++i) worst = std::max(worst, std::fabs(composed.predict(obs, i, p) - y[i]));
+    EXPECT_LT(worst, 1e-12) << s.stem << " (" << composed.spec.name << "): max |prediction - physics| = " << worst;
+    std::printf("[ truth ] %s %s: max |prediction - physics| = %.3g rad\n", s.stem.c_str(), composed.spec.name.c_str(),
+                worst);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 5);
+}
+
+// The numbers in the header table of scenarios.h: RMSE/sigma of the base fit at the shipped seed and
+// its mean over the seeds 1..50. Slow; run with --gtest_also_run_disabled_tests.
+TEST(SimScenarioFit, DISABLED_PrintRmseOverSigmaForTheHeaderTable) {
+  for (const auto& s : scenarios()) {
+    const double shipped = fit_shipped(s).metrics.rmse / s.sigma;
+    double sum = 0.0;
+    constexpr int kSeeds = 50;
+    for (int k = 1; k <= kSeeds; ++k) {
+      sum += fit_in_memory(simulate(s, static_cast<std::uint64_t>(k)), model_of(s)).metrics.rmse / s.sigma;
+    }
+    std::printf("[ rmse/sigma ] %-9s %-34s shipped %.3f, mean over seeds 1..%d %.3f\n", s.stem.c_str(),
+                s.effect.empty() ? "(control)" : s.effect.c_str(), shipped, kSeeds, sum / kSeeds);
   }
 }
 

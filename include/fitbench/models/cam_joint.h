@@ -2,7 +2,7 @@
 // Model `cam_joint`: the link angles of a three-link tail driven by a chain of spatial cam joints,
 // with the exact cam output law.
 //
-//     tan θ_j = λ_j sin(2π f t + δ_j)              (004 eq. 5; the cam angle φ = 2π f t + π/2, so
+//     tan θ_j = λ_j sin(2π f t + δ_j)              (004 eq. 5; the cam angle φ = 2π f t − π/2, so
 //                                                   the paper's cos(φ + δ_j) is this sine)
 //     p_1 = θ_1,  p_2 = θ_1 + θ_2,  p_3 = θ_1 + θ_2 + θ_3   (the cam chain, 004 §3)
 //

@@ -44,9 +44,35 @@
 //   quadratic (form) drag, a force linear in speed (creeping flow of appendages, a tether),
 //   Blasius laminar skin friction ∝ U^1.5, and the force gauge's zero.
 //
+// Wire-driven tail (002 §4.1; the tail angle θ read by an angle sensor on the tail axis against
+// the drive disc's angle γ): the wire transmission turns the disc into θ_free = k sin γ, with the
+// amplitude k = cos ε (d − (√2/2) d) / a set by the pulley lever arm a, the wire inclination ε and
+// the anchor distance d (002 eq. 32; models/kinematics.h). The tail may be clamped on its shaft off
+// the body axis by b, and a stop on the mount may hold it at ±θ_lim (measured from the tail's own
+// zero, so about b):
+//     θ = b + clip(k sin γ, ±θ_lim)  (+ noise)
+//   clip(x, ±L) = max(−L, min(L, x)): the tail rests on the stop while the disc turns through the
+//   top of the swing (the wire goes slack) and follows again once k |sin γ| < θ_lim.
+// θ_lim = ∞ (the default): no stop.
+//
+// Multi-link tail (004 §3; the absolute angles p1, p2, p3 of three links, by marker tracking):
+//   servo drive: each link's absolute angle follows its own command,
+//     p_j(t) = A_j sin(2π f t + Δ_j)
+//   cam drive (004 eq. 5, one shaft at f through a chain of spatial cam joints): joint j turns by
+//     tan θ_j = λ_j sin(2π f t + δ_j)   (the paper's λ_j cos(φ + δ_j) with the shaft angle
+//                                        φ = 2π f t − π/2; λ_j = h_j / L_j of cam j)
+//   and the links add up along the chain: p_1 = θ_1, p_2 = θ_1 + θ_2, p_3 = θ_1 + θ_2 + θ_3.
+//   For small λ_j (atan x ≈ x) the cam chain is the servo drive with the phasors
+//     A_j e^{iΔ_j} = Σ_{i≤j} λ_i e^{iδ_i}   (small_angle_links(); the inverse of
+//   models::kinematics::cam_from_link_harmonics); the exact arctan adds odd harmonics of each joint.
+//
 // Noise: fitbench::core::NormalSource (seeded mt19937_64 + Box–Muller), one deviate per sample in
-// sample order, so the same seed gives the same bytes on every machine.
+// sample order, so the same seed gives the same bytes on every machine. For the link tail, "sample
+// order" is channel after channel: every sample of p1 in time order, then p2, then p3 (the order in
+// which core::load_dataset stacks the channels of a multi-output dataset).
+#include <array>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "fitbench/core/synth.h"
@@ -99,5 +125,62 @@ double drag_force(const DragPhysics& physics, double U);
 // Measured force F(U) + sigma·N(0,1) at each speed [N].
 std::vector<double> drag_signal(const DragPhysics& physics, const std::vector<double>& speeds, double sigma,
                                 core::NormalSource& noise);
+
+struct TailPhysics {
+  double k = 0.894;   // [rad] amplitude of the wire transmission (002 Table 2, large tail)
+  double b = 0.0;     // [rad] clamping offset of the tail on its shaft
+  double theta_limit = std::numeric_limits<double>::infinity();  // [rad] stop, > 0; ∞: none
+};
+
+// The noise-free tail angle at disc angle gamma [rad]: b + clip(k sin γ, ±θ_lim). Throws InputError
+// for k outside (0, π/2], a non-finite b or θ_lim <= 0.
+double tail_angle(const TailPhysics& physics, double gamma);
+
+// Measured tail angle θ(γ) + sigma·N(0,1) at each disc angle [rad].
+std::vector<double> tail_signal(const TailPhysics& physics, const std::vector<double>& gammas, double sigma,
+                                core::NormalSource& noise);
+
+inline constexpr std::size_t kLinks = 3;
+using LinkAngles = std::array<double, kLinks>;  // p1, p2, p3 [rad]
+
+struct HarmonicLinksPhysics {  // servo drive: p_j = A_j sin(2π f t + Δ_j)
+  double f = 1.0;                          // [Hz]
+  LinkAngles A{0.074, 0.519, 0.585};       // [rad] 004 Table 2
+  LinkAngles Delta{0.0, -0.49, -1.33};     // [rad] 004 Table 2
+};
+
+struct CamChainPhysics {  // cam drive: tan θ_j = λ_j sin(2π f t + δ_j), p_j = θ_1 + … + θ_j
+  double f = 1.0;                                        // [Hz] shaft frequency
+  LinkAngles lambda{4.0 / 54.0, 11.8 / 26.0, 6.3 / 14.0};  // [1] h/L of each cam, 004 Table 3
+  LinkAngles delta{0.0, -0.57, -2.35};                   // [rad] 004 Table 3
+};
+
+struct LinkTailPhysics {
+  enum class Drive { servo, cam } drive = Drive::servo;
+  HarmonicLinksPhysics servo;  // used with Drive::servo
+  CamChainPhysics cam;         // used with Drive::cam
+};
+
+// Servo drive: the three absolute link angles at time t [s].
+LinkAngles harmonic_link_angles(const HarmonicLinksPhysics& physics, double t);
+
+// One cam joint: θ = atan(λ sin(2π f t + δ)) [rad].
+double cam_joint_angle(double lambda, double delta, double f, double t);
+
+// Cam drive: the three absolute link angles at time t, the joint angles summed along the chain.
+LinkAngles cam_chain_angles(const CamChainPhysics& physics, double t);
+
+// The servo drive the cam chain is for small λ: f and A_j e^{iΔ_j} = Σ_{i≤j} λ_i e^{iδ_i}, each Δ_j
+// in (−π, π].
+HarmonicLinksPhysics small_angle_links(const CamChainPhysics& physics);
+
+// The link angles of `physics`' drive at time t.
+LinkAngles link_angles(const LinkTailPhysics& physics, double t);
+
+// Measured link angles at `times` (finite; SI), one vector per link (p1, p2, p3), each plus
+// sigma·N(0,1), the deviates drawn channel after channel (all of p1, then p2, then p3). Throws
+// InputError for f <= 0, negative or non-finite amplitudes or λ, non-finite phases or times.
+std::array<std::vector<double>, kLinks> link_signal(const LinkTailPhysics& physics, const std::vector<double>& times,
+                                                    double sigma, core::NormalSource& noise);
 
 }  // namespace fitbench::sim
