@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <sstream>
 
 #include "fitbench/errors.h"
+#include "fitbench/models/hydrodynamics.h"
 #include "fitbench/models/kinematics.h"
 #include "fitbench/version.h"
 
@@ -16,6 +18,7 @@ namespace fitbench::tables {
 namespace {
 
 namespace kin = models::kinematics;
+namespace hydro = models::hydrodynamics;
 
 constexpr double kPi = kin::kPi;
 constexpr double kDegreesPerRadian = 180.0 / kPi;
@@ -23,6 +26,9 @@ constexpr double kFullTurnRad = 2.0 * kPi;
 constexpr double kFullTurnDeg = 360.0;
 constexpr double kWaterDensity = 1000.0;  // [kg/m³], ρ_w of 000's added mass m_d = ρ_w π W²/4 (eq. 11)
 constexpr double kGamma1Real = 1.07;      // Re Γ1, 000 Table II
+constexpr double kGamma1Imag = 0.04;      // Im Γ1, 000 Table II
+// [m²/s] water at 000's T = 300 K (Table III): η ≈ 0.851 mPa s, ρ ≈ 996.5 kg/m³ (standard water tables).
+constexpr double kWaterKinematicViscosity300K = 0.854e-6;
 constexpr std::size_t kMaxRoundedInputs = 16;
 
 using Formula = std::function<double(const std::vector<double>&)>;
@@ -443,6 +449,64 @@ std::vector<TableEntry> paper_000() {
              " kg/m, less than the added mass alone (ρ_w π W²/4 · Re Γ1 = " + fmt3(added_mass) +
              " kg/m, eq. 11). Reading h as the full thickness makes it worse (ω1 = " +
              fmt3(omega1_eq18(full_thickness)) + " rad/s).";
+    out.push_back(e);
+  }
+  // Γ1 by Sader's function at the identified ω1 (000 eq. 9, §IV-B: "one can pick Re(Γ1) = 1.07 and
+  // Im(Γ1) = 0.04"). Re = ρ_w W² ω/(4η) = W² ω/(4ν): 000 prints ν, not η (ρ_w cancels).
+  const std::vector<TableInput> sader_inputs = {
+      printed("W", 0.015, 5e-4, "m", "15 mm", "000 Table II"), omega1_000(),
+      // ν is the textbook value for water at room temperature, not a measurement printed to one
+      // digit: exact, like a design dimension (read as ±0.5e-6 it would make Im Γ1 anything from
+      // 0.043 to 0.076). The note gives 000's own 300 K water for comparison.
+      printed("ν", 1e-6, 0.0, "m^2/s", "10^-6 m²/s",
+              "000 §II (kinematic viscosity of water, a conventional value: exact; ρ_w = 1000 kg/m³, Table I)")};
+  const auto reynolds_000 = [](const std::vector<double>& x) { return x[0] * x[0] * x[1] / (4.0 * x[2]); };
+  const auto gamma1 = [reynolds_000](const std::vector<double>& x) {
+    return hydro::hydrodynamic_function_rectangular(reynolds_000(x));
+  };
+  struct Part {
+    std::string suffix, quantity, printed_value;
+    double published;
+    bool imaginary;
+  };
+  const Part parts[2] = {{"re", "Re Γ1, Sader's Γ at ω1", "1.07", kGamma1Real, false},
+                         {"im", "Im Γ1, Sader's Γ at ω1", "0.04", kGamma1Imag, true}};
+  for (const Part& p : parts) {
+    Regeneration r;
+    r.id = "000.table2.Gamma1_" + p.suffix;
+    r.quantity = p.quantity;
+    r.unit = "1";
+    r.published_as_printed = p.printed_value + " (of 1.07+0.04j)";
+    r.published_parts = {printed(p.imaginary ? "Im Γ1" : "Re Γ1", p.published, 5e-3, "1", p.printed_value,
+                                 "000 Table II and §IV-B")};
+    r.published_formula = identity;
+    r.inputs = sader_inputs;
+    const bool imaginary = p.imaginary;
+    r.formula = [gamma1, imaginary](const std::vector<double>& x) { return imaginary ? gamma1(x).imag() : gamma1(x).real(); };
+    TableEntry e = make_entry(r);
+    std::vector<double> x;
+    for (const TableInput& in : r.inputs) x.push_back(in.value);
+    const std::complex<double> g = gamma1(x);
+    e.note = "Sader's Γ = Ω(Re) Γ_circ(Re) (000 eq. 9; models::hydrodynamics) at Re = W² ω1/(4ν) = " +
+             fmt(reynolds_000(x), 4) + " with Table II's W, the identified ω1 = 54 rad/s and §II's ν = 10^-6 m²/s: Γ1 = " +
+             fmt(g.real(), 4) + " + " + fmt(g.imag(), 3) + "j against the printed 1.07 + 0.04j (" +
+             (imaginary ? "Im" : "Re") + " part " + percent(*e.deviation) + ").";
+    if (imaginary) {
+      // Where Sader's Im Γ falls to the printed 0.04 (it decreases with Re above the nominal Re).
+      double lo = std::log(reynolds_000(x)), hi = std::log(hydro::kSaderReynoldsMax);
+      for (int i = 0; i < 60; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (hydro::hydrodynamic_function_rectangular(std::exp(mid)).imag() > p.published ? lo : hi) = mid;
+      }
+      const double re_at_published = std::exp(0.5 * (lo + hi));
+      std::vector<double> warm = x;
+      warm[2] = kWaterKinematicViscosity300K;
+      e.note += " Im Γ = 0.04 needs Re ≈ " + fmt(re_at_published, 2) + ", i.e. ω ≈ " +
+                fmt(4.0 * x[2] * re_at_published / (x[0] * x[0]), 2) +
+                " rad/s at this W and ν; water at 000's T = 300 K (ν ≈ 0.854e-6 m²/s) gives Im Γ1 = " + fmt3(gamma1(warm).imag()) +
+                ", no closer. The paper says it picked Γ1 \"around the natural frequency\" from a simulation of eq. 9 (§IV-B).";
+    }
+    e.note += match_dependence(r, e);
     out.push_back(e);
   }
   {

@@ -18,6 +18,7 @@
 #include "fitbench/version.h"
 
 #include "../support/example_data.h"
+#include "../support/run_fitbench.h"
 
 namespace fitbench::tables {
 namespace {
@@ -30,7 +31,8 @@ const std::vector<std::string> kRequiredIds = {
     "004.eq17.heave_amplitude", "004.eq17.heave_phase",       "004.pitch_heave_phase",
     "004.eq14.lambda2",         "004.eq14.delta2",            "002.table2.theta_max_small",
     "002.table2.theta_max_large", "000.table2.xi1",           "000.table2.omega1_from_Y",
-    "000.cutoff_frequency",     "001.thrust_drag_balance"};
+    "000.table2.Gamma1_re",     "000.table2.Gamma1_im",       "000.cutoff_frequency",
+    "001.thrust_drag_balance"};
 
 const TableEntry& entry(const std::string& id) {
   static const std::vector<TableEntry> all = regenerate_tables();
@@ -99,6 +101,23 @@ TEST(TablesRegenerate, IpmcBeamMatchesTheCheckedValues) {
   EXPECT_TRUE(contains(entry("000.table2.omega1_from_Y").note, "Y ≈ 8.7e8 Pa"));
 }
 
+TEST(TablesRegenerate, Gamma1IsSadersFunctionAtTheIdentifiedFrequency) {
+  // notes §2: Sader's Γ at Re = ρW²ω/(4η) ≈ 3040 is 1.072 + 0.061j; 000 Table II prints 1.07 + 0.04j.
+  expect_to_printed_digits("000.table2.Gamma1_re", 1.072, 5e-4);
+  expect_to_printed_digits("000.table2.Gamma1_im", 0.061, 5e-4);
+  EXPECT_NEAR(entry("000.table2.Gamma1_re").published, 1.07, 1e-12);
+  EXPECT_NEAR(entry("000.table2.Gamma1_im").published, 0.04, 1e-12);
+  EXPECT_TRUE(contains(entry("000.table2.Gamma1_re").note, "Re = W² ω1/(4ν) = 3038")) << entry("000.table2.Gamma1_re").note;
+  // ν = 10^-6 m²/s is water's conventional value, taken as exact: Im Γ1 is then 52% above the
+  // printed 0.04, beyond the deviation threshold, and the note says where 0.04 would be reached.
+  const TableEntry& im = entry("000.table2.Gamma1_im");
+  EXPECT_EQ(to_string(im.status), std::string("inconsistent"));
+  EXPECT_NEAR(*im.deviation, 0.5208, 0.0005);
+  EXPECT_TRUE(contains(im.note, "Im Γ = 0.04 needs Re ≈ 7.7e3")) << im.note;
+  EXPECT_FALSE(contains(im.note, "rests on")) << im.note;
+  EXPECT_FALSE(contains(entry("000.table2.Gamma1_re").note, "rests on")) << entry("000.table2.Gamma1_re").note;
+}
+
 TEST(TablesRegenerate, ThrustDragBalanceIsOverAHundredTimesApart) {
   // notes §1: Table 4 gives C_D·S = 7.96e-4 m²; 0.0253 N at about 0.02 m/s needs about 0.1 m².
   const TableEntry& e = entry("001.thrust_drag_balance");
@@ -116,7 +135,8 @@ TEST(TablesRegenerate, StatusesFollowTheRule) {
       {"004.pitch_heave_phase", Status::kMatch},       {"004.eq14.lambda2", Status::kInconsistent},
       {"004.eq14.delta2", Status::kInconsistent},      {"002.table2.theta_max_small", Status::kDeviates},
       {"002.table2.theta_max_large", Status::kDeviates},  {"000.table2.xi1", Status::kMatch},
-      {"000.table2.omega1_from_Y", Status::kInconsistent}, {"000.cutoff_frequency", Status::kMatch},
+      {"000.table2.omega1_from_Y", Status::kInconsistent}, {"000.table2.Gamma1_re", Status::kMatch},
+      {"000.table2.Gamma1_im", Status::kInconsistent},        {"000.cutoff_frequency", Status::kMatch},
       {"001.thrust_drag_balance", Status::kInconsistent}};
   for (const auto& [id, status] : expected) EXPECT_EQ(to_string(entry(id).status), std::string(to_string(status))) << id;
 }
@@ -163,6 +183,7 @@ TEST(TablesSelect, ByExactIdOrPrefixEndingAtADot) {
   EXPECT_EQ(select_entries(all, "004.table3").size(), 6u);
   EXPECT_EQ(select_entries(all, "004.eq17").size(), 2u);
   EXPECT_EQ(select_entries(all, "002").size(), 2u);
+  EXPECT_EQ(select_entries(all, "000.table2").size(), 4u);
   const auto one = select_entries(all, "004.table3.lambda2");
   ASSERT_EQ(one.size(), 1u);
   EXPECT_EQ(one[0].id, "004.table3.lambda2");
@@ -203,10 +224,10 @@ TEST(TablesJson, LayoutStatusesAndProvenance) {
   EXPECT_EQ(j["entries"][1]["status"], "match");
   EXPECT_TRUE(j["entries"][3]["deviation"].is_null());  // δ1: published 0
   EXPECT_NEAR(j["entries"][1]["regenerated"].get<double>(), 0.455, 5e-4);
-  EXPECT_EQ(j["summary"]["total"], 17);
-  EXPECT_EQ(j["summary"]["match"], 11);
+  EXPECT_EQ(j["summary"]["total"], 19);
+  EXPECT_EQ(j["summary"]["match"], 12);
   EXPECT_EQ(j["summary"]["deviates"], 2);
-  EXPECT_EQ(j["summary"]["inconsistent"], 4);
+  EXPECT_EQ(j["summary"]["inconsistent"], 5);
   EXPECT_EQ(j["provenance"]["version"], std::string(kVersion));
   EXPECT_EQ(j["provenance"]["selection"], "all");
   EXPECT_EQ(j["provenance"]["deviates_threshold"].get<double>(), kDeviatesThreshold);
@@ -246,24 +267,13 @@ TEST(TablesText, OneAlignedLinePerEntryUnitsAndASummaryLast) {
   EXPECT_EQ(rows, kRequiredIds.size());
   EXPECT_TRUE(contains(text, "[rad/s]"));
   EXPECT_TRUE(contains(text, "kDeviatesThreshold = 10%"));
-  EXPECT_EQ(last, "17 entries: 11 match, 2 deviates, 4 inconsistent");
+  EXPECT_EQ(last, "19 entries: 12 match, 2 deviates, 5 inconsistent");
 }
 
 // ---- the command line ---------------------------------------------------------------------------
 
 const fs::path kSourceDir = FITBENCH_SOURCE_DIR;
-const fs::path kExecutable = FITBENCH_EXECUTABLE;
-
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-struct Outcome {
-  int exit_code = -1;
-  std::string out, err;
-};
+using Outcome = testing_support::CliOutcome;
 
 class TablesCli : public testing_support::ScratchFolderTest {
  protected:
@@ -273,16 +283,9 @@ class TablesCli : public testing_support::ScratchFolderTest {
     fs::create_directories(work_);
   }
   // Runs `fitbench tables args...` in work_; stdout and stderr are captured outside work_.
-  Outcome tables(const std::vector<std::string>& args) const {
-    std::string command = "cd " + quoted(work_.string()) + " && " + quoted(kExecutable.string()) + " tables";
-    for (const std::string& a : args) command += " " + quoted(a);
-    command += " >" + quoted((dir_ / "stdout").string()) + " 2>" + quoted((dir_ / "stderr").string()) + " </dev/null";
-    const int status = std::system(command.c_str());
-    Outcome o;
-    if (status != -1 && WIFEXITED(status)) o.exit_code = WEXITSTATUS(status);
-    o.out = testing_support::read_bytes(dir_ / "stdout");
-    o.err = testing_support::read_bytes(dir_ / "stderr");
-    return o;
+  Outcome tables(std::vector<std::string> args) const {
+    args.insert(args.begin(), "tables");
+    return testing_support::run_fitbench(args, work_, dir_);
   }
   fs::path work_;
 };
@@ -291,7 +294,7 @@ TEST_F(TablesCli, WritesTheJsonAndPrintsTheReport) {
   const Outcome o = tables({"-o", "out/tables.json"});
   ASSERT_EQ(o.exit_code, kExitSuccess) << o.err;
   EXPECT_TRUE(contains(o.out, "004.table3.lambda2"));
-  EXPECT_TRUE(contains(o.out, "17 entries: 11 match, 2 deviates, 4 inconsistent"));
+  EXPECT_TRUE(contains(o.out, "19 entries: 12 match, 2 deviates, 5 inconsistent"));
   EXPECT_TRUE(contains(o.out, "wrote out/tables.json"));
   const auto j = nlohmann::json::parse(testing_support::read_bytes(work_ / "out" / "tables.json"));
   EXPECT_EQ(j["entries"].size(), kRequiredIds.size());

@@ -1,13 +1,16 @@
 #pragma once
 // `fitbench tables`: regenerates, from the inputs each source paper prints, the numbers that follow
 // from them through the paper's own equations, and sets each against the number the paper publishes
-// (papers in ../shared/seeds/, checked values in ../shared/notes/models.md §1–§3, §5).
+// (papers in ../shared/seeds/, checked values in ../shared/notes/models.md §1–§3, §5). The 000 Γ1
+// entries evaluate Sader's hydrodynamic function (fitbench/models/hydrodynamics.h) at the paper's
+// identified ω1, Table II's W and §II's water ν (Re = W² ω1/(4ν); ρ_w cancels).
 //
 // Status rule (the same for every entry; nothing is tuned per entry):
 //   * Every printed number carries its printed precision: half a unit of its last printed digit
-//     ("0.519" ±0.0005, "23 mm" ±0.5 mm, "2.91e8 Pa" ±0.005e8 Pa). Numbers that are
-//     exact by definition (the reference phase Δ1 = δ1 = 0 of 004 eq. 11) and design dimensions (002's
-//     wire anchor distances d1 = 70 mm, d2 = 100 mm; 004's 100 mm links) carry none.
+//     ("0.519" ±0.0005, "23 mm" ±0.5 mm, "2.91e8 Pa" ±0.005e8 Pa). Numbers that are exact by
+//     definition (the reference phase Δ1 = δ1 = 0 of 004 eq. 11), design dimensions (002's wire
+//     anchor distances d1 = 70 mm, d2 = 100 mm; 004's 100 mm links) and conventional constants (000's
+//     water ν = 10^-6 m²/s) carry none.
 //   * The regenerated value is an interval: the formula evaluated at every corner of the box of its
 //     inputs' rounding intervals (and at the nominal point); the interval spans the values found.
 //     This bounds the propagated rounding when the formula is monotone in each input over its
