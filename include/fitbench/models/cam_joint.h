@@ -56,10 +56,7 @@ struct CamJoint {
     s.title = "Link angles of a cam-joint chain, exact cam law";
     s.equation = "tan theta_j = lambda_j sin(2 pi f t + delta_j); p_j = theta_1 + ... + theta_j";
     s.reference = "004 eq. 5 and Table 3";
-    s.inputs = {{"t", "s", "time"}};
-    s.output = {"p", "rad", "absolute link angle"};
-    s.channels = {{"p1", "rad", "angle of link 1"}, {"p2", "rad", "angle of link 2"}, {"p3", "rad", "angle of link 3 (fin)"}};
-    s.channel_variable = "link";
+    declare_link_angle_data(s);
     const double two_pi = 2 * kinematics::kPi;
     s.parameters = {{"f", "Hz", 1.0, 0.0, kInf, "shaft frequency"},
                     {"lambda1", "1", 0.1, 0.0, 5.0, "cam 1 ratio h/L"},
@@ -73,7 +70,6 @@ struct CamJoint {
     s.example.input_min = 0.0;
     s.example.input_max = 1.98;
     s.example.points = 100;
-    s.time_series = true;
     return s;
   }
 
@@ -97,9 +93,8 @@ struct CamJoint {
     return p;
   }
 
-  static void canonicalize(std::vector<double>& p) {
-    for (int j = 1; j <= kLinks; ++j) p[2 * j] = kinematics::wrap_angle(p[2 * j]);
-  }
+  // Same layout of phases as link_harmonics: (f, λ1, δ1, λ2, δ2, λ3, δ3).
+  static void canonicalize(std::vector<double>& p) { LinkHarmonics::canonicalize(p); }
 
   static std::vector<DerivedValue> derived(const std::vector<double>& p, const Observations&) {
     std::vector<DerivedValue> out;

@@ -36,6 +36,16 @@
 
 namespace fitbench::models {
 
+// The data of a three-link tail, shared by link_harmonics and cam_joint: input t [s], the absolute
+// link angles p1, p2, p3 [rad] as channels of the output p, stacked with `link` = 1, 2, 3.
+inline void declare_link_angle_data(ModelSpec& s) {
+  s.inputs = {{"t", "s", "time"}};
+  s.output = {"p", "rad", "absolute link angle"};
+  s.channels = {{"p1", "rad", "angle of link 1"}, {"p2", "rad", "angle of link 2"}, {"p3", "rad", "angle of link 3 (fin)"}};
+  s.channel_variable = "link";
+  s.time_series = true;
+}
+
 struct LinkHarmonics {
   static constexpr int kNumParameters = 7;
   static constexpr int kLinks = 3;
@@ -68,10 +78,7 @@ struct LinkHarmonics {
     s.title = "Link angles of a three-link tail, harmonics of one frequency";
     s.equation = "p_j = A_j sin(2 pi f t + Delta_j), j = 1..3";
     s.reference = "004 eqs. 1, 9 and Table 2; eq. 17 for the heave";
-    s.inputs = {{"t", "s", "time"}};
-    s.output = {"p", "rad", "absolute link angle"};
-    s.channels = {{"p1", "rad", "angle of link 1"}, {"p2", "rad", "angle of link 2"}, {"p3", "rad", "angle of link 3 (fin)"}};
-    s.channel_variable = "link";
+    declare_link_angle_data(s);
     const double half_pi = kinematics::kPi / 2, two_pi = 2 * kinematics::kPi;
     s.parameters = {{"f", "Hz", 1.0, 0.0, kInf, "common frequency"},
                     {"A1", "rad", 0.1, 0.0, half_pi, "amplitude of link 1"},
@@ -87,7 +94,6 @@ struct LinkHarmonics {
     s.example.input_min = 0.0;
     s.example.input_max = 1.98;
     s.example.points = 100;
-    s.time_series = true;
     return s;
   }
 
