@@ -35,12 +35,21 @@ class RingDown {
   bool located() const { return located_; }
   bool stuck() const { return stuck_; }
 
-  State rhs(const State& y) const {
+  // The spring force over ω² [m] (the linear spring with its amplitude-dependent terms).
+  double spring_shape(double x) const {
+    if (p_.e1 == 0.0) return x * (1.0 + p_.beta * x * x);
+    return x * (1.0 + p_.e1 * std::fabs(x) + p_.beta * x * x);
+  }
+
+  State rhs(const State& y, double t) const {
     State d;
     if (!stuck_) {
       const double w2 = p_.omega * p_.omega;
-      const double spring = w2 * y.x1 * (1.0 + p_.beta * y.x1 * y.x1);
+      const double spring = w2 * spring_shape(y.x1);
       double a = -2.0 * p_.zeta * p_.omega * y.v1 - spring;
+      if (p_.force_amplitude != 0.0 && t < p_.force_end) {
+        a += p_.force_amplitude * std::sin(p_.force_omega * t + p_.force_phase);
+      }
       if (located_) {
         a -= p_.kappa * s_ * y.v1 * y.v1 + w2 * p_.Delta * s_;
       } else {
@@ -54,11 +63,12 @@ class RingDown {
     return d;
   }
 
-  State rk4(const State& y, double h) const {
-    const State k1 = rhs(y);
-    const State k2 = rhs(axpy(y, 0.5 * h, k1));
-    const State k3 = rhs(axpy(y, 0.5 * h, k2));
-    const State k4 = rhs(axpy(y, h, k3));
+  // One RK4 step of length h from the state y at time t.
+  State rk4(const State& y, double t, double h) const {
+    const State k1 = rhs(y, t);
+    const State k2 = rhs(axpy(y, 0.5 * h, k1), t + 0.5 * h);
+    const State k3 = rhs(axpy(y, 0.5 * h, k2), t + 0.5 * h);
+    const State k4 = rhs(axpy(y, h, k3), t + h);
     return {y.x1 + h / 6.0 * (k1.x1 + 2.0 * k2.x1 + 2.0 * k3.x1 + k4.x1),
             y.v1 + h / 6.0 * (k1.v1 + 2.0 * k2.v1 + 2.0 * k3.v1 + k4.v1),
             y.x2 + h / 6.0 * (k1.x2 + 2.0 * k2.x2 + 2.0 * k3.x2 + k4.x2),
@@ -68,7 +78,7 @@ class RingDown {
   // At a velocity zero of x1 (and at the release): stick, or move off against the spring force.
   void turn(State& y, double t) {
     y.v1 = 0.0;
-    const double spring = y.x1 * (1.0 + p_.beta * y.x1 * y.x1);  // spring force / ω², [m]
+    const double spring = spring_shape(y.x1);  // spring force / ω², [m]
     if (std::fabs(spring) <= p_.Delta) {
       stuck_ = true;
       stick_time_ = t;
@@ -80,13 +90,13 @@ class RingDown {
   // One substep of length h from time t; locates the velocity zeros of x1 inside it.
   void substep(State& y, double t, double h, RingDownTrajectory& out) {
     if (!located_ || stuck_) {
-      y = rk4(y, h);
+      y = rk4(y, t, h);
       return;
     }
     double done = 0.0;
     while (done < h && !stuck_) {
       const double rest = h - done;
-      const State end = rk4(y, rest);
+      const State end = rk4(y, t + done, rest);
       const bool event = s_ * end.v1 < 0.0 || (s_ * end.v1 == 0.0 && s_ * y.v1 > 0.0);
       if (!event) {
         y = end;
@@ -97,20 +107,20 @@ class RingDown {
       const double tolerance = h * 0x1.0p-45;
       while (hi - lo > tolerance) {
         const double mid = 0.5 * (lo + hi);
-        if (s_ * rk4(y, mid).v1 > 0.0) {
+        if (s_ * rk4(y, t + done, mid).v1 > 0.0) {
           lo = mid;
         } else {
           hi = mid;
         }
       }
-      y = rk4(y, hi);
+      y = rk4(y, t + done, hi);
       done += hi;
       const double t_turn = t + done;
       turn(y, t_turn);
       out.turning_t.push_back(t_turn);
       out.turning_x1.push_back(y.x1);
     }
-    if (stuck_ && done < h) y = rk4(y, h - done);  // the second mode goes on
+    if (stuck_ && done < h) y = rk4(y, t + done, h - done);  // the second mode goes on
   }
 
   double stick_time() const { return stick_time_; }
@@ -129,7 +139,22 @@ RingDownTrajectory integrate_ring_down(const RingDownPhysics& p, const std::vect
   check(std::isfinite(p.omega) && p.omega > 0.0, "omega", "must be > 0");
   check(std::isfinite(p.zeta) && p.zeta >= 0.0, "zeta", "must be >= 0");
   check(std::isfinite(p.kappa) && p.kappa >= 0.0, "kappa", "must be >= 0");
-  check(std::isfinite(p.beta) && p.beta >= 0.0, "beta", "must be >= 0 (a softening spring has no stable large swings)");
+  check(std::isfinite(p.beta) && std::isfinite(p.e1), "e1, beta", "must be finite");
+  // The spring stays restoring, with a positive stiffness, over the swing 0 <= r <= |X1| (a softening
+  // spring has no stable large swings).
+  for (int k = 0; k <= 1000; ++k) {
+    const double r = std::fabs(p.X1) * k / 1000.0;
+    check(1.0 + p.e1 * r + p.beta * r * r > 0.0 && 1.0 + 2.0 * p.e1 * r + 3.0 * p.beta * r * r > 0.0, "e1, beta",
+          "must keep 1 + e1 r + beta r^2 > 0 and 1 + 2 e1 r + 3 beta r^2 > 0 for 0 <= r <= |X1| (a softening "
+          "spring has no stable large swings)");
+  }
+  check(std::isfinite(p.force_amplitude) && std::isfinite(p.force_phase) && !std::isnan(p.force_end), "force",
+        "amplitude and phase must be finite, the end time a number");
+  check(p.force_amplitude == 0.0 || (std::isfinite(p.force_omega) && p.force_omega > 0.0), "force_omega",
+        "must be > 0 with a force");
+  check(p.force_amplitude == 0.0 || (p.Delta == 0.0 && p.e1 == 0.0 && p.beta == 0.0), "force",
+        "is simulated with a linear spring and no friction only");
+  check(p.q == 0.0, "q", "needs ambient_ring_down (the exact discretisation), not the RK4 integrator");
   check(std::isfinite(p.Delta) && p.Delta >= 0.0, "Delta", "must be >= 0");
   check(std::isfinite(p.X1) && std::isfinite(p.X2), "X1, X2", "must be finite");
   check(std::isfinite(p.zeta2) && p.zeta2 >= 0.0, "zeta2", "must be >= 0");
@@ -140,8 +165,10 @@ RingDownTrajectory integrate_ring_down(const RingDownPhysics& p, const std::vect
           "must be finite, >= 0 and non-decreasing (row " + std::to_string(i) + ")");
   }
 
-  double omega_max = p.omega * std::sqrt(1.0 + 3.0 * p.beta * p.X1 * p.X1);
+  double omega_max = p.omega * std::sqrt(std::max(1.0, 1.0 + 2.0 * p.e1 * std::fabs(p.X1) + 3.0 * p.beta * p.X1 * p.X1));
   if (p.X2 != 0.0) omega_max = std::max(omega_max, p.omega2);
+  if (p.force_amplitude != 0.0) omega_max = std::max(omega_max, p.force_omega);
+  if (p.zeta > 1.0) omega_max = std::max(omega_max, p.omega * (p.zeta + std::sqrt(p.zeta * p.zeta - 1.0)));
   const double h_period = kTwoPi / omega_max / 200.0;
 
   RingDownTrajectory out;
@@ -170,12 +197,179 @@ RingDownTrajectory integrate_ring_down(const RingDownPhysics& p, const std::vect
 std::vector<double> ring_down_signal(const RingDownPhysics& p, const std::vector<double>& times, double sigma,
                                      core::NormalSource& noise) {
   if (!(sigma >= 0.0)) throw InputError("simulate: noise sigma", "must be >= 0");
+  if (p.q > 0.0) {  // the ambient-forced first mode: process noise first, then the measurement noise
+    const std::vector<double> x1 = ambient_ring_down(p, times, noise);
+    std::vector<double> y(times.size());
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      y[i] = x1[i] + p.offset + p.drift * times[i] + sigma * noise.next();
+    }
+    return y;
+  }
   const RingDownTrajectory r = integrate_ring_down(p, times);
   std::vector<double> y(times.size());
   for (std::size_t i = 0; i < times.size(); ++i) {
     y[i] = r.x1[i] + r.x2[i] + p.offset + p.drift * times[i] + sigma * noise.next();
   }
   return y;
+}
+
+namespace {
+
+void check_ar(const ArNoise& n) {
+  if (!(std::isfinite(n.innovation_sigma) && n.innovation_sigma >= 0.0)) {
+    throw InputError("simulate: AR noise innovation sigma", "must be finite and >= 0");
+  }
+  // Step-down (reverse Levinson) recursion: the AR polynomial is stationary iff every reflection
+  // coefficient has |k_m| < 1.
+  std::vector<double> a = n.coefficients;
+  for (const double c : a) {
+    if (!std::isfinite(c)) throw InputError("simulate: AR noise coefficients", "must be finite");
+  }
+  for (std::size_t m = a.size(); m >= 1; --m) {
+    const double k = a[m - 1];
+    if (!(std::fabs(k) < 1.0)) {
+      throw InputError("simulate: AR noise coefficients", "not stationary (a root of 1 - sum phi_k z^k on or inside the unit circle)");
+    }
+    std::vector<double> b(m - 1);
+    for (std::size_t j = 0; j + 1 < m; ++j) b[j] = (a[j] + k * a[m - 2 - j]) / (1.0 - k * k);
+    a = b;
+  }
+}
+
+}  // namespace
+
+std::vector<double> ar_autocovariance(const ArNoise& n, std::size_t max_lag) {
+  check_ar(n);
+  const std::size_t p = n.coefficients.size();
+  const auto& phi = n.coefficients;
+  // Unknowns γ_0..γ_p: γ_k − Σ_j φ_j γ_{|k−j|} = σ_e² [k = 0], solved by Gaussian elimination with
+  // partial pivoting.
+  const std::size_t m = p + 1;
+  std::vector<std::vector<double>> M(m, std::vector<double>(m + 1, 0.0));
+  for (std::size_t k = 0; k < m; ++k) {
+    M[k][k] += 1.0;
+    for (std::size_t j = 1; j <= p; ++j) {
+      const std::size_t lag = k > j ? k - j : j - k;
+      M[k][lag] -= phi[j - 1];
+    }
+    M[k][m] = k == 0 ? n.innovation_sigma * n.innovation_sigma : 0.0;
+  }
+  for (std::size_t c = 0; c < m; ++c) {
+    std::size_t pivot = c;
+    for (std::size_t r = c + 1; r < m; ++r) {
+      if (std::fabs(M[r][c]) > std::fabs(M[pivot][c])) pivot = r;
+    }
+    std::swap(M[c], M[pivot]);
+    if (M[c][c] == 0.0) throw InputError("simulate: AR noise coefficients", "Yule-Walker system is singular");
+    for (std::size_t r = 0; r < m; ++r) {
+      if (r == c) continue;
+      const double f = M[r][c] / M[c][c];
+      for (std::size_t k = c; k <= m; ++k) M[r][k] -= f * M[c][k];
+    }
+  }
+  std::vector<double> gamma(std::max(max_lag, p) + 1);
+  for (std::size_t k = 0; k < m; ++k) gamma[k] = M[k][m] / M[k][k];
+  for (std::size_t k = m; k < gamma.size(); ++k) {
+    double g = 0.0;
+    for (std::size_t j = 1; j <= p; ++j) g += phi[j - 1] * gamma[k - j];
+    gamma[k] = g;
+  }
+  gamma.resize(max_lag + 1);
+  return gamma;
+}
+
+double ar_innovation_sigma(const std::vector<double>& coefficients, double stationary_sigma) {
+  if (!(std::isfinite(stationary_sigma) && stationary_sigma >= 0.0)) {
+    throw InputError("simulate: AR noise sigma", "must be finite and >= 0");
+  }
+  const double unit_variance = ar_autocovariance({coefficients, 1.0, 0}, 0)[0];
+  return stationary_sigma / std::sqrt(unit_variance);
+}
+
+std::vector<double> ar_noise(const ArNoise& n, std::size_t count, core::NormalSource& source) {
+  check_ar(n);
+  const std::size_t p = n.coefficients.size();
+  std::vector<double> history(p, 0.0);  // history[k] = n_{i−1−k}
+  std::vector<double> out;
+  out.reserve(count);
+  for (std::size_t i = 0; i < n.burn_in + count; ++i) {
+    double v = n.innovation_sigma * source.next();
+    for (std::size_t k = 0; k < p; ++k) v += n.coefficients[k] * history[k];
+    if (p > 0) {
+      for (std::size_t k = p - 1; k > 0; --k) history[k] = history[k - 1];
+      history[0] = v;
+    }
+    if (i >= n.burn_in) out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<double> ring_down_signal(const RingDownPhysics& p, const std::vector<double>& times, const ArNoise& noise,
+                                     core::NormalSource& source) {
+  check(p.q == 0.0, "q", "ambient forcing is simulated with white measurement noise only");
+  const RingDownTrajectory r = integrate_ring_down(p, times);
+  const std::vector<double> n = ar_noise(noise, times.size(), source);
+  std::vector<double> y(times.size());
+  for (std::size_t i = 0; i < times.size(); ++i) y[i] = r.x1[i] + r.x2[i] + p.offset + p.drift * times[i] + n[i];
+  return y;
+}
+
+OscillatorStep oscillator_step(double omega, double zeta, double q, double dt) {
+  check(std::isfinite(omega) && omega > 0.0, "omega", "must be > 0");
+  check(std::isfinite(zeta) && zeta > 0.0 && zeta < 1.0, "zeta", "must be in (0, 1) under ambient forcing");
+  check(std::isfinite(q) && q >= 0.0, "q", "must be >= 0");
+  check(std::isfinite(dt) && dt >= 0.0, "time step", "must be >= 0");
+  const double sigma = zeta * omega;
+  const double omega_d = omega * std::sqrt(1.0 - zeta * zeta);
+  const double e = std::exp(-sigma * dt), c = std::cos(omega_d * dt), s = std::sin(omega_d * dt);
+  OscillatorStep out;
+  out.Phi = {e * (c + sigma / omega_d * s), e * s / omega_d, -e * omega * omega / omega_d * s,
+             e * (c - sigma / omega_d * s)};
+  // Q = P∞ − Φ P∞ Φᵀ, P∞ = diag(px, pv).
+  const double px = q / (4.0 * zeta * omega * omega * omega), pv = q / (4.0 * zeta * omega);
+  const auto& F = out.Phi;
+  const double q11 = px - (F[0] * F[0] * px + F[1] * F[1] * pv);
+  const double q12 = -(F[0] * F[2] * px + F[1] * F[3] * pv);
+  const double q22 = pv - (F[2] * F[2] * px + F[3] * F[3] * pv);
+  out.Q = {std::max(0.0, q11), q12, q12, std::max(0.0, q22)};
+  return out;
+}
+
+std::vector<double> ambient_ring_down(const RingDownPhysics& p, const std::vector<double>& times,
+                                      core::NormalSource& noise) {
+  check(p.kappa == 0.0 && p.e1 == 0.0 && p.beta == 0.0 && p.Delta == 0.0 && p.X2 == 0.0 && p.force_amplitude == 0.0,
+        "ambient forcing", "is simulated for the linear first mode only (no kappa, e1, beta, Delta, second mode or force)");
+  check(std::isfinite(p.X1), "X1", "must be finite");
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    check(std::isfinite(times[i]) && times[i] >= 0.0 && (i == 0 || times[i] >= times[i - 1]), "times",
+          "must be finite, >= 0 and non-decreasing (row " + std::to_string(i) + ")");
+  }
+  std::vector<double> x(times.size());
+  double z0 = p.X1, z1 = 0.0, t = 0.0;
+  double cached_dt = -1.0;
+  OscillatorStep step;
+  double l11 = 0.0, l21 = 0.0, l22 = 0.0;  // Cholesky factor of Q
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    const double dt = times[i] - t;
+    if (dt > 0.0) {
+      if (dt != cached_dt) {
+        step = oscillator_step(p.omega, p.zeta, p.q, dt);
+        cached_dt = dt;
+        l11 = std::sqrt(step.Q[0]);
+        l21 = l11 > 0.0 ? step.Q[1] / l11 : 0.0;
+        l22 = std::sqrt(std::max(0.0, step.Q[3] - l21 * l21));
+      }
+      const double n1 = noise.next(), n2 = noise.next();
+      const auto& F = step.Phi;
+      const double a = F[0] * z0 + F[1] * z1 + l11 * n1;
+      const double b = F[2] * z0 + F[3] * z1 + l21 * n1 + l22 * n2;
+      z0 = a;
+      z1 = b;
+      t = times[i];
+    }
+    x[i] = z0;
+  }
+  return x;
 }
 
 double drag_force(const DragPhysics& p, double U) {

@@ -7,6 +7,8 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 
 #include "fitbench/errors.h"
 #include "fitbench/models/kinematics.h"
@@ -61,6 +63,25 @@ Scenario decay_scenario(const std::string& stem, std::uint64_t seed) {
   s.notes = kDecayNotes;
   return s;
 }
+
+// The ring-downs of issues 13-14 (decay_105..115; scenarios.h explains the choices).
+constexpr std::size_t kArPoints = 1000;       // 1 s: 0.6 s of ring-down and 0.4 s near rest for the noise model
+constexpr std::size_t kAmbientPoints = 2000;  // 2 s: the release dies out in 0.6 s, then 1.4 s of ambient swinging
+constexpr std::size_t kArBurnIn = 2000;       // 0.9^2000 = 1e-92 of the zero start left
+// AR(2): lag-1 autocorrelation phi1/(1 - phi2) = -0.5 exactly; real poles 0.290, -0.690.
+const std::vector<double> kAr2 = {-0.4, 0.2};
+// AR(3): (1 - p z^-1)(1 - 2 r cos(theta) z^-1 + r^2 z^-2) with r = 0.9, theta = 2 pi 0.33 (a narrow band at
+// 0.33 of the sampling rate) and the real pole p = -0.2, coefficients rounded to 4 decimals: lag-1
+// autocorrelation -0.509, lag-3 +0.72 (the seismometer's rest noise: -0.51, +0.71).
+const std::vector<double> kAr3 = {-1.0672, -0.9834, -0.162};
+constexpr double kAmbientQ = 3.2e-6;                // [m^2/s^3]: sqrt(q/(4 zeta omega^3)) = 6.02 um
+constexpr double kForcedStartRelease = 0.24;        // [s] two drive periods of 0.12 s (a sample time)
+constexpr double kForcedStartPeriods = 2.0;
+constexpr double kForcedStartAmplitude = 0.035;     // [m/s^2]
+constexpr double kSofteningE1 = -100.0;             // [1/m]
+constexpr double kHardeningE3 = 1.5e5;              // [1/m^2]
+constexpr double kPeriodicForceRatio = 1.7;         // force_omega / omega
+constexpr double kPeriodicForceAmplitude = 0.025;   // [m/s^2]
 
 const char* const kTailTitle = "Wire-driven tail, large tail (d = 100 mm): tail angle against disc angle, angle sensor";
 const char* const kTailNotes =
@@ -305,6 +326,119 @@ Scenario tail000_scenario(int tail, std::uint64_t seed) {
   return s;
 }
 
+// The card's notes of a ring-down: the rig, how it was set going, the sampling and the sensor's noise.
+std::string decay_notes(const std::string& fluid, const std::string& start, std::size_t points) {
+  return "Tip of a cantilevered IPMC strip in " + fluid + ", " + start + "; " + std::to_string(points) +
+         " samples at 1 kHz; sensor noise about 2 um.";
+}
+const char* const kHeldAndReleased = "held at about 1 mm and released from rest at t = 0";
+
+// AR measurement noise of stationary std. dev. `sigma` (the card's) with the given coefficients.
+ArNoise ar_noise_of(const std::vector<double>& coefficients, double sigma) {
+  return {coefficients, ar_innovation_sigma(coefficients, sigma), kArBurnIn};
+}
+
+// Issues 13 and 14: ring-downs shaped like real records (coloured sensor noise, ambient forcing, a
+// forced start, over- and critically damped releases, amplitude-dependent stiffness), decay_105..115.
+void add_ring_downs_of_real_records(std::vector<Scenario>& t) {
+  const auto ring = [&t](const std::string& stem, std::uint64_t seed, std::size_t points) -> Scenario& {
+    t.push_back(decay_scenario(stem, seed));
+    Scenario& s = t.back();
+    s.points = points;
+    s.notes = decay_notes("water", kHeldAndReleased, points);
+    return s;
+  };
+  {
+    Scenario& s = ring("decay_105", 20261305, kArPoints);
+    s.ar = ar_noise_of(kAr2, s.sigma);
+  }
+  {
+    Scenario& s = ring("decay_106", 20261306, kArPoints);
+    s.ar = ar_noise_of(kAr3, s.sigma);
+  }
+  {
+    Scenario& s = ring("decay_107", 20261307, kArPoints);
+    s.ar = ar_noise_of(kAr2, s.sigma);
+    s.effect = "coulomb_friction";
+    s.ring.Delta = 3e-6;
+    s.effect_physics =
+        "dry (Coulomb) friction in the clamp: a constant force against the motion, omega^2 Delta sign(x1'), which "
+        "takes 4 Delta of amplitude per cycle and holds the strip where the spring force falls below it at a velocity "
+        "zero; the sensor's noise is coloured (AR(2), see noise)";
+  }
+  {
+    Scenario& s = ring("decay_108", 20261308, kArPoints);
+    s.ar = ar_noise_of(kAr3, s.sigma);
+    s.effect = "second_mode";
+    s.ring.X2 = 0.03e-3;
+    s.ring.omega2 = 6.3 * 54.0;
+    s.ring.zeta2 = 0.05;
+    s.effect_physics =
+        "the tap also excites the second bending mode, x2 = X2 at release, at omega2 = 6.3 omega with damping ratio "
+        "zeta2; the sensor sees x1 + x2; its noise is coloured (AR(3) with a narrow-band part, see noise)";
+  }
+  {
+    Scenario& s = ring("decay_109", 20261309, kAmbientPoints);
+    s.effect = "ambient_forcing";
+    s.ring.q = kAmbientQ;
+    s.effect_physics =
+        "the bench shakes the strip at random: a white random acceleration w(t) of two-sided power spectral "
+        "density q acts on the first mode through the whole record, so the strip never comes to rest: after the "
+        "release has died out it keeps swinging at about omega with the stationary std. dev. sqrt(q/(4 zeta "
+        "omega^3)) (three times the sensor noise here)";
+  }
+  {
+    Scenario& s = ring("decay_110", 20261310, 600);
+    s.notes = decay_notes("water", "recorded from t = 0 while it swings", 600);
+    s.effect = "forced_start";
+    s.ring.X1 = 0.0;
+    s.ring.force_amplitude = kForcedStartAmplitude;
+    s.ring.force_omega = 2.0 * kPi * kForcedStartPeriods / kForcedStartRelease;
+    s.ring.force_end = kForcedStartRelease;
+    s.effect_physics =
+        "the record starts while the strip is still being pushed: from rest at x1 = 0 a force per unit mass "
+        "force_amplitude sin(force_omega t) near the resonance acts for two whole drive periods, building the "
+        "swing up, and is taken away at t_release = force_end; from there on the strip rings down freely";
+  }
+  {
+    Scenario& s = ring("decay_111", 20261311, 600);
+    s.ring.zeta = 1.4;
+    s.notes = decay_notes("a water-glycerol mixture", kHeldAndReleased, 600);
+  }
+  {
+    Scenario& s = ring("decay_112", 20261312, 600);
+    s.ring.zeta = 1.0;
+    s.notes = decay_notes("a water-glycerol mixture", kHeldAndReleased, 600);
+  }
+  {
+    Scenario& s = ring("decay_113", 20261313, 600);
+    s.effect = "amplitude_stiffness";
+    s.ring.e1 = kSofteningE1;
+    s.effect_physics =
+        "a softening spring, restoring force omega^2 x1 (1 + e1 |x1|) with e1 < 0: the frequency is lower at large "
+        "swings (by about 4 e1 A/(3 pi) relative) and rises towards omega as the swing decays";
+  }
+  {
+    Scenario& s = ring("decay_114", 20261314, 600);
+    s.effect = "amplitude_stiffness";
+    s.ring.beta = kHardeningE3;
+    s.effect_physics =
+        "a hardening spring, restoring force omega^2 x1 (1 + e3 x1^2) with e3 > 0: the frequency is higher at large "
+        "swings (by 3/8 e3 A^2 relative) and falls to omega as the swing decays";
+  }
+  {
+    Scenario& s = ring("decay_115", 20261315, 600);
+    s.effect = "outside_library:periodic_forcing";
+    s.ring.force_amplitude = kPeriodicForceAmplitude;
+    s.ring.force_omega = kPeriodicForceRatio * 54.0;
+    s.effect_physics =
+        "a machine on the bench shakes the strip steadily at force_omega = " + number(kPeriodicForceRatio) +
+        " omega, unrelated to the strip's modes (below the second mode's band): besides the ring-down the strip "
+        "follows the steady forced response at force_omega through the whole record; no effect of the library "
+        "describes it";
+  }
+}
+
 std::vector<Scenario> make_table() {
   std::vector<Scenario> t;
   t.push_back(drag_scenario("drag_100", 20261200));
@@ -361,6 +495,8 @@ std::vector<Scenario> make_table() {
       "a hardening spring, restoring force omega^2 x1 (1 + beta x1^2): the frequency rises with the "
       "amplitude (by 3/8 beta A^2, 3.75% at the release) and falls to omega as the swing decays; no "
       "effect of the library describes it";
+
+  add_ring_downs_of_real_records(t);
 
   // 20261221, the first pick, gave chi2/dof = 0.64 (a 1-in-120 draw for 71 dof), unfit for a control.
   t.push_back(tail_scenario("tail_100", 20261220));
@@ -571,11 +707,65 @@ std::vector<double> time_axis(const Scenario& s, std::size_t n) {
 }
 
 Signal decay_signal(const Scenario& s, const std::vector<double>& x, core::NormalSource& noise) {
+  if (!s.ar.coefficients.empty()) return {ring_down_signal(s.ring, x, s.ar, noise)};
   return {ring_down_signal(s.ring, x, s.sigma, noise)};
+}
+
+bool forced(const Scenario& s) { return s.ring.force_amplitude != 0.0; }
+bool ambient(const Scenario& s) { return s.ring.q > 0.0; }
+
+// The homogeneous linear first mode x'' + 2ζωx' + ω²x = 0 carried from the state (x, v) at time t0 to
+// time t (any sign of t − t0; under-, critically and overdamped): the state at t.
+std::pair<double, double> free_linear_state(double omega, double zeta, double x, double v, double dt) {
+  const double sigma = zeta * omega;
+  const double e = std::exp(-sigma * dt);
+  double g, gdot;  // the impulse response g(dt) (g(0) = 0, g'(0) = 1) and its derivative
+  if (zeta < 1.0) {
+    const double wd = omega * std::sqrt(1.0 - zeta * zeta);
+    g = e * std::sin(wd * dt) / wd;
+    gdot = e * (std::cos(wd * dt) - sigma / wd * std::sin(wd * dt));
+  } else if (zeta == 1.0) {
+    g = e * dt;
+    gdot = e * (1.0 - sigma * dt);
+  } else {
+    const double wh = omega * std::sqrt(zeta * zeta - 1.0);
+    g = e * std::sinh(wh * dt) / wh;
+    gdot = e * (std::cosh(wh * dt) - sigma / wh * std::sinh(wh * dt));
+  }
+  // x(t) = x (g' + 2σ g) + v g, v(t) = −ω² x g + v g'
+  return {x * (gdot + 2.0 * sigma * g) + v * g, -omega * omega * x * g + v * gdot};
+}
+
+// The steady-state response x_p = X_p sin(ω_f t + φ_f − θ) of the linear first mode to the force
+// a_f sin(ω_f t + φ_f): its value and velocity at t = 0.
+std::pair<double, double> forced_particular_at_zero(const RingDownPhysics& p) {
+  const double wf = p.force_omega;
+  const double re = p.omega * p.omega - wf * wf, im = 2.0 * p.zeta * p.omega * wf;
+  const double amplitude = p.force_amplitude / std::hypot(re, im), lag = std::atan2(im, re);
+  return {amplitude * std::sin(p.force_phase - lag), amplitude * wf * std::cos(p.force_phase - lag)};
 }
 
 void decay_settings(const Scenario& s, json& j) {
   const RingDownPhysics& p = s.ring;
+  // The keys of the first ring-downs (decay_100..104) only, unless a newer term is in use.
+  if (p.e1 != 0.0) j["e1"] = quantity(p.e1, "1/m");
+  if (forced(s)) {
+    j["force_amplitude"] = quantity(p.force_amplitude, "m/s^2");
+    j["force_omega"] = quantity(p.force_omega, "rad/s");
+    j["force_phase"] = quantity(p.force_phase, "rad");
+    if (std::isfinite(p.force_end)) {
+      j["force_end"] = quantity(p.force_end, "s");
+      const RingDownTrajectory r = integrate_ring_down(p, {p.force_end});
+      j["x_at_force_end"] = quantity(r.x1.back(), "m");
+      j["v_at_force_end"] = quantity(r.v1.back(), "m/s");
+    } else {
+      j["force_end"] = "none (the force acts through the whole record)";
+    }
+  }
+  if (ambient(s)) {
+    j["q"] = quantity(p.q, "m^2/s^3");
+    j["stationary_std_of_x"] = quantity(std::sqrt(p.q / (4.0 * p.zeta * p.omega * p.omega * p.omega)), "m");
+  }
   j["omega"] = quantity(p.omega, "rad/s");
   j["zeta"] = quantity(p.zeta, "1");
   j["kappa"] = quantity(p.kappa, "1/m");
@@ -589,23 +779,35 @@ void decay_settings(const Scenario& s, json& j) {
   j["sensor_drift"] = quantity(p.drift, "m/s");
   j["sample_rate"] = quantity(s.sample_rate, "Hz");
   j["integrator"] =
-      "classical RK4 from rest at t = 0, substep = sample spacing / n with n >= 10 and substep <= "
-      "(shortest period)/200; velocity zeros of x1 located by bisection when Delta > 0 or kappa > 0 "
-      "(fitbench/sim/physics.h)";
+      ambient(s) ? "exact discretisation of the linear stochastic oscillator over each sample gap: state transition "
+                   "Phi = exp(A dt) and process-noise covariance Q = P_inf - Phi P_inf Phi^T, P_inf = diag(q/(4 zeta "
+                   "omega^3), q/(4 zeta omega)), the noise drawn as L (n1, n2) with L the Cholesky factor of Q "
+                   "(fitbench/sim/physics.h)"
+                 : "classical RK4 from rest at t = 0, substep = sample spacing / n with n >= 10 and substep <= "
+                   "(shortest period)/200; velocity zeros of x1 located by bisection when Delta > 0 or kappa > 0 "
+                   "(fitbench/sim/physics.h)";
 }
 
 json decay_base_truth(const Scenario& s) {
   const RingDownPhysics& p = s.ring;
-  const double psi = release_phase(p.zeta);
-  double y0 = (p.X1 - std::copysign(p.Delta, p.X1)) / std::cos(psi), phi = -psi;
-  if (y0 < 0.0) {  // the model keeps y0 >= 0 and puts the sign in φ
-    y0 = -y0;
-    phi += phi > 0.0 ? -kPi : kPi;
+  // A release from rest at X1: x0 = X1, v0 = 0. With Coulomb friction the first swing runs about the
+  // equilibrium shifted by Delta towards the release (coulomb_friction's segment 0 is the base model
+  // shifted by -sign(D1) Delta = +sign(X1) Delta), so the base model's x0 = X1 - sign(X1) Delta.
+  double x0 = p.X1 - std::copysign(p.Delta, p.X1), v0 = 0.0;
+  if (forced(s) && std::isfinite(p.force_end)) {
+    // A forced start: the free decay after the release, carried back to t = 0.
+    const RingDownTrajectory r = integrate_ring_down(p, {p.force_end});
+    std::tie(x0, v0) = free_linear_state(p.omega, p.zeta, r.x1.back(), r.v1.back(), -p.force_end);
+  } else if (forced(s)) {
+    // A force through the whole record: physics = base model + the steady-state forced response.
+    const auto [xp, vp] = forced_particular_at_zero(p);
+    x0 = p.X1 - xp;
+    v0 = -vp;
   }
-  return {{"y0", quantity(y0, "m")},
+  return {{"x0", quantity(x0, "m")},
           {"zeta", quantity(p.zeta, "1")},
           {"omega", quantity(p.omega, "rad/s")},
-          {"phi", quantity(phi, "rad")},
+          {"v0", quantity(v0, "m/s")},
           {"offset", quantity(p.offset, "m")}};
 }
 
@@ -626,10 +828,51 @@ json decay_effect_truth(const Scenario& s) {
             {"note", "no effect of the library has this parameter: beta of the simulated spring force "
                      "omega^2 x1 (1 + beta x1^2)"}};
   }
+  if (e == "amplitude_stiffness") {
+    return {{"e1", quantity(s.ring.e1, "1/m")}, {"e3", quantity(s.ring.beta, "1/m^2")}};
+  }
+  if (e == "ambient_forcing") return {{"q", quantity(s.ring.q, "m^2/s^3")}};
+  if (e == "forced_start") return {{"t_release", quantity(s.ring.force_end, "s")}};
+  if (e == "outside_library:periodic_forcing") {
+    const auto [xp, vp] = forced_particular_at_zero(s.ring);
+    const double wf = s.ring.force_omega, w = s.ring.omega;
+    return {{"force_amplitude", quantity(s.ring.force_amplitude, "m/s^2")},
+            {"force_omega", quantity(wf, "rad/s")},
+            {"force_phase", quantity(s.ring.force_phase, "rad")},
+            {"response_amplitude",
+             quantity(s.ring.force_amplitude / std::hypot(w * w - wf * wf, 2.0 * s.ring.zeta * w * wf), "m")},
+            {"response_at_t0", quantity(xp, "m")},
+            {"response_velocity_at_t0", quantity(vp, "m/s")},
+            {"note", "no effect of the library describes a steady sinusoid at force_omega (ratio force_omega/omega "
+                     "below second_mode's 2.5): the physics is the base truth plus the steady-state response "
+                     "A sin(force_omega t + force_phase - theta), tan theta = 2 zeta omega force_omega/(omega^2 - "
+                     "force_omega^2)"}};
+  }
   no_truth(s);
 }
 
-std::string decay_physics(const Scenario&) {
+std::string decay_physics(const Scenario& s) {
+  const RingDownPhysics& p = s.ring;
+  const std::string noise = s.ar.coefficients.empty()
+                                ? "plus Gaussian noise (fitbench::core::NormalSource)"
+                                : "plus autoregressive noise n_i = sum_k phi_k n_(i-k) + innovation_sigma e_i, e_i "
+                                  "Gaussian (fitbench::core::NormalSource), run from zeros through a burn-in of " +
+                                      std::to_string(s.ar.burn_in) + " samples before the first recorded one (see noise)";
+  if (ambient(s)) {
+    return "ring-down of a cantilever released from rest at x1 = X1 under random ambient forcing: x1'' + 2 zeta omega "
+           "x1' + omega^2 x1 = w(t), w Gaussian white noise of two-sided power spectral density q (E w(t) w(s) = q "
+           "delta(t - s)), simulated by the exact discretisation of this linear stochastic oscillator over each "
+           "sample gap (the stationary variance of x1 is q/(4 zeta omega^3)); sensor y = x1 + offset + drift t " +
+           noise + "; the base model decay is the deterministic free response with a sensor offset";
+  }
+  if (forced(s) || p.e1 != 0.0 || !s.ar.coefficients.empty()) {
+    return "ring-down of a cantilever from rest at x1 = X1, x2 = X2 at t = 0: x1'' + 2 zeta omega x1' + kappa |x1'| "
+           "x1' + omega^2 x1 (1 + e1 |x1| + beta x1^2) = -omega^2 Delta sign(x1') + force_amplitude sin(force_omega t "
+           "+ force_phase) for t < force_end (sticking at a velocity zero where |x1 (1 + e1 |x1| + beta x1^2)| <= "
+           "Delta), x2'' + 2 zeta2 omega2 x2' + omega2^2 x2 = 0, integrated by RK4; sensor y = x1 + x2 + offset + "
+           "drift t " +
+           noise + "; the base model decay is the linear free first mode with a sensor offset";
+  }
   return "ring-down of a cantilever released from rest at x1 = X1, x2 = X2: x1'' + 2 zeta omega x1' + kappa "
          "|x1'| x1' + omega^2 x1 (1 + beta x1^2) = -omega^2 Delta sign(x1') (sticking at a velocity zero "
          "where |x1 (1 + beta x1^2)| <= Delta), x2'' + 2 zeta2 omega2 x2' + omega2^2 x2 = 0, integrated by "
@@ -1053,6 +1296,23 @@ Simulated simulate(const Scenario& s, std::uint64_t seed, std::size_t points) {
   truth["effect_physics"] = s.effect.empty() ? json("none: a clean control") : json(s.effect_physics);
   truth["noise_sigma"] =
       family.truth_noise ? family.truth_noise(s) : quantity(s.sigma, family.outputs.front().si_unit);
+  if (!s.ar.coefficients.empty()) {
+    const std::vector<double> gamma = ar_autocovariance(s.ar, 3);
+    const std::string unit = family.outputs.front().si_unit;
+    truth["noise"] = {
+        {"model", "ar"},
+        {"order", s.ar.coefficients.size()},
+        {"coefficients", s.ar.coefficients},
+        {"recursion", "n_i = sum_k coefficients[k-1] n_(i-k) + innovation_sigma e_i, e_i ~ N(0, 1)"},
+        {"innovation_sigma", quantity(s.ar.innovation_sigma, unit)},
+        {"stationary_sigma", quantity(std::sqrt(gamma[0]), unit)},
+        {"autocorrelation_lag1", gamma[1] / gamma[0]},
+        {"autocorrelation_lag2", gamma[2] / gamma[0]},
+        {"autocorrelation_lag3", gamma[3] / gamma[0]},
+        {"burn_in", quantity(static_cast<double>(s.ar.burn_in), "samples")},
+        {"note", "noise_sigma is the stationary std. dev. (what the card's sigma says); the innovations have "
+                 "innovation_sigma"}};
+  }
   if (!s.source.empty()) truth["source"] = s.source;
   if (!s.assumptions.empty()) truth["assumptions"] = s.assumptions;
   truth["settings"] = settings;

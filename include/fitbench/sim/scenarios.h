@@ -23,7 +23,28 @@
 //   decay_101  decay           quadratic_damping                   κ = 150 1/m
 //   decay_102  decay           coulomb_friction                    Δ = 3 µm
 //   decay_103  decay           second_mode                         X2 = 0.03 mm, ω2 = 6.3 ω, ζ2 = 0.05
-//   decay_104  decay           outside_library:hardening_spring    β = 1e5 1/m²
+//   decay_104  decay           outside_library:hardening_spring    β = 1e5 1/m² (explainable once amplitude_stiffness
+//                                                                  lands: e3 = β; kept as shipped)
+//   decay_105  decay           none (AR(2) sensor noise)           as decay_100, 1000 samples; noise AR(2) φ = (−0.4, 0.2):
+//                                                                  lag-1 autocorrelation −0.5, stationary σ = 2 µm,
+//                                                                  innovation σ_e = 1.697 µm
+//   decay_106  decay           none (AR(3) sensor noise)           as decay_105, AR(3) φ = (−1.0672, −0.9834, −0.162):
+//                                                                  poles 0.9 e^{±i 2π 0.33} (a narrow band at 330 Hz)
+//                                                                  and −0.2; lag-1 −0.509, lag-3 +0.720, σ = 2 µm,
+//                                                                  σ_e = 0.941 µm
+//   decay_107  decay           coulomb_friction (AR(2) noise)      Δ = 3 µm (decay_102's), noise as decay_105
+//   decay_108  decay           second_mode (AR(3) noise)           decay_103's X2, ω2, ζ2; noise as decay_106
+//   decay_109  decay           ambient_forcing                     q = 3.2e-6 m²/s³ (√(q/(4ζω³)) = 6.0 µm, 3 σ), white
+//                                                                  σ = 2 µm, 2000 samples
+//   decay_110  decay           forced_start                        from rest at 0, a_f sin(ω_f t) for t < t_release =
+//                                                                  0.24 s (two periods, ω_f = 52.36 rad/s), a_f =
+//                                                                  0.05 m/s²: the swing grows to about 50 µm
+//   decay_111  decay           none (overdamped release)           ζ = 1.4
+//   decay_112  decay           none (critically damped release)    ζ = 1
+//   decay_113  decay           amplitude_stiffness (softening)     e1 = −100 1/m, e3 = 0
+//   decay_114  decay           amplitude_stiffness (hardening)     e1 = 0, e3 = 1.5e5 1/m²
+//   decay_115  decay           outside_library:periodic_forcing    a_f sin(ω_f t) through the record, ω_f = 1.7 ω,
+//                                                                  a_f = 0.025 m/s² (steady response 4.4 µm)
 //   tail_100   tail_sine       none (clean control)                k = 0.894 rad (θ_max = 51.2°), σ = 0.01 rad
 //   tail_101   tail_sine       bias (tail clamped off its zero)    b = 0.03 rad (1.7°)
 //   tail_102   tail_sine       saturation (a stop on the mount)    θ_lim = (1 − s) k, s = 0.1 (θ_lim = 46.1°)
@@ -58,7 +79,7 @@
 //   ipmc_101   ipmc            delay (sensor chain)                H e^{−jωτ_d}, τ_d = 10 ms (36° of lag at 10 Hz)
 //   ipmc_102   ipmc            back_relaxation                     H (1 − b_br/(1 + jωτ_br)), b_br = 0.3, τ_br = 2 s
 // (drag: 12 speeds (drag_102: 48) evenly from 0.005 to 0.06 m/s, written in cm/s and mN; decay: 600 samples at
-// 1 kHz from the release at t = 0, written in s and mm; tail: 72 disc angles 0°, 5°, …, 355°, written in
+// 1 kHz from the release at t = 0, written in s and mm (decay_105..108: 1000 samples, decay_109: 2000, below); tail: 72 disc angles 0°, 5°, …, 355°, written in
 // degrees, card constants ε = 0.1309 rad and d = 0.1 m (002 Table 2, large tail); links: 200 samples at
 // 50 Hz from t = 0 (4 periods), columns t_s, p1_deg, p2_deg, p3_deg, the same σ on every channel, card
 // constant d = 0.1 m; Bode (ipmc, ipmc_fin): 3.3 V sine drive at 25 frequencies log-spaced from 0.05 to
@@ -88,7 +109,7 @@
 // |ρ| ≈ 0.998), and with κe free a misfit sent the base fit down the valley κe → 0 at fixed α0 √κe and
 // r2 √κe, where it did not converge (22 of the seeds 1..50 of ipmc_101 with τ_d = 5 ms).
 // (tests/sim/scenarios_test.cc, DISABLED_PrintRmseOverSigmaForTheHeaderTable, prints these numbers.)
-// Default seeds: drag_100 20261200 (20261201, the first pick, gave a 1-in-70 noise draw, χ²/dof =
+// Default seeds: decay_105..115 20261305..15 (the first picks); drag_100 20261200 (20261201, the first pick, gave a 1-in-70 noise draw, χ²/dof =
 // 2.16, unfit for a control), drag_101..102 20261202..03, decay_100..104 20261211..15, tail_100
 // 20261220 (20261221, the first pick, gave χ²/dof = 0.64, a 1-in-120 draw), tail_101..102
 // 20261222..23, links_100 20261229 (the first pick 20261224 left A1 outside its 95% interval; see
@@ -99,9 +120,44 @@
 // first picks 20261241 and 20261242, with κe free on the card, sent the base fit down the κe → 0 valley
 // without converging).
 //
-// Base truth of a ring-down released from rest at X (what the decay model's y0, φ mean here):
-//   ψ = atan2(ζ, √(1−ζ²)),  φ = −ψ,  y0 = X / cos ψ;  with Coulomb friction y0 = (X − Δ) / cos ψ
-//   (the first swing is about +Δ); a second mode: A2 = X2 / cos ψ2, φ2 = −ψ2, ratio = ω2/ω.
+// Base truth of a ring-down released from rest at X, in the decay model's (x0, zeta, omega, v0, offset):
+//   x0 = X (the displacement at t = 0 from the rest level), v0 = 0, at any ζ (under-, critically and
+//   overdamped). With Coulomb friction x0 = X − Δ sign(X), v0 = 0: until its first velocity zero the strip
+//   swings about the equilibrium shifted by Δ towards the release (coulomb_friction's first segment is
+//   the base model shifted by −sign(D1) Δ = +sign(X) Δ), so the base part starts at X − Δ sign(X).
+//   A second mode keeps its own parameterisation: A2 = X2 / cos ψ2, φ2 = −ψ2 with ψ2 = atan2(ζ2, √(1−ζ2²)),
+//   ratio = ω2/ω. A forced start (decay_110): the free decay after the release at t_release, (x, v) there
+//   from the integration, carried back to t = 0 by the linear free motion: the base model at the base
+//   truth IS the record from t_release on. A force through the whole record (decay_115): x0 = X − x_p(0),
+//   v0 = −x_p'(0) with x_p the steady-state forced response, so base model + x_p is the physics.
+//   Ambient forcing: x0 = X, v0 = 0 (the mean response; the forcing is zero-mean). Amplitude-dependent
+//   stiffness: x0 = X, v0 = 0 (the release; the base model then has the wrong frequency).
+//
+// The ring-downs of real records (issues 13 and 14), decay_105..115. Measurement noise like a real
+// sensor's (decay_105..108): AR(2) with lag-1 autocorrelation −0.5, and AR(3) with a narrow-band pair of
+// poles of modulus 0.9 at 0.33 of the sampling rate plus a real pole −0.2 (lag-1 −0.51, lag-3 +0.72: the
+// rest noise of the seismometer records in ../shared/realdata), each run through a burn-in of 2000
+// samples from zeros so that the record is stationary; the card's sigma and noise_sigma are the
+// stationary std. dev. (2 µm, what a rest measurement gives), the truth's `noise` block holds the model,
+// coefficients and innovation σ. 1000 samples (1 s): the 0.6 s in which the ring-down is above 1 % of
+// its start, then 0.4 s near rest in which the record is the noise alone, so that an AR(8) fitted with
+// the model (issue 13: p up to 8 by BIC) has some 400 pure-noise samples besides the ring-down's
+// residual. decay_109 (ambient forcing) has 2000 samples (2 s): the release has died out by 0.6 s, and
+// the 1.4 s after it, about 19 correlation times 1/(ζω) = 0.13 s of the forced swinging, are what tells
+// the process noise from the measurement noise in a Kalman likelihood. The rest have the rig's 600.
+// Strengths: decay_107, 108 at decay_102's and decay_103's; decay_109: the stationary forced swing
+// √(q/(4ζω³)) = 6.0 µm, three times the sensor noise, the whole 1.4 s after the ring-down (and it is
+// what the base fit leaves: its residual is that swing); decay_110: a push at the damped resonance
+// that builds the swing up over two periods to about 50 µm, then a free decay (the
+// base model misfits the growing part; a push of 1 mm would leave RMSE/σ of some 100, not a
+// subtle artefact); decay_113/114: frequency shifts at the release of about 4 e1 X/(3π) = −4.2 % and
+// 3/8 e3 X² = +5.6 %; decay_115: a steady forced response of 4.4 µm at 1.7 ω, inside no effect's range
+// (second_mode needs ω2/ω ≥ 2.5).
+// RMSE/σ of the base fit (the decay model in its (x0, zeta, omega, v0, offset) form), shipped seed:
+// decay_107 2.22, decay_108 2.08, decay_109 2.26, decay_110 3.63 (a_f = 0.05 m/s², the first pick, gave
+// 5.09), decay_113 2.38, decay_114 2.72, decay_115 1.80; the controls decay_105 1.00, decay_106 1.01,
+// decay_111 0.97, decay_112 1.02. (The whole-record fit of decay_110 gives ζ = 0.033 against the true
+// 0.14, as the seismometer's Q4_5 did: 0.033 against 0.115.)
 // Base truth of a Bode experiment: the scenario's parameter block itself (the model's parameters in its
 // order, Γ2 of ipmc_fin included); effect truth: delay's tau_d [s], back_relaxation's b_br [1] and tau_br [s].
 // Base truth of the kinematics: tail_sine k = the wire transmission's k, γ0 = 0 (also with a stop:
@@ -137,6 +193,10 @@ struct Scenario {
   // decay: samples at t = i / sample_rate [s]
   RingDownPhysics ring;
   double sample_rate = 0.0;     // [Hz] decay and link_harmonics
+  // decay: autoregressive measurement noise in place of white (empty coefficients: white, `sigma`);
+  // with it `sigma` is the noise's stationary std. dev. (what the card says) and ar.innovation_sigma
+  // the innovations' (physics.h)
+  ArNoise ar;
   // tail_sine: disc angles evenly over one turn, gamma_i = 360° i / points; wire geometry for the
   // card's constants (epsilon [rad], d [m]; 002 Table 2)
   TailPhysics tail;
