@@ -197,9 +197,17 @@ def dataset_problem(csv_path, fit_json):
     var = {v: cols[m["column"]] * UNIT_TO_SI[m["unit"]] for v, m in card["columns"].items()}
     const = {k: c["value"] * UNIT_TO_SI[c["unit"]] for k, c in card.get("constants", {}).items()}
     names = list(fit_json["parameters"].keys())
-    order = {"drag": ["C_D"], "decay": ["y0", "zeta", "omega", "phi", "offset"]}[card["model"]]
+    order = {"drag": ["C_D"], "decay": ["x0", "zeta", "omega", "v0", "offset"]}[card["model"]]
     start = np.array([fit_json["parameters"][n]["initial"] for n in order])
-    truth = np.array([card["provenance"]["true_parameters"][n]["value"] for n in order])
+    true_parameters = dict(card["provenance"]["true_parameters"])
+    if card["model"] == "decay" and "x0" not in true_parameters:
+        # A card written with the former (y0, phi) parameters: x0 = y0 cos phi, v0 = -y0 (zeta omega cos phi + omega_d sin phi).
+        y0, phi = true_parameters["y0"]["value"], true_parameters["phi"]["value"]
+        z, w = true_parameters["zeta"]["value"], true_parameters["omega"]["value"]
+        wd = w * np.sqrt(1 - z * z)
+        true_parameters["x0"] = {"value": y0 * np.cos(phi)}
+        true_parameters["v0"] = {"value": -y0 * (z * w * np.cos(phi) + wd * np.sin(phi))}
+    truth = np.array([true_parameters[n]["value"] for n in order])
     lo = np.array([fit_json["parameters"][n]["min"] if fit_json["parameters"][n]["min"] is not None else -np.inf for n in order])
     hi = np.array([fit_json["parameters"][n]["max"] if fit_json["parameters"][n]["max"] is not None else np.inf for n in order])
     if card["model"] == "drag":
@@ -209,8 +217,11 @@ def dataset_problem(csv_path, fit_json):
         y = var["F"]
     else:
         def model(b, v=var):
-            y0, z, w, phi, off = b
-            return y0 * np.exp(-z * w * v["t"]) * np.cos(w * np.sqrt(1 - z * z) * v["t"] + phi) + off
+            # fitbench's decay for zeta < 1 (the benchmark bounds zeta to [0, 0.9]).
+            x0, z, w, v0, off = b
+            wd = w * np.sqrt(1 - z * z)
+            t = v["t"]
+            return off + np.exp(-z * w * t) * (x0 * np.cos(wd * t) + (v0 + z * w * x0) * np.sin(wd * t) / wd)
         y = var["y"]
     return {"name": os.path.splitext(os.path.basename(csv_path))[0], "model": model, "y": y, "start": start,
             "truth": truth, "lo": lo, "hi": hi, "order": order, "stderr": np.array(

@@ -329,7 +329,8 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
       row.status = fitbench::core::to_string(r.status);
       std::string headline;
       for (const auto& e : r.parameters) {
-        if (e.parameter.fixed || e.parameter.name == "phi" || e.parameter.name == "offset" || e.parameter.name == "y0") continue;
+        // The headline names the physics: a decay's initial state (x0, v0) and offset are the record's, not the beam's.
+        if (e.parameter.fixed || e.parameter.name == "x0" || e.parameter.name == "v0" || e.parameter.name == "offset") continue;
         headline += (headline.empty() ? "" : ", ") + e.parameter.name + " = " + fmt(e.parameter.value) +
                     (e.stderr_value ? " ± " + fmt(*e.stderr_value, 2) : "") +
                     (e.parameter.unit == "1" ? "" : " " + e.parameter.unit);
@@ -529,7 +530,8 @@ int cmd_bench(const std::string& nist_dir, const std::string& datasets_dir, int 
     fitbench::core::Dataset ds = fitbench::core::load_dataset(card, model);
     ds.output_sigma.reset();  // cost ½ Σ r², as the peers compute it
     auto table = fitbench::core::make_parameter_table(model, ds);
-    const std::vector<std::pair<double, double>> bounds = {{0, 0.01}, {0, 0.9}, {1, 500}, {-4, 4}, {-1e-4, 1e-4}};
+    // x0 within ±10 mm (the 1 mm tap ten times over), v0 within ±ω_max · 10 mm = ±5 m/s.
+    const std::vector<std::pair<double, double>> bounds = {{-0.01, 0.01}, {0, 0.9}, {1, 500}, {-5, 5}, {-1e-4, 1e-4}};
     for (std::size_t k = 0; k < table.size(); ++k) {
       table[k].lower = bounds[k].first;
       table[k].upper = bounds[k].second;
@@ -539,7 +541,7 @@ int cmd_bench(const std::string& nist_dir, const std::string& datasets_dir, int 
     nlohmann::json g = {{"dataset", name},
                         {"fit", local.to_json()},
                         {"global_cost", global_cost},
-                        {"bounds_text", "y0 [0, 0.01] m, zeta [0, 0.9], omega [1, 500] rad/s, phi [-4, 4] rad, offset [-1e-4, 1e-4] m"}};
+                        {"bounds_text", "x0 [-0.01, 0.01] m, zeta [0, 0.9], omega [1, 500] rad/s, v0 [-5, 5] m/s, offset [-1e-4, 1e-4] m"}};
     for (const auto& b : bounds) {
       g["lower"].push_back(b.first);
       g["upper"].push_back(b.second);
@@ -631,6 +633,16 @@ int cmd_models(bool as_json) {
                                     {"max", std::isfinite(p.upper) ? nlohmann::json(p.upper) : nlohmann::json(nullptr)}});
       }
       mj["effects"].push_back(ej);
+    }
+    // Noise models (core/noise.h): the card's "noise" block; AR noise needs a sampled record.
+    const bool ar_possible = s.time_series && s.channels.empty();
+    mj["noise_models"] = ar_possible ? nlohmann::json{"white", "ar"} : nlohmann::json{"white"};
+    if (ar_possible) {
+      o << "  noise models (card \"noise\"; refine tries AR when the card has none):\n"
+        << "    white: independent errors (default)\n"
+        << "    ar: n_t = sum_j a_j n_(t-j) + e_t; {\"model\": \"ar\", \"order\": p | \"bic\", \"max_order\": 8} fitted with the\n"
+        << "        model, {\"model\": \"ar\", \"rest\": [t0, t1]} estimated from the record at rest (time column's unit),\n"
+        << "        {\"model\": \"ar\", \"coefficients\": [a1, ...], \"sigma\": s} fixed (sigma: innovation std. dev.)\n";
     }
     o << "\n";
     j.push_back(mj);

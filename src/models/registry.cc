@@ -9,6 +9,7 @@
 #include "fitbench/models/effects/bode_delay.h"
 #include "fitbench/models/effects/bode_extra_pole.h"
 #include "fitbench/models/effects/bode_second_mode.h"
+#include "fitbench/models/effects/decay_amplitude_stiffness.h"
 #include "fitbench/models/effects/decay_coulomb_friction.h"
 #include "fitbench/models/effects/decay_drift.h"
 #include "fitbench/models/effects/decay_quadratic_damping.h"
@@ -50,6 +51,7 @@ const Registry& Registry::instance() {
     r.add_effect<DecayQuadraticDamping>();
     r.add_effect<DecayCoulombFriction>();
     r.add_effect<DecaySecondMode>();
+    r.add_effect<DecayAmplitudeStiffness>();
     r.add_effect<TailBias>();
     r.add_effect<TailHarmonic<2>>();
     r.add_effect<TailHarmonic<3>>();

@@ -181,6 +181,83 @@ DampedCosineEstimate estimate_damped_cosine(const std::vector<double>& t, const 
   estimate.amplitude = std::hypot(best_x[0], best_x[1]);
   estimate.phase_rad = std::atan2(-best_x[1], best_x[0]);
   estimate.offset = best_x[2];
+  estimate.ssr = best_ssr;
+  return estimate;
+}
+
+OverdampedEstimate estimate_overdamped(const std::vector<double>& t, const std::vector<double>& y,
+                                       std::size_t max_points) {
+  assert(t.size() == y.size());
+  assert(max_points >= 1);
+  OverdampedEstimate estimate;
+  if (t.size() < 4 || constant_to_rounding(y)) return estimate;
+  const std::size_t stride = std::max<std::size_t>(1, (t.size() + max_points - 1) / max_points);
+  std::vector<double> tau, ys;
+  for (std::size_t i = 0; i < t.size(); i += stride) {
+    tau.push_back(t[i] - t.front());
+    ys.push_back(y[i]);
+  }
+  const double record = tau.back() > 0.0 ? tau.back() : 1.0;
+  const double spacing = record / static_cast<double>(std::max<std::size_t>(1, t.size() - 1));
+  const double r_lo = 0.1 / record, r_hi = 2.0 / spacing;
+  if (!(r_hi > r_lo)) return estimate;
+
+  // Linear least squares of y on [e^{−r_s τ}, (e^{−r_s τ} − e^{−r_f τ})/(r_f − r_s), 1]; returns the SSR.
+  const auto project_rates = [&](double rs, double rf, Eigen::Vector3d* coefficients) {
+    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    double yy = 0.0;
+    const double gap = rf - rs;
+    for (std::size_t i = 0; i < tau.size(); ++i) {
+      const double es = std::exp(-rs * tau[i]);
+      // (e^{−r_s τ} − e^{−r_f τ})/(r_f − r_s) = τ e^{−r_s τ} E(gap τ), E(u) = (1 − e^{−u})/u (→ 1 at u = 0)
+      const double u = gap * tau[i];
+      const double shape = tau[i] * es * (std::abs(u) < 1e-8 ? 1.0 - 0.5 * u : -std::expm1(-u) / u);
+      const Eigen::Vector3d row(es, shape, 1.0);
+      normal.noalias() += row * row.transpose();
+      rhs.noalias() += row * ys[i];
+      yy += ys[i] * ys[i];
+    }
+    const Eigen::Vector3d x = normal.ldlt().solve(rhs);
+    if (!x.allFinite()) return std::numeric_limits<double>::infinity();
+    *coefficients = x;
+    return std::max(0.0, yy - 2.0 * x.dot(rhs) + x.dot(normal * x));
+  };
+
+  double best_ssr = std::numeric_limits<double>::infinity(), best_rs = 0.0, best_ratio = 1.0;
+  Eigen::Vector3d best_x = Eigen::Vector3d::Zero(), x;
+  const auto consider = [&](double rs, double ratio) {
+    if (!(rs >= r_lo) || !(ratio >= 1.0)) return;
+    const double ssr = project_rates(rs, rs * ratio, &x);
+    if (ssr < best_ssr) {
+      best_ssr = ssr;
+      best_rs = rs;
+      best_ratio = ratio;
+      best_x = x;
+    }
+  };
+  constexpr int kRates = 30, kRatios = 16;
+  for (int k = 0; k <= kRates; ++k) {
+    const double rs = r_lo * std::pow(r_hi / r_lo, static_cast<double>(k) / kRates);
+    for (int j = 0; j <= kRatios; ++j) consider(rs, std::pow(1e4, static_cast<double>(j) / kRatios));
+  }
+  for (int pass = 0; pass < 3; ++pass) {
+    const double s0 = best_rs, q0 = best_ratio;
+    const double ds = std::pow(r_hi / r_lo, 1.0 / kRates / (pass + 1)), dq = std::pow(1e4, 1.0 / kRatios / (pass + 1));
+    for (int a = -4; a <= 4; ++a) {
+      for (int b = -4; b <= 4; ++b) consider(s0 * std::pow(ds, 0.25 * a), std::max(1.0, q0 * std::pow(dq, 0.25 * b)));
+    }
+  }
+  // No decay towards a rest level within the record (the best slow rate is the slowest tried: a ramp,
+  // a drift): not a free response this can start from.
+  if (!std::isfinite(best_ssr) || best_rs <= r_lo * (1.0 + 1e-9)) return estimate;
+  estimate.found = true;
+  estimate.rate_slow_1_s = best_rs;
+  estimate.rate_fast_1_s = best_rs * best_ratio;
+  estimate.x_t0 = best_x[0];
+  estimate.v_t0 = best_x[1] - best_rs * best_x[0];
+  estimate.offset = best_x[2];
+  estimate.ssr = best_ssr;
   return estimate;
 }
 

@@ -247,10 +247,17 @@ TEST_F(CliTest, FitDecayRecoversAllFiveParametersWithinTheirIntervals) {
   EXPECT_TRUE(is_hex64(j.at("provenance").at("dataset_sha256").get<std::string>()));
   EXPECT_EQ(j.at("provenance").at("dataset"), "decay_000_ipmc_water.csv");
 
-  const json truth = shipped_card("decay_000_ipmc_water")["provenance"]["true_parameters"];
+  json truth = shipped_card("decay_000_ipmc_water")["provenance"]["true_parameters"];
   ASSERT_EQ(truth.size(), 5u);
+  if (!truth.contains("x0")) {
+    // A card written with the former (y0, phi) parameters: x0 = y0 cos phi, v0 = −y0 (ζω cos phi + ω_d sin phi).
+    const double y0 = truth.at("y0").at("value"), phi = truth.at("phi").at("value");
+    const double z = truth.at("zeta").at("value"), w = truth.at("omega").at("value"), wd = w * std::sqrt(1 - z * z);
+    truth["x0"] = {{"value", y0 * std::cos(phi)}, {"unit", "m"}};
+    truth["v0"] = {{"value", -y0 * (z * w * std::cos(phi) + wd * std::sin(phi))}, {"unit", "m/s"}};
+  }
   const std::map<std::string, std::string> units = {
-      {"y0", "m"}, {"zeta", "1"}, {"omega", "rad/s"}, {"phi", "rad"}, {"offset", "m"}};
+      {"x0", "m"}, {"zeta", "1"}, {"omega", "rad/s"}, {"v0", "m/s"}, {"offset", "m"}};
   for (const auto& [name, unit] : units) {
     SCOPED_TRACE(name);
     ASSERT_TRUE(j.at("parameters").contains(name));
@@ -307,13 +314,13 @@ TEST_F(CliTest, ModelsListsDragAndDecayWithParametersAndUnits) {
   EXPECT_CONTAINS(r.out, "    C_D [1] drag coefficient, bounds [0, inf]\n");
   EXPECT_CONTAINS(r.out, "    S [m^2] wetted surface area (required)\n");
   EXPECT_CONTAINS(r.out, "    rho [kg/m^3] fluid density (required)\n");
-  EXPECT_CONTAINS(r.out, "decay: Free-vibration decay (damped first mode)\n");
+  EXPECT_CONTAINS(r.out, "decay: Free-vibration decay (damped first mode: under-, critically or overdamped)\n");
   EXPECT_CONTAINS(r.out, "  variables: t [s] (input, time); y [any] (output,");
-  EXPECT_CONTAINS(r.out, "    y0 [unit of y] amplitude at t = 0, bounds [0, inf]\n");
-  EXPECT_CONTAINS(r.out, "    zeta [1] damping ratio, bounds [0, 0.999]\n");
+  EXPECT_CONTAINS(r.out, "    x0 [unit of y] displacement at t = 0 relative to the offset, y(0) - offset, bounds [-inf, inf]\n");
+  EXPECT_CONTAINS(r.out, "    zeta [1] damping ratio, bounds [0, 50]\n");
   EXPECT_CONTAINS(r.out, "    omega [rad/s] undamped natural angular frequency, bounds [0, inf]\n");
-  EXPECT_CONTAINS(r.out, "    phi [rad] phase at t = 0, bounds [-inf, inf]\n");
-  EXPECT_CONTAINS(r.out, "    offset [unit of y] sensor offset, bounds [-inf, inf]\n");
+  EXPECT_CONTAINS(r.out, "    v0 [{y}/s] velocity dy/dt at t = 0, bounds [-inf, inf]\n");
+  EXPECT_CONTAINS(r.out, "    offset [unit of y] sensor offset (rest level), bounds [-inf, inf]\n");
   // Every registered effect, under its model, with its parameters' units, null values and bounds.
   EXPECT_CONTAINS(r.out, "  effects (fitbench refine; {F} is the unit of F):\n    offset: Force-gauge zero offset   F = f + F0\n");
   EXPECT_CONTAINS(r.out, "      F0 [N] gauge zero offset, null 0, bounds [-inf, inf]\n");
@@ -369,7 +376,7 @@ TEST_F(CliTest, ModelsJsonIsValidAndDescribesTheModels) {
   EXPECT_EQ(drag->at("constants")[1].at("unit"), "kg/m^3");
 
   const std::vector<std::pair<std::string, std::string>> expected = {
-      {"y0", "unit of y"}, {"zeta", "1"}, {"omega", "rad/s"}, {"phi", "rad"}, {"offset", "unit of y"}};
+      {"x0", "unit of y"}, {"zeta", "1"}, {"omega", "rad/s"}, {"v0", "{y}/s"}, {"offset", "unit of y"}};
   ASSERT_EQ(decay->at("parameters").size(), expected.size());
   for (std::size_t k = 0; k < expected.size(); ++k) {
     EXPECT_EQ(decay->at("parameters")[k].at("name"), expected[k].first);
@@ -808,10 +815,10 @@ TEST_F(CliTest, BadInputDataFileDoesNotExist) {
 TEST_F(CliTest, GlobalFitIsReproducibleAndReportsBasins) {
   copy_dataset("decay_000_ipmc_water");
   json card = read_json("decay_000_ipmc_water.json");
-  card["parameters"] = {{"y0", {{"min", 0}, {"max", 0.01}}},
+  card["parameters"] = {{"x0", {{"min", -0.01}, {"max", 0.01}}},
                         {"zeta", {{"min", 0}, {"max", 0.9}}},
                         {"omega", {{"min", 1}, {"max", 500}, {"initial", 20}}},
-                        {"phi", {{"min", -4}, {"max", 4}}},
+                        {"v0", {{"min", -5}, {"max", 5}}},
                         {"offset", {{"min", -1e-4}, {"max", 1e-4}}}};
   write_json("decay_000_ipmc_water.json", card);
   const RunResult a = run({"fit", "decay_000_ipmc_water.csv", "--global", "--max-evaluations", "4000", "-o", "a.json"});
@@ -833,7 +840,7 @@ TEST_F(CliTest, GlobalFitWithoutFiniteBoundsNamesTheParameter) {
   copy_dataset("decay_000_ipmc_water");
   const RunResult r = run({"fit", "decay_000_ipmc_water.csv", "--global", "-o", "out.json"});
   EXPECT_EQ(r.exit_code, 2) << r;
-  EXPECT_CONTAINS(r.err, "fitbench: error: parameters.y0: the global stage needs finite bounds");
+  EXPECT_CONTAINS(r.err, "fitbench: error: parameters.x0: the global stage needs finite bounds");
   EXPECT_FALSE(fs::exists(path("out.json")));
 }
 

@@ -431,13 +431,13 @@ TEST_F(DatasetTest, OverrideWithAUnit) {
 }
 
 TEST_F(DatasetTest, OverrideWithAUnitOnAFreeDimensionParameter) {
-  // y in mm: y0 and offset are in m (SI of y); the card gives them in mm and um.
+  // y in mm: x0 and offset are in m (SI of y); the card gives them in mm and um.
   json j = decay_card("mm");
-  j["parameters"] = {{"y0", {{"initial", 2}, {"min", 1}, {"max", 5}, {"unit", "mm"}}},
+  j["parameters"] = {{"x0", {{"initial", 2}, {"min", 1}, {"max", 5}, {"unit", "mm"}}},
                      {"offset", {{"initial", -50}, {"unit", "um"}}}};
   Dataset ds = load_dataset(card(j, decay_data(300)), decay());
   const ParameterTable t = make_parameter_table(decay(), ds);
-  const Parameter* y0 = t.find("y0");
+  const Parameter* y0 = t.find("x0");
   ASSERT_NE(y0, nullptr);
   EXPECT_EQ(y0->unit, "m");
   EXPECT_DOUBLE_EQ(y0->initial, 0.002);
@@ -465,17 +465,17 @@ TEST_F(DatasetTest, OverrideOutsideThePhysicalBoundsIsRejected) {
   expect_error(j, drag_data(), drag(), where("parameters.C_D.min"),
                "= -1 1 is outside the model's physical range [0, inf] 1");
   json k = decay_card();
-  k["parameters"] = {{"zeta", {{"max", 1.5}}}};
+  k["parameters"] = {{"zeta", {{"max", 60}}}};
   expect_error(k, decay_data(300), decay(), where("parameters.zeta.max"),
-               "= 1.5 1 is outside the model's physical range [0, 0.999] 1");
+               "= 60 1 is outside the model's physical range [0, 50] 1");
   json l = decay_card();
   l["parameters"] = {{"omega", {{"min", -10}, {"max", 100}}}};
   expect_error(l, decay_data(300), decay(), where("parameters.omega.min"),
                "= -10 rad/s is outside the model's physical range [0, inf] rad/s");
-  json m = decay_card();  // in mm, converted: -2 mm = -0.002 m
-  m["parameters"] = {{"y0", {{"min", -2}, {"unit", "mm"}}}};
-  expect_error(m, decay_data(300), decay(), where("parameters.y0.min"),
-               "= -0.002 m is outside the model's physical range [0, inf] m");
+  json m = decay_card();  // in rad/min, converted: -60 rad/min = -1 rad/s
+  m["parameters"] = {{"omega", {{"min", -60}, {"unit", "rad/min"}}}};
+  expect_error(m, decay_data(300), decay(), where("parameters.omega.min"),
+               "= -1 rad/s is outside the model's physical range [0, inf] rad/s");
 }
 
 TEST_F(DatasetTest, InitialOutsideThePhysicalBoundsIsRejected) {
@@ -543,7 +543,7 @@ TEST_F(DatasetTest, UnknownParameterOverride) {
   json j = decay_card();
   j["parameters"] = {{"omega_d", {{"initial", 50}}}};
   expect_error(j, decay_data(300), decay(), where("parameters.omega_d"),
-               "the model decay has no parameter 'omega_d' (its parameters: y0, zeta, omega, phi, offset)");
+               "the model decay has no parameter 'omega_d' (its parameters: x0, zeta, omega, v0, offset)");
 }
 
 TEST_F(DatasetTest, FewerRowsThanFreeParameters) {
@@ -560,7 +560,7 @@ TEST_F(DatasetTest, FewerRowsInsideTheRangeThanFreeParameters) {
 
 TEST_F(DatasetTest, FixingParametersAllowsFewerRows) {
   json j = decay_card();
-  j["parameters"] = {{"zeta", {{"initial", 0.1}, {"fixed", true}}}, {"phi", {{"initial", 0}, {"fixed", true}}}};
+  j["parameters"] = {{"zeta", {{"initial", 0.1}, {"fixed", true}}}, {"v0", {{"initial", 0}, {"fixed", true}}}};
   Dataset ds = load_dataset(card(j, "t,y\n0,1\n0.001,0.5\n0.002,-0.3\n"), decay());
   const ParameterTable t = make_parameter_table(decay(), ds);
   EXPECT_EQ(t.num_free(), 3u);
@@ -570,18 +570,20 @@ TEST_F(DatasetTest, DecayUsesTheDataDrivenGuess) {
   Dataset ds = load_dataset(card(decay_card("mm"), decay_data(400)), decay());
   const ParameterTable t = make_parameter_table(decay(), ds);
   ASSERT_EQ(t.size(), 5u);
-  const std::vector<std::string> names = {"y0", "zeta", "omega", "phi", "offset"};
-  const std::vector<std::string> units = {"m", "1", "rad/s", "rad", "m"};
+  const std::vector<std::string> names = {"x0", "zeta", "omega", "v0", "offset"};
+  const std::vector<std::string> units = {"m", "1", "rad/s", "m/s", "m"};
   for (std::size_t k = 0; k < names.size(); ++k) {
     EXPECT_EQ(t[k].name, names[k]);
     EXPECT_EQ(t[k].unit, units[k]);
     EXPECT_EQ(t[k].initial_source, "data") << names[k];
     EXPECT_EQ(t[k].value, t[k].initial) << names[k];
   }
-  // Close to the truth (y0 = 1 mm, zeta = 0.1, omega = 50 rad/s, phi = 0.3, offset = 0.2 mm).
+  // Close to the truth (y0 = 1 mm, zeta = 0.1, omega = 50 rad/s, phi = 0.3, offset = 0.2 mm:
+  // x0 = y0 cos phi = 0.955 mm, v0 = -y0 (zeta omega cos phi + omega_d sin phi) = -19.5 mm/s).
   EXPECT_NEAR(t[2].initial, 50.0, 2.5);
   EXPECT_NEAR(t[1].initial, 0.1, 0.03);
-  EXPECT_NEAR(t[0].initial, 1e-3, 2e-4);
+  EXPECT_NEAR(t[0].initial, 1e-3 * std::cos(0.3), 2e-4);
+  EXPECT_NEAR(t[3].initial, -1e-3 * (0.1 * 50 * std::cos(0.3) + 50 * std::sqrt(0.99) * std::sin(0.3)), 2e-4 * 50);
   EXPECT_NEAR(t[4].initial, 2e-4, 1e-4);
   EXPECT_TRUE(ds.warnings.empty());
 }

@@ -41,14 +41,16 @@ FitResult decay_fit() {
   return fit(m, ds, make_parameter_table(m, ds));
 }
 
-// Decay with the amplitude fixed at zero: damping, frequency and phase have no effect, so the
-// covariance is not available (see fit_test.cc).
+// Decay with the initial displacement and velocity fixed at zero (no motion): damping and frequency
+// have no effect, so the covariance is not available (see fit_test.cc).
 FitResult unidentifiable_decay_fit() {
   const auto& m = model("decay");
   Dataset ds = noisy_example(m, 5e-6, 3, true);
   ParameterTable table = make_parameter_table(m, ds);
-  table[0].fixed = true;
-  table[0].initial = table[0].value = 0.0;
+  for (std::size_t k : {0u, 3u}) {  // x0, v0
+    table[k].fixed = true;
+    table[k].initial = table[k].value = 0.0;
+  }
   return fit(m, ds, table);
 }
 
@@ -188,7 +190,8 @@ TEST(FitResultReport, NoUncertaintiesWithoutCovariance) {
   EXPECT_NOT_CONTAINS(text, "±");
   EXPECT_CONTAINS(text, "\nWarnings\n");
   EXPECT_CONTAINS(text, "  - " + r.covariance_message + "\n");
-  EXPECT_CONTAINS(parameter_line(text, "y0"), "fixed");
+  EXPECT_CONTAINS(parameter_line(text, "x0"), "fixed");
+  EXPECT_CONTAINS(parameter_line(text, "v0"), "fixed");
   for (const auto& e : r.parameters) {
     const std::string line = parameter_line(text, e.parameter.name);
     ASSERT_FALSE(line.empty()) << e.parameter.name;
@@ -212,7 +215,7 @@ TEST(FitResultJson, HasExactlyTheDocumentedKeys) {
   EXPECT_TRUE(j["constants"].is_object());  // the decay fit's card gives no constants
   EXPECT_EQ(keys(j["solver"]),
             (std::set<std::string>{"message", "iterations", "residual_evaluations", "jacobian_evaluations", "settings"}));
-  EXPECT_EQ(keys(j["parameters"]), (std::set<std::string>{"y0", "zeta", "omega", "phi", "offset"}));
+  EXPECT_EQ(keys(j["parameters"]), (std::set<std::string>{"x0", "zeta", "omega", "v0", "offset"}));
   for (const auto& [name, p] : j["parameters"].items()) {
     EXPECT_EQ(keys(p), (std::set<std::string>{"value", "stderr", "ci95", "unit", "fixed", "at_bound", "initial",
                                               "initial_source", "min", "max", "description"}))
@@ -274,15 +277,18 @@ TEST(FitResultJson, ValuesEqualTheResultsFields) {
     EXPECT_EQ(jp["description"], p.description);
   }
   // Units resolved to the output's SI unit.
-  EXPECT_EQ(j["parameters"]["y0"]["unit"], "m");
+  EXPECT_EQ(j["parameters"]["x0"]["unit"], "m");
+  EXPECT_EQ(j["parameters"]["v0"]["unit"], "m/s");
   EXPECT_EQ(j["parameters"]["omega"]["unit"], "rad/s");
   // Finite bounds as numbers, infinite bounds as null.
-  EXPECT_EQ(j["parameters"]["y0"]["min"], 0.0);
-  EXPECT_TRUE(j["parameters"]["y0"]["max"].is_null());
+  EXPECT_EQ(j["parameters"]["omega"]["min"], 0.0);
+  EXPECT_TRUE(j["parameters"]["omega"]["max"].is_null());
   EXPECT_EQ(j["parameters"]["zeta"]["min"], 0.0);
-  EXPECT_EQ(j["parameters"]["zeta"]["max"], 0.999);
-  EXPECT_TRUE(j["parameters"]["phi"]["min"].is_null());
-  EXPECT_TRUE(j["parameters"]["phi"]["max"].is_null());
+  EXPECT_EQ(j["parameters"]["zeta"]["max"], 50.0);
+  EXPECT_TRUE(j["parameters"]["x0"]["min"].is_null());
+  EXPECT_TRUE(j["parameters"]["x0"]["max"].is_null());
+  EXPECT_TRUE(j["parameters"]["v0"]["min"].is_null());
+  EXPECT_TRUE(j["parameters"]["v0"]["max"].is_null());
   EXPECT_TRUE(j["parameters"]["offset"]["min"].is_null());
   EXPECT_TRUE(j["parameters"]["offset"]["max"].is_null());
 
@@ -415,18 +421,20 @@ TEST(FitResultJson, UnavailableCovarianceIsNullWithAReason) {
   EXPECT_EQ(j["covariance"]["available"], false);
   EXPECT_TRUE(j["covariance"]["covariance"].is_null());
   EXPECT_TRUE(j["covariance"]["correlation"].is_null());
-  EXPECT_EQ(j["covariance"]["not_identifiable"], json::array({"zeta", "omega", "phi"}));
-  EXPECT_EQ(j["covariance"]["parameters"], json::array({"zeta", "omega", "phi", "offset"}));
+  EXPECT_EQ(j["covariance"]["not_identifiable"], json::array({"zeta", "omega"}));
+  EXPECT_EQ(j["covariance"]["parameters"], json::array({"zeta", "omega", "offset"}));
   EXPECT_EQ(j["covariance"]["message"], r.covariance_message);
   EXPECT_FALSE(r.covariance_message.empty());
   for (const auto& [name, p] : j["parameters"].items()) {
     EXPECT_TRUE(p["stderr"].is_null()) << name;
     EXPECT_TRUE(p["ci95"].is_null()) << name;
   }
-  EXPECT_EQ(j["parameters"]["y0"]["fixed"], true);
-  EXPECT_EQ(j["parameters"]["y0"]["value"], 0.0);
+  EXPECT_EQ(j["parameters"]["x0"]["fixed"], true);
+  EXPECT_EQ(j["parameters"]["x0"]["value"], 0.0);
+  EXPECT_EQ(j["parameters"]["v0"]["fixed"], true);
+  EXPECT_EQ(j["parameters"]["v0"]["value"], 0.0);
   EXPECT_EQ(j["parameters"]["zeta"]["fixed"], false);
-  EXPECT_EQ(j["metrics"]["k"], 4);
+  EXPECT_EQ(j["metrics"]["k"], 3);
   for (const auto& [name, d] : j["derived"].items()) EXPECT_TRUE(d["stderr"].is_null()) << name;
   EXPECT_EQ(j["warnings"].get<std::vector<std::string>>(), r.warnings);
 }

@@ -100,17 +100,20 @@ TEST(Fit, StatisticsFollowTheirDefinitions) {
 }
 
 TEST(Fit, ReportsNonIdentifiableParametersInsteadOfNumbers) {
-  // With the amplitude fixed at zero, damping, frequency and phase have no effect on the prediction.
+  // With the initial displacement and velocity fixed at zero (no motion), damping and frequency have
+  // no effect on the prediction.
   const auto& m = model("decay");
   Dataset ds = noisy_example(m, 5e-6, 3, true, m.spec.example.parameters);
   ParameterTable table = table_from_guess(m, ds);
-  table[0].fixed = true;
-  table[0].initial = table[0].value = 0.0;
+  for (std::size_t k : {0u, 3u}) {  // x0, v0
+    table[k].fixed = true;
+    table[k].initial = table[k].value = 0.0;
+  }
   const FitResult r = fit(m, ds, table);
   EXPECT_FALSE(r.covariance_available);
-  EXPECT_EQ(r.not_identifiable, (std::vector<std::string>{"zeta", "omega", "phi"}));
+  EXPECT_EQ(r.not_identifiable, (std::vector<std::string>{"zeta", "omega"}));
   for (const auto& e : r.parameters) EXPECT_FALSE(e.stderr_value.has_value()) << e.parameter.name;
-  EXPECT_NE(r.covariance_message.find("not identifiable from these data: zeta, omega, phi"), std::string::npos)
+  EXPECT_NE(r.covariance_message.find("not identifiable from these data: zeta, omega"), std::string::npos)
       << r.covariance_message;
   const auto j = r.to_json();
   EXPECT_TRUE(j["parameters"]["zeta"]["stderr"].is_null());
@@ -127,7 +130,7 @@ TEST(Fit, FixedParameterStaysAtItsValue) {
   ASSERT_TRUE(r.converged());
   EXPECT_EQ(r.parameters[4].parameter.value, 0.0);
   EXPECT_FALSE(r.parameters[4].stderr_value.has_value());
-  EXPECT_EQ(r.free_names, (std::vector<std::string>{"y0", "zeta", "omega", "phi"}));
+  EXPECT_EQ(r.free_names, (std::vector<std::string>{"x0", "zeta", "omega", "v0"}));
   EXPECT_EQ(r.metrics.k, 4u);
 }
 
@@ -168,7 +171,7 @@ TEST(Fit, DerivedUncertaintyFollowsTheDeltaMethod) {
   const double z = r.parameters[1].parameter.value, w = r.parameters[2].parameter.value;
   const double s = std::sqrt(1 - z * z);
   const double dz = 2 * M_PI * z / (w * s * s * s), dw = -2 * M_PI / (w * w * s);
-  const auto& C = r.covariance;  // free order y0, zeta, omega, phi, offset
+  const auto& C = r.covariance;  // free order x0, zeta, omega, v0, offset
   const double var = dz * dz * C(1, 1) + dw * dw * C(2, 2) + 2 * dz * dw * C(1, 2);
   const DerivedEstimate* T = nullptr;
   for (const auto& d : r.derived) if (d.name == "T_d") T = &d;

@@ -21,7 +21,8 @@ using testing_support::model;
 // has local minima at other frequencies; 5 µm noise, sigma known. Noise seed 12: a realisation whose
 // least-squares estimates all lie within 1σ of the truth (checked with the local fit from the
 // data-driven guess), so "the 95% intervals cover the truth" tests the search, not the luck of the draw.
-const std::vector<double> kTruth = {1.0e-3, 0.02, 54.0, 0.0, 0.0};  // y0, zeta, omega, phi, offset
+// x0, zeta, omega, v0, offset: the damped cosine of amplitude 1 mm and phase 0 (v0 = −ζω x0).
+const std::vector<double> kTruth = {1.0e-3, 0.02, 54.0, -0.02 * 54.0 * 1.0e-3, 0.0};
 
 Dataset ring_down(double sigma = 5e-6, std::uint64_t seed = 12) {
   return testing_support::example_dataset(model("decay"), sigma, seed, true, kTruth);
@@ -31,7 +32,8 @@ Dataset ring_down(double sigma = 5e-6, std::uint64_t seed = 12) {
 // instead of the guess (≈ 54).
 ParameterTable poor_start(Dataset& ds, double omega_min = 1.0) {
   ParameterTable t = make_parameter_table(model("decay"), ds);
-  const double bounds[5][2] = {{0.0, 0.01}, {0.0, 0.9}, {omega_min, 200.0}, {-4.0, 4.0}, {-1e-3, 1e-3}};
+  // x0 within ±10 mm, v0 within ±0.5 m/s (10 mm at 50 rad/s).
+  const double bounds[5][2] = {{-0.01, 0.01}, {0.0, 0.9}, {omega_min, 200.0}, {-0.5, 0.5}, {-1e-3, 1e-3}};
   for (std::size_t k = 0; k < 5; ++k) {
     t[k].lower = bounds[k][0];
     t[k].upper = bounds[k][1];
@@ -160,11 +162,11 @@ TEST(Global, BasinCatalogueOfAMultimodalFit) {
   // The lowest basin is the truth, and it is `best`.
   EXPECT_NEAR(g.basins[0].parameters[2], kTruth[2], 0.5);
   EXPECT_EQ(g.basins[0].parameters, g.best.values());
-  // At least one other basin is a genuine oscillation at another frequency (not the y0 = 0 valley).
+  // At least one other basin is a genuine oscillation at another frequency (not the zero-amplitude valley).
   bool other_frequency = false;
   for (std::size_t i = 1; i < g.basins.size(); ++i) {
     const auto& p = g.basins[i].parameters;
-    if (p[0] > 1e-4 && std::abs(p[2] - kTruth[2]) > 3.0) other_frequency = true;
+    if (std::hypot(p[0], p[3] / p[2]) > 1e-4 && std::abs(p[2] - kTruth[2]) > 3.0) other_frequency = true;
   }
   EXPECT_TRUE(other_frequency);
 
@@ -197,16 +199,16 @@ TEST(Global, EveryFreeParameterNeedsFiniteBounds) {
     }
     return std::string("no error");
   };
-  // The model's own bounds: y0 in [0, ∞) is the first free parameter without a finite upper bound.
+  // The model's own bounds: x0 in (−∞, ∞) is the first free parameter without finite bounds.
   ParameterTable t = make_parameter_table(m, ds);
   EXPECT_EQ(message(t),
-            "parameters.y0: the global stage needs finite bounds: give parameters.y0.min and .max in the card "
-            "(now [0, inf])");
+            "parameters.x0: the global stage needs finite bounds: give parameters.x0.min and .max in the card "
+            "(now [-inf, inf])");
   t = poor_start(ds);
   t[3].lower = -models::kInf;
   t[3].upper = models::kInf;
   EXPECT_EQ(message(t),
-            "parameters.phi: the global stage needs finite bounds: give parameters.phi.min and .max in the card "
+            "parameters.v0: the global stage needs finite bounds: give parameters.v0.min and .max in the card "
             "(now [-inf, inf])");
   t[3].fixed = true;  // a fixed parameter needs no bounds
   t[4].lower = -models::kInf;
@@ -318,17 +320,17 @@ TEST(Global, OneParameterModelAndFixedParameters) {
   Dataset unweighted = testing_support::example_dataset(drag, 1e-4, 3, false);
   const GlobalResult u = fit_global(drag, unweighted, t, quiet("crs2", 300));
   EXPECT_DOUBLE_EQ(u.basins[0].cost, 0.5 * u.best.metrics.ssr);
-  // decay with offset and phi fixed: only the free parameters are searched and polished.
+  // decay with offset and v0 fixed (at their truth): only the free parameters are searched and polished.
   const auto& decay = model("decay");
   Dataset rd = ring_down();
   ParameterTable p = poor_start(rd);
   p[3].fixed = p[4].fixed = true;
-  p[3].initial = p[3].value = 0.0;
+  p[3].initial = p[3].value = kTruth[3];
   p[4].initial = p[4].value = 0.0;
   p[3].lower = -models::kInf;  // fixed: its bounds do not matter
   const GlobalResult g = fit_global(decay, rd, p, quiet());
   ASSERT_TRUE(g.best.converged());
-  EXPECT_EQ(g.best.parameters[3].parameter.value, 0.0);
+  EXPECT_EQ(g.best.parameters[3].parameter.value, kTruth[3]);
   EXPECT_EQ(g.best.parameters[4].parameter.value, 0.0);
   EXPECT_EQ(g.best.parameters[3].parameter.initial_source, p[3].initial_source);
   EXPECT_NEAR(g.best.parameters[2].parameter.value, kTruth[2], 0.1);

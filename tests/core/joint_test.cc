@@ -34,28 +34,34 @@ using testing_support::write_bytes;
 constexpr double kNoise_m = 5e-6;
 constexpr double kPi = 3.14159265358979323846;
 
-// The `decay` model with the tap's amplitude y0 and phase phi per experiment: two taps of one beam
-// share its damping ratio, frequency and the sensor offset.
+// The `decay` model with the tap's initial displacement x0 and velocity v0 per experiment: two taps of
+// one beam share its damping ratio, frequency and the sensor offset.
 models::Model decay_with_per_tap_parameters() {
   models::Model m = testing_support::model("decay");
-  m.spec.parameters[0].per_experiment = true;  // y0
-  m.spec.parameters[3].per_experiment = true;  // phi
+  m.spec.parameters[0].per_experiment = true;  // x0
+  m.spec.parameters[3].per_experiment = true;  // v0
   return m;
 }
 
 struct Tap {
   std::string stem;
-  double y0_m, phi_rad;
+  double x0_m, v0_m_s;
   std::uint64_t seed;
 };
 const double kZeta = 0.14, kOmega_rad_s = 54.0, kOffset_m = 0.0;
-const Tap kTapA{"tap_a", 1.0e-3, 0.3, 11}, kTapB{"tap_b", 2.0e-3, 1.0, 12};
+// A tap ringing as y0 e^{−ζωt} cos(ω_d t + φ): x0 = y0 cos φ, v0 = −y0 (ζω cos φ + ω_d sin φ).
+Tap tap(const std::string& stem, double y0_m, double phi_rad, std::uint64_t seed) {
+  const double wd = kOmega_rad_s * std::sqrt(1 - kZeta * kZeta);
+  return {stem, y0_m * std::cos(phi_rad), -y0_m * (kZeta * kOmega_rad_s * std::cos(phi_rad) + wd * std::sin(phi_rad)),
+          seed};
+}
+const Tap kTapA = tap("tap_a", 1.0e-3, 0.3, 11), kTapB = tap("tap_b", 2.0e-3, 1.0, 12);
 
 // Writes <dir>/<stem>.csv and its card (a decay ring-down with noise kNoise_m, the card giving
 // that sigma unless `edit` changes it); returns the card path.
 std::string write_tap(const fs::path& dir, const Tap& tap, const std::function<void(json&)>& edit = {}) {
   SynthOptions o;
-  o.parameters = {{"y0", tap.y0_m}, {"zeta", kZeta}, {"omega", kOmega_rad_s}, {"phi", tap.phi_rad}, {"offset", kOffset_m}};
+  o.parameters = {{"x0", tap.x0_m}, {"zeta", kZeta}, {"omega", kOmega_rad_s}, {"v0", tap.v0_m_s}, {"offset", kOffset_m}};
   o.noise_sigma = kNoise_m;
   o.seed = tap.seed;
   o.output_unit = "m";
@@ -127,7 +133,7 @@ TEST_F(JointFit, NamesAndOrdersTheGlobalParameters) {
   const JointProblem p = two_taps();
   std::vector<std::string> names;
   for (const auto& row : p.table.rows()) names.push_back(row.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"zeta", "omega", "offset", "y0[tap_a]", "phi[tap_a]", "y0[tap_b]", "phi[tap_b]"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"zeta", "omega", "offset", "x0[tap_a]", "v0[tap_a]", "x0[tap_b]", "v0[tap_b]"}));
   EXPECT_EQ(p.model.spec.name, "joint(decay, decay)");
   ASSERT_EQ(p.model.spec.parameters.size(), names.size());
   for (std::size_t k = 0; k < names.size(); ++k) {
@@ -152,7 +158,7 @@ TEST_F(JointFit, RecoversTheTruthMorePreciselyAndAgreesWithSeparateFits) {
 
   const std::vector<std::pair<std::string, double>> truth = {
       {"zeta", kZeta}, {"omega", kOmega_rad_s}, {"offset", kOffset_m},
-      {"y0[tap_a]", kTapA.y0_m}, {"phi[tap_a]", kTapA.phi_rad}, {"y0[tap_b]", kTapB.y0_m}, {"phi[tap_b]", kTapB.phi_rad}};
+      {"x0[tap_a]", kTapA.x0_m}, {"v0[tap_a]", kTapA.v0_m_s}, {"x0[tap_b]", kTapB.x0_m}, {"v0[tap_b]", kTapB.v0_m_s}};
   for (const auto& [name, value] : truth) {
     const auto& e = estimate(joint, name);
     ASSERT_TRUE(e.stderr_value) << name;
@@ -173,13 +179,13 @@ TEST_F(JointFit, RecoversTheTruthMorePreciselyAndAgreesWithSeparateFits) {
   for (std::size_t x = 0; x < 2; ++x) {
     ParameterTable table = p.experiments[x].table;
     for (auto& row : table.rows()) {
-      if (row.name == "y0" || row.name == "phi") continue;
+      if (row.name == "x0" || row.name == "v0") continue;
       row.initial = row.value = estimate(joint, row.name).parameter.value;
       row.fixed = true;
     }
     const FitResult separate = fit(p.experiments[x].model, p.experiments[x].dataset, table);
     ASSERT_TRUE(separate.converged()) << separate.solver_message;
-    for (const char* name : {"y0", "phi"}) {
+    for (const char* name : {"x0", "v0"}) {
       const double j = estimate(joint, std::string(name) + "[" + p.labels[x] + "]").parameter.value;
       EXPECT_NEAR(estimate(separate, name).parameter.value, j, 1e-6 * std::abs(j)) << name << ", " << p.labels[x];
     }
@@ -199,7 +205,7 @@ TEST_F(JointFit, RecoversTheTruthMorePreciselyAndAgreesWithSeparateFits) {
   const json& prov = j.at("provenance");
   EXPECT_EQ(prov.at("joint").at("shared"), json({"zeta", "omega", "offset"}));
   EXPECT_EQ(prov.at("joint").at("per_experiment"),
-            json({{"y0", {"y0[tap_a]", "y0[tap_b]"}}, {"phi", {"phi[tap_a]", "phi[tap_b]"}}}));
+            json({{"x0", {"x0[tap_a]", "x0[tap_b]"}}, {"v0", {"v0[tap_a]", "v0[tap_b]"}}}));
   const json& experiments = prov.at("joint").at("experiments");
   ASSERT_EQ(experiments.size(), 2u);
   EXPECT_EQ(experiments[1].at("label"), "tap_b");
@@ -217,7 +223,7 @@ TEST_F(JointFit, SharedParametersTakeEachCardsOverrides) {
   std::vector<Experiment> xs;
   xs.push_back(load_with(m, write_tap(dir_, kTapA)));
   xs.push_back(load_with(m, write_tap(dir_, kTapB, [](json& c) {
-    c["parameters"] = {{"zeta", {{"initial", 0.15}, {"max", 0.5}}}, {"y0", {{"initial", 0.0025}}}};
+    c["parameters"] = {{"zeta", {{"initial", 0.15}, {"max", 0.5}}}, {"x0", {{"initial", 0.0025}}}};
   })));
   const JointProblem p = make_joint_problem(std::move(xs));
   const Parameter* zeta = p.table.find("zeta");
@@ -226,8 +232,8 @@ TEST_F(JointFit, SharedParametersTakeEachCardsOverrides) {
   EXPECT_EQ(zeta->initial_source, "card");
   EXPECT_EQ(zeta->upper, 0.5);
   EXPECT_EQ(p.table.find("omega")->initial, p.experiments[0].table.find("omega")->initial);  // the first's guess
-  EXPECT_EQ(p.table.find("y0[tap_b]")->initial, 0.0025);
-  EXPECT_EQ(p.table.find("y0[tap_a]")->initial_source, "data");
+  EXPECT_EQ(p.table.find("x0[tap_b]")->initial, 0.0025);
+  EXPECT_EQ(p.table.find("x0[tap_a]")->initial_source, "data");
 }
 
 // The case joint fits are for: a bare IPMC beam (`ipmc`) and two tails (`ipmc_fin`) with different
@@ -349,9 +355,9 @@ TEST_F(JointFit, RejectsConflictingOverridesOfASharedParameter) {
   // Per-experiment parameters may differ from card to card.
   const models::Model m = decay_with_per_tap_parameters();
   std::vector<Experiment> xs;
-  xs.push_back(load_with(m, write_tap(dir_, kTapA, [](json& card) { card["parameters"] = {{"y0", {{"max", 1}}}}; })));
-  xs.push_back(load_with(m, write_tap(dir_, kTapB, [](json& card) { card["parameters"] = {{"y0", {{"max", 2}}}}; })));
-  EXPECT_EQ(make_joint_problem(std::move(xs)).table.find("y0[tap_b]")->upper, 2.0);
+  xs.push_back(load_with(m, write_tap(dir_, kTapA, [](json& card) { card["parameters"] = {{"x0", {{"max", 1}}}}; })));
+  xs.push_back(load_with(m, write_tap(dir_, kTapB, [](json& card) { card["parameters"] = {{"x0", {{"max", 2}}}}; })));
+  EXPECT_EQ(make_joint_problem(std::move(xs)).table.find("x0[tap_b]")->upper, 2.0);
 }
 
 TEST_F(JointFit, RejectsAMixOfCardsWithAndWithoutSigma) {
@@ -384,7 +390,7 @@ TEST_F(JointFit, RejectsAParameterPerExperimentInOneModelAndSharedInAnother) {
   const std::string b = write_tap(dir_, kTapB);
   xs.push_back(load_with(decay_with_per_tap_parameters(), b));
   EXPECT_EQ(input_error([&] { make_joint_problem(std::move(xs)); }),
-            "card " + b + ": parameters.y0: y0 is per experiment in model decay but shared in model decay (card " +
+            "card " + b + ": parameters.x0: x0 is per experiment in model decay but shared in model decay (card " +
                 (dir_ / "tap_a.json").string() + "): a parameter matched by name must be one or the other in every model");
 }
 

@@ -42,20 +42,22 @@ TEST(Model, DragPredictionIsTheEquation) {
 }
 
 TEST(Model, DecayPredictionIsTheEquation) {
-  // y = y0 e^{−ζωt} cos(ω√(1−ζ²) t + φ) + offset.
+  // y = offset + e^{−ζωt} [x0 cos(ω_d t) + (v0 + ζω x0) sin(ω_d t)/ω_d], here the damped cosine
+  // y0 e^{−ζωt} cos(ω_d t + φ) + offset with y0 = 2, φ = 0.3: x0 = y0 cos φ, v0 = −y0 (ζω cos φ + ω_d sin φ).
   const Model m = make_model<Decay>();
   Observations d;
   d.variables["t"] = {0.0, 0.25, 0.1};
   d.variables["y"] = {99.0, -4.0, 0.0};  // observed values must not matter (up to a few of their ulps)
-  const std::vector<double> p = {2.0, 0.1, 10.0, 0.3, 0.5};
-  // t = 0: y0 cos φ + offset = 2 cos 0.3 + 0.5.
+  const double wd = 10.0 * std::sqrt(0.99);
+  const std::vector<double> p = {2.0 * std::cos(0.3), 0.1, 10.0, -2.0 * (1.0 * std::cos(0.3) + wd * std::sin(0.3)), 0.5};
+  // t = 0: x0 + offset = 2 cos 0.3 + 0.5.
   EXPECT_NEAR(m.predict(d, 0, p), 2.410672978251212, 1e-13);
   // t = 0.25: 2 · e^{−0.25} · cos(10·√0.99·0.25 + 0.3) + 0.5 = 2 · 0.77880078 · cos(2.78746859) + 0.5.
   EXPECT_NEAR(m.predict(d, 1, p), -0.9609533189842756, 1e-14);
   d.variables["y"][1] = 0.0;
   EXPECT_NEAR(m.predict(d, 1, p), -0.9609533189842756, 1e-15);
-  // The 000 example: y0 = 1 mm, ζ = 0.14, ω = 54 rad/s, φ = 0, no offset, at t = 0.1 s.
-  EXPECT_NEAR(m.predict(d, 2, {1e-3, 0.14, 54.0, 0.0, 0.0}), 2.783052288853645e-4, 1e-17);
+  // The 000 example: y0 = 1 mm, ζ = 0.14, ω = 54 rad/s, φ = 0 (x0 = 1 mm, v0 = −ζω x0), no offset, at t = 0.1 s.
+  EXPECT_NEAR(m.predict(d, 2, {1e-3, 0.14, 54.0, -0.14 * 54.0 * 1e-3, 0.0}), 2.783052288853645e-4, 1e-17);
 }
 
 TEST(Model, PredictionIsNaNWhenTheResidualCannotBeEvaluated) {
@@ -81,10 +83,12 @@ TEST(Model, ParameterIndexByName) {
   EXPECT_EQ(drag.parameter_index(""), -1);
 
   const Model decay = make_model<Decay>();
-  EXPECT_EQ(decay.parameter_index("y0"), 0);
+  EXPECT_EQ(decay.parameter_index("x0"), 0);
   EXPECT_EQ(decay.parameter_index("zeta"), 1);
   EXPECT_EQ(decay.parameter_index("omega"), 2);
-  EXPECT_EQ(decay.parameter_index("phi"), 3);
+  EXPECT_EQ(decay.parameter_index("v0"), 3);
+  EXPECT_EQ(decay.parameter_index("y0"), -1);   // derived (zeta < 1), not a parameter
+  EXPECT_EQ(decay.parameter_index("phi"), -1);
   EXPECT_EQ(decay.parameter_index("offset"), 4);
   EXPECT_EQ(decay.parameter_index("omega_d"), -1);
   EXPECT_EQ(decay.parameter_index("C_D"), -1);

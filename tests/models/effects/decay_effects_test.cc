@@ -1,4 +1,4 @@
-// Effects of model `decay`: quadratic damping, Coulomb friction, second mode. Each is checked against
+// Effects of model `decay`: quadratic damping, Coulomb friction, second mode, amplitude-dependent stiffness. Each is checked against
 // a numerical integration (RK4, small step) of its equation of motion; the generic checks
 // (nesting, Jacobian, recovery) are in tests/models/conformance_test.cc.
 #include <algorithm>
@@ -15,6 +15,7 @@
 #include "fitbench/core/dataset.h"
 #include "fitbench/core/fit.h"
 #include "fitbench/models/decay.h"
+#include "fitbench/models/effects/decay_amplitude_stiffness.h"
 #include "fitbench/models/effects/decay_coulomb_friction.h"
 #include "fitbench/models/effects/decay_quadratic_damping.h"
 #include "fitbench/models/effects/decay_second_mode.h"
@@ -25,7 +26,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The extended model's prediction at time t (base: y0, zeta, omega, phi, offset).
+// The extended model's prediction at time t (base: x0, zeta, omega, v0, offset).
 template <typename E>
 double predict(double t, const std::vector<double>& base, const std::vector<double>& effect) {
   const Decay row{t, 0.0};
@@ -50,7 +51,14 @@ std::vector<double> predict_with_gradient(double t, const std::vector<double>& b
   return out;
 }
 
-const std::vector<double> kExample = {1e-3, 0.14, 54.0, 0.0, 0.0};  // the decay example
+// The base parameters (x0, ζ, ω, v0, offset) of the damped cosine y0 e^{−ζωt} cos(ω_d t + φ) + offset:
+// x0 = y0 cos φ, v0 = −y0 (ζω cos φ + ω_d sin φ) (the conversion from the former (y0, φ) parameters).
+std::vector<double> from_phase(double y0, double zeta, double omega, double phi, double offset) {
+  const double wd = omega * std::sqrt(1 - zeta * zeta);
+  return {y0 * std::cos(phi), zeta, omega, -y0 * (zeta * omega * std::cos(phi) + wd * std::sin(phi)), offset};
+}
+
+const std::vector<double> kExample = from_phase(1e-3, 0.14, 54.0, 0.0, 0.0);  // the decay example
 
 // ---------------------------------------------------------------------------------------------
 // Quadratic damping: the effect integrates x'' + 2ζω x' + κ|x'|x' + ω² x = 0 (x = y − offset) by RK4
@@ -79,10 +87,8 @@ std::vector<double> integrate_quadratic(double zeta, double omega, double kappa,
 
 // The base model's position and velocity at t = 0 (the effect's initial state), without offset.
 void base_state(const std::vector<double>& base, double* x, double* v) {
-  const double y0 = base[0], zeta = base[1], omega = base[2], phi = base[3];
-  const double wd = omega * std::sqrt(1 - zeta * zeta);
-  *x = y0 * std::cos(phi);
-  *v = -y0 * (zeta * omega * std::cos(phi) + wd * std::sin(phi));
+  *x = base[0];
+  *v = base[3];
 }
 
 std::vector<Decay> rows_at(const std::vector<double>& times) {
@@ -108,11 +114,8 @@ std::vector<double> qd_predict(const std::vector<double>& times, const std::vect
   return r;  // observations are 0: residual = prediction
 }
 
-// The decay parameters of a release from rest at x(0) = X, x'(0) = 0: φ = −ψ, y0 = X / cos ψ.
-std::vector<double> quadratic_release(double X, double zeta, double omega) {
-  const double psi = std::asin(zeta);
-  return {X / std::cos(psi), zeta, omega, -psi, 0.0};
-}
+// The decay parameters of a release from rest at x(0) = X, x'(0) = 0: x0 = X, v0 = 0.
+std::vector<double> quadratic_release(double X, double zeta, double omega) { return {X, zeta, omega, 0.0, 0.0}; }
 
 constexpr double kQdKappa = 150.0;  // the decay_101 strength
 
@@ -120,7 +123,7 @@ TEST(DecayEffectQuadraticDamping, MatchesATinyStepRk4ForSeveralPhases) {
   const auto times = grid(0.0, 1e-3, 601);
   double worst = 0.0, effect = 0.0;
   for (double phi : {-std::asin(0.14), 0.0, 1.0, 2.5, -2.0}) {
-    const std::vector<double> base = {1e-3, 0.14, 54.0, phi, 2e-4};
+    const std::vector<double> base = from_phase(1e-3, 0.14, 54.0, phi, 2e-4);
     double x = 0, v = 0;
     base_state(base, &x, &v);
     const auto ode = integrate_quadratic(0.14, 54.0, kQdKappa, x, v, 1e-3, times.size(), 1e-6);
@@ -131,7 +134,7 @@ TEST(DecayEffectQuadraticDamping, MatchesATinyStepRk4ForSeveralPhases) {
       err = std::max(err, std::abs(model[i] - base[4] - ode[i]));
       effect = std::max(effect, std::abs(model[i] - linear[i]));
     }
-    EXPECT_LT(err, 1e-6 * base[0]) << "phi " << phi;
+    EXPECT_LT(err, 1e-6 * 1e-3) << "phi " << phi;  // 1e-6 of the amplitude
     worst = std::max(worst, err);
   }
   std::printf("quadratic damping, kappa = %g /m: max |model - ODE (h = 1e-6 s)| = %.2e m = %.2e y0 = %.2e of the "
@@ -143,7 +146,7 @@ TEST(DecayEffectQuadraticDamping, MatchesATinyStepRk4ForSeveralPhases) {
 
 TEST(DecayEffectQuadraticDamping, IntegratesBackwardsForNegativeTimes) {
   // Backwards in time the drag feeds the oscillation: 0.1 s back, the amplitude is about 2.5 y0.
-  const std::vector<double> base = {1e-3, 0.14, 54.0, 0.4, 0.0};
+  const std::vector<double> base = from_phase(1e-3, 0.14, 54.0, 0.4, 0.0);
   double x = 0, v = 0;
   base_state(base, &x, &v);
   const auto times = grid(0.0, -1e-3, 101);
@@ -159,18 +162,18 @@ TEST(DecayEffectQuadraticDamping, IntegratesBackwardsForNegativeTimes) {
   std::printf("quadratic damping, 0.1 s backwards: max |model - ODE| = %.2e of the largest |x| (%.2e m), %.2e of the "
               "effect\n",
               err / amplitude, amplitude, err / effect);
-  EXPECT_GT(amplitude, 2 * base[0]);
+  EXPECT_GT(amplitude, 2 * 1e-3);  // twice the amplitude at t = 0
   EXPECT_LT(err, 1e-6 * amplitude);
   EXPECT_LT(err, 1e-4 * effect);
-  EXPECT_EQ(model[0], base[0] * std::cos(base[3]));
+  EXPECT_EQ(model[0], base[0]);  // x0
 }
 
 TEST(DecayEffectQuadraticDamping, DifferenceTermAgainstAHundredTimesSmallerStep) {
   const auto times = grid(0.0, 1e-3, 601);
   const auto rows = rows_at(times);
   for (double phi : {-std::asin(0.14), 1.0, 2.5}) {
-    const std::vector<double> base = {1e-3, 0.14, 54.0, phi, 0.0};
-    const double h = DecayQuadraticDamping::step(base[0], base[2], kQdKappa);
+    const std::vector<double> base = from_phase(1e-3, 0.14, 54.0, phi, 0.0);
+    const double h = DecayQuadraticDamping::step(std::hypot(base[0], base[3] / base[2]), base[1], base[2], kQdKappa);
     EXPECT_EQ(h, std::ldexp(1.0, -10));  // ≤ T/64 = 1.82 ms
     const double period_64 = 2 * kPi / 54.0 / 64;
     std::vector<double> lin(times.size());
@@ -187,9 +190,9 @@ TEST(DecayEffectQuadraticDamping, DifferenceTermAgainstAHundredTimesSmallerStep)
     std::printf("quadratic damping, phi %.2f: difference term vs h/100: %.2e m (h = 2^-10 s), %.2e m (h = T/64); "
                 "effect %.2e m\n",
                 phi, err, err_64, effect);
-    EXPECT_LT(err, 1e-6 * base[0]);
+    EXPECT_LT(err, 1e-6 * 1e-3);  // of the amplitude
     EXPECT_LT(err, 1e-4 * effect);
-    EXPECT_LT(err_64, 1e-5 * base[0]);
+    EXPECT_LT(err_64, 1e-5 * 1e-3);
     EXPECT_LT(err_64, 1e-3 * effect);
   }
 }
@@ -200,8 +203,10 @@ TEST(DecayEffectQuadraticDamping, NestsTheBaseModelExactlyAtZeroKappa) {
   std::vector<Decay> rows;
   for (std::size_t i = 0; i < times.size(); ++i) rows.push_back(Decay{times[i], 1e-4 * static_cast<double>(i)});
   using J = ceres::Jet<double, 6>;
-  for (const std::vector<double>& base : {kExample, std::vector<double>{2e-3, 0.05, 80.0, -2.2, 3e-4},
-                                          std::vector<double>{5e-4, 0.6, 20.0, 1.3, -1e-4}}) {
+  for (const std::vector<double>& base : {kExample, from_phase(2e-3, 0.05, 80.0, -2.2, 3e-4),
+                                          from_phase(5e-4, 0.6, 20.0, 1.3, -1e-4),
+                                          std::vector<double>{1e-3, 1.0, 54.0, 0.02, 0.0},  // critically damped
+                                          std::vector<double>{-1e-3, 2.5, 54.0, 0.01, 1e-4}}) {  // overdamped
     std::vector<double> r(rows.size());
     const double kappa = 0.0;
     ASSERT_TRUE(DecayQuadraticDamping::residuals(rows, base.data(), &kappa, r.data()));
@@ -226,7 +231,7 @@ TEST(DecayEffectQuadraticDamping, NestsTheBaseModelExactlyAtZeroKappa) {
 }
 
 TEST(DecayEffectQuadraticDamping, RowOrderAndRowCountDoNotChangeAnyRow) {
-  const std::vector<double> base = {1.1e-3, 0.12, 57.0, -0.7, 1e-4};
+  const std::vector<double> base = from_phase(1.1e-3, 0.12, 57.0, -0.7, 1e-4);
   std::vector<double> times = grid(-0.01, 1e-3, 200);
   times.push_back(0.1234567);
   times.push_back(0.05);  // a duplicate
@@ -256,7 +261,7 @@ TEST(DecayEffectQuadraticDamping, RowOrderAndRowCountDoNotChangeAnyRow) {
 }
 
 // Noise-free data from the ODE of a release from rest (what decay_101 simulates, without noise):
-// the fit recovers κ and the base truth φ = −ψ, y0 = X / cos ψ.
+// the fit recovers κ and the base truth x0 = X, v0 = 0.
 TEST(DecayEffectQuadraticDamping, FitToAReleaseFromRestRecoversTheTruth) {
   const Model& base = *Registry::instance().find("decay");
   const Model m = compose(base, {Registry::instance().find_effect("decay", "quadratic_damping")});
@@ -273,7 +278,8 @@ TEST(DecayEffectQuadraticDamping, FitToAReleaseFromRestRecoversTheTruth) {
   std::vector<double> truth = quadratic_release(X, zeta, omega);
   truth[4] = offset;
   truth.push_back(kQdKappa);
-  const std::vector<double> start = {truth[0] * 1.03, 0.15, 54.5, truth[3] + 0.05, 0.0, 100.0};
+  // 3 % off in x0 and the velocity of a 0.05 rad phase error.
+  const std::vector<double> start = {truth[0] * 1.03, 0.15, 54.5, truth[3] + 0.05 * omega * X, 0.0, 100.0};
   core::ParameterTable table;
   for (std::size_t k = 0; k < truth.size(); ++k) {
     core::Parameter p;
@@ -289,7 +295,8 @@ TEST(DecayEffectQuadraticDamping, FitToAReleaseFromRestRecoversTheTruth) {
   std::printf("quadratic damping fitted to release-from-rest ODE data: rmse %.2e y0; relative errors", result.metrics.rmse / X);
   for (std::size_t k = 0; k < truth.size(); ++k) {
     const double value = result.parameters[k].parameter.value;
-    const double scale = k == 4 ? X : std::abs(truth[k]);  // the offset relative to the amplitude
+    // The offset relative to the amplitude, v0 (0 at the truth) relative to X ω.
+    const double scale = k == 4 ? X : k == 3 ? X * omega : std::abs(truth[k]);
     std::printf(" %s %.1e", m.spec.parameters[k].name.c_str(), (value - truth[k]) / scale);
     EXPECT_NEAR(value, truth[k], 1e-5 * scale) << m.spec.parameters[k].name;
   }
@@ -299,7 +306,7 @@ TEST(DecayEffectQuadraticDamping, FitToAReleaseFromRestRecoversTheTruth) {
 
 // The value does not depend on whether derivatives are asked for (Jets and doubles agree exactly).
 TEST(DecayEffectQuadraticDamping, JetAndDoubleEvaluationsAgree) {
-  const std::vector<double> base = {1e-3, 0.14, 54.0, -0.14, 0.0};
+  const std::vector<double> base = from_phase(1e-3, 0.14, 54.0, -0.14, 0.0);
   const auto rows = rows_at(grid(0.0, 1e-3, 600));
   std::vector<DiffJet> b(5), r(rows.size());
   for (int k = 0; k < 5; ++k) b[k] = DiffJet(base[k], k);
@@ -311,11 +318,13 @@ TEST(DecayEffectQuadraticDamping, JetAndDoubleEvaluationsAgree) {
 }
 
 TEST(DecayEffectQuadraticDamping, StepDependsOnlyOnTheParameters) {
-  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 54.0, 150.0), std::ldexp(1.0, -10));
-  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 54.0, 0.0), std::ldexp(1.0, -10));
-  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 40.0, 0.0), std::ldexp(1.0, -9));  // T/64 = 2.45 ms
-  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 54.0, 4000.0), std::ldexp(1.0, -12));  // κ y0 = 4
-  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 0.0, 0.0), 0.0);
+  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 0.14, 54.0, 150.0), std::ldexp(1.0, -10));
+  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 0.14, 54.0, 0.0), std::ldexp(1.0, -10));
+  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 0.14, 40.0, 0.0), std::ldexp(1.0, -9));  // T/64 = 2.45 ms
+  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 0.14, 54.0, 4000.0), std::ldexp(1.0, -12));  // κ A = 4
+  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 0.14, 0.0, 0.0), 0.0);
+  // Overdamped: the fast real rate ≈ 2ζω is resolved (ζ = 8: h = T/1024 = 2^-14 s at ω = 54 rad/s).
+  EXPECT_EQ(DecayQuadraticDamping::step(1e-3, 8.0, 54.0, 0.0), std::ldexp(1.0, -14));
   double r = 0.0;
   const double kappa = 1.0;
   EXPECT_FALSE(DecayQuadraticDamping::residuals(rows_at({0.1}), std::vector<double>{1e-3, 0.1, 0.0, 0.0, 0.0}.data(),
@@ -344,14 +353,15 @@ struct CoulombRun {
 
 // x'' + 2ζω x' + ω² x = −ω² Δ s, s = sign(x') held fixed between velocity zeros; starting at rest at
 // x(t_start) = X0. Velocity zeros are located by bisection on the RK4 sub-step; at each one the mass
-// sticks for good if |x| ≤ Δ, otherwise it turns back. `times` ascending, all ≥ t_start.
+// sticks for good if |x| ≤ Δ, otherwise it turns back. `times` ascending, all ≥ t_start. With
+// v_start ≠ 0 it starts moving at that velocity instead.
 CoulombRun integrate_coulomb(double zeta, double omega, double delta, double t_start, double x0,
-                             const std::vector<double>& times, double h = 2e-5) {
+                             const std::vector<double>& times, double h = 2e-5, double v_start = 0.0) {
   CoulombRun run;
-  double t = t_start, x = x0, v = 0.0;
-  bool stuck = std::abs(x0) <= delta;
+  double t = t_start, x = x0, v = v_start;
+  bool stuck = v_start == 0.0 && std::abs(x0) <= delta;
   if (stuck) run.stick_time = t_start;
-  double s = x0 > 0 ? -1.0 : 1.0;
+  double s = v_start != 0.0 ? (v_start > 0 ? 1.0 : -1.0) : (x0 > 0 ? -1.0 : 1.0);
   const auto accel = [&](double x_, double v_) { return -2 * zeta * omega * v_ - omega * omega * (x_ + s * delta); };
   const auto step = [&](double x_, double v_, double dt, double& xo, double& vo) {
     const double k1x = v_, k1v = accel(x_, v_);
@@ -398,20 +408,17 @@ CoulombRun integrate_coulomb(double zeta, double omega, double delta, double t_s
   return run;
 }
 
-// The decay parameters of a ring-down released from rest at x(0) = X0: φ = −ψ, y0 = (X0 − Δ)/cos ψ.
+// The decay parameters of a ring-down released from rest at x(0) = X0 > Δ: x0 = X0 − Δ, v0 = 0 (the
+// friction shifts the equilibrium of the first swing to +Δ).
 std::vector<double> released_from_rest(double x0, double zeta, double omega, double delta, double offset) {
-  const double sigma = zeta * omega, wd = omega * std::sqrt(1 - zeta * zeta), psi = std::atan2(sigma, wd);
-  return {(x0 - delta) / std::cos(psi), zeta, omega, -psi, offset};
+  return {x0 - delta, zeta, omega, 0.0, offset};
 }
 
-TEST(DecayEffectCoulombFriction, ReleaseFromRestGivesPhiMinusPsi) {
-  // Segment 0 is y = offset + c0 + y0 e^{−σt} cos(ω_d t + φ). Its velocity
-  // −y0 ω e^{−σt} sin(ω_d t + φ + ψ) vanishes at t = 0 iff φ = −ψ (mod π); the first velocity zero
-  // after 0 is then t_1 = π/ω_d, where cos(π − ψ) < 0, so D1 < 0 and c0 = +Δ; x(0) = Δ + y0 cos ψ = X0.
+TEST(DecayEffectCoulombFriction, ReleaseFromRestIsX0MinusDeltaAtRest) {
+  // Segment 0 is y = offset + c0 + f(t) − offset; with v0 = 0 the first velocity zero after 0 is
+  // t_1 = π/ω_d, where the base excursion is negative, so D1 < 0, c0 = +Δ and x(0) = Δ + x0 = X0.
   const double X0 = 1e-3, zeta = 0.14, omega = 54.0, delta = 2e-5, offset = 3e-4;
   const auto p = released_from_rest(X0, zeta, omega, delta, offset);
-  const double psi = -p[3];
-  EXPECT_NEAR(psi, std::asin(zeta), 1e-15);  // sin ψ = σ/ω = ζ
   EXPECT_NEAR(predict<DecayCoulombFriction>(0.0, p, {delta}) - offset, X0, 1e-17);
   const double h = 1e-6;
   const double velocity =
@@ -477,7 +484,7 @@ TEST(DecayEffectCoulombFriction, FirstVelocityZeroIsTheFirstAfterTimeZero) {
   const double zeta = 0.14, omega = 54.0, delta = 2e-5;
   const double sigma = zeta * omega, wd = omega * std::sqrt(1 - zeta * zeta), psi = std::atan2(sigma, wd);
   for (double phi : {0.0, -psi, -psi + 1e-9, -psi - 1e-9, 2.0, -2.9, 3.1, -135.0 - psi, 17.3}) {
-    const std::vector<double> p = {1e-3, zeta, omega, phi, 0.0};
+    const std::vector<double> p = from_phase(1e-3, zeta, omega, phi, 0.0);
     const double m0 = std::floor((phi + psi) / kPi) + 1;
     const double t1 = (m0 * kPi - phi - psi) / wd;
     ASSERT_GT(t1, 0.0) << phi;
@@ -509,9 +516,7 @@ TEST(DecayEffectCoulombFriction, RecordStartingAt2p5sFromRest) {
   int segment = 0;
   for (double m : {0.0, 1.0}) {  // the parity of m sets sign(B_J); take the one giving sign +1
     double phi = m * kPi - psi - t_start * wd;
-    std::vector<double> q = {1.0, zeta, omega, phi, 0.0};
-    Decay::canonicalize(q);
-    phi = q[3];
+    phi = std::remainder(phi, 2 * kPi);  // into [−π, π]
     const double m0 = std::floor((phi + psi) / kPi) + 1;
     const double t1 = (m0 * kPi - phi - psi) / wd;
     const double J = 1 + std::round((t_start - t1) / half);
@@ -522,7 +527,7 @@ TEST(DecayEffectCoulombFriction, RecordStartingAt2p5sFromRest) {
     const double betaJ = X0 - delta;
     const double beta1 = (betaJ + K) * std::pow(r, -(J - 1)) - K;
     const double y0 = (beta1 + 2 * delta) * std::exp(sigma * t1) / std::cos(psi);
-    p = {y0, zeta, omega, phi, 0.0};
+    p = from_phase(y0, zeta, omega, phi, 0.0);
     segment = static_cast<int>(J);
   }
   ASSERT_EQ(p.size(), 5u);
@@ -564,10 +569,11 @@ TEST(DecayEffectCoulombFriction, OneSidedDerivativeInDeltaAtZero) {
 
 TEST(DecayEffectCoulombFriction, ValueAndJacobianAreContinuousAcrossSegmentBoundaries) {
   // Both sides of T_j have x' = 0, so y and its parameter derivatives match there.
-  const std::vector<double> p = {1e-3, 0.14, 54.0, 0.3, 1e-4};
+  const double phi = 0.3;
+  const std::vector<double> p = from_phase(1e-3, 0.14, 54.0, phi, 1e-4);
   const double delta = 2e-5;
   const double sigma = p[1] * p[2], wd = p[2] * std::sqrt(1 - p[1] * p[1]), psi = std::atan2(sigma, wd);
-  const double t1 = (kPi - p[3] - psi) / wd;
+  const double t1 = (kPi - phi - psi) / wd;
   for (int j = 1; j <= 4; ++j) {
     const double T = t1 + (j - 1) * kPi / wd;
     const auto before = predict_with_gradient<DecayCoulombFriction>(T - 1e-10, p, {delta});
@@ -589,6 +595,269 @@ TEST(DecayEffectCoulombFriction, StuckMassStaysPut) {
   const auto g = predict_with_gradient<DecayCoulombFriction>(5.0, p, {delta});
   for (double d : g) EXPECT_TRUE(std::isfinite(d));
   EXPECT_EQ(g[5], 1.0);  // ∂y/∂offset
+}
+
+TEST(DecayEffectCoulombFriction, CriticallyAndOverdampedAgreeWithTheOde) {
+  // Released from rest (no velocity zero after 0: the mass creeps towards +Δ for good) and thrown
+  // through zero (one velocity zero after the overshoot, then one segment for ever), at ζ = 1 and 1.5.
+  const double X0 = 1e-3, omega = 54.0, delta = 2e-5;
+  std::vector<double> times;
+  for (int i = 0; i <= 600; ++i) times.push_back(i * 1e-3);
+  for (double zeta : {1.0, 1.5}) {
+    for (double v_start : {0.0, -0.2}) {
+      const std::vector<double> p = {X0 - delta, zeta, omega, v_start, 0.0};  // first motion downwards: c0 = +Δ
+      const CoulombRun run = integrate_coulomb(zeta, omega, delta, 0.0, X0, times, 2e-6, v_start);
+      double worst = 0.0;
+      for (std::size_t i = 0; i < times.size(); ++i) {
+        worst = std::max(worst, std::abs(predict<DecayCoulombFriction>(times[i], p, {delta}) - run.x[i]));
+      }
+      std::printf("coulomb, zeta %.1f, v0 %.1f m/s: max |model - ODE| = %.3e X0, %d velocity zeros\n", zeta, v_start,
+                  worst / X0, run.velocity_zeros);
+      EXPECT_EQ(run.velocity_zeros, v_start == 0.0 ? 0 : 1) << zeta;
+      EXPECT_LT(worst, 1e-6 * X0) << "zeta " << zeta << ", v0 " << v_start;
+    }
+  }
+}
+
+TEST(DecayEffectCoulombFriction, JacobianIsFiniteAndRightThroughCriticalDamping) {
+  // The thrown case (a velocity zero at t_1 > 0): t_1 is an entire function of λ near ζ = 1.
+  const double delta = 2e-5;
+  for (double zeta : {0.999, 1.0, 1.001}) {
+    const std::vector<double> p = {9.8e-4, zeta, 54.0, -0.2, 1e-4};
+    for (double t : {0.005, 0.02, 0.05, 0.2}) {
+      const auto g = predict_with_gradient<DecayCoulombFriction>(t, p, {delta});
+      for (int k = 0; k < 6; ++k) {
+        ASSERT_TRUE(std::isfinite(g[1 + k])) << zeta << " " << t << " " << k;
+        std::vector<double> up = p, down = p;
+        double du = delta, dd = delta;
+        const double h = 1e-6 * (k == 1 ? 1.0 : k == 5 ? delta : std::max(std::abs(k < 5 ? p[k] : delta), 1e-3));
+        if (k < 5) {
+          up[k] += h;
+          down[k] -= h;
+        } else {
+          du += h;
+          dd -= h;
+        }
+        const double fd =
+            (predict<DecayCoulombFriction>(t, up, {du}) - predict<DecayCoulombFriction>(t, down, {dd})) / (2 * h);
+        EXPECT_NEAR(g[1 + k], fd, 1e-5 * (std::abs(fd) + 1e-6)) << "zeta " << zeta << ", t " << t << ", d/dp" << k;
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Amplitude-dependent stiffness: x'' + 2ζω x' + ω² (x + e1|x|x + e3 x³) = 0.
+
+std::vector<double> integrate_stiffness(double zeta, double omega, double e1, double e3, double x, double v, double dt,
+                                        std::size_t n, double h) {
+  const auto accel = [&](double x_, double v_) {
+    return -2 * zeta * omega * v_ - omega * omega * (x_ + e1 * std::abs(x_) * x_ + e3 * x_ * x_ * x_);
+  };
+  const int steps = static_cast<int>(std::lround(dt / h));
+  std::vector<double> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    out.push_back(x);
+    for (int s = 0; s < steps; ++s) {
+      const double k1x = v, k1v = accel(x, v);
+      const double k2x = v + 0.5 * h * k1v, k2v = accel(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+      const double k3x = v + 0.5 * h * k2v, k3v = accel(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+      const double k4x = v + h * k3v, k4v = accel(x + h * k3x, v + h * k3v);
+      x += h / 6 * (k1x + 2 * k2x + 2 * k3x + k4x);
+      v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    }
+  }
+  return out;
+}
+
+std::vector<double> as_predict(const std::vector<double>& times, const std::vector<double>& base,
+                               const std::vector<double>& e, bool* ok = nullptr) {
+  std::vector<double> r(times.size());
+  const bool good = DecayAmplitudeStiffness::residuals(rows_at(times), base.data(), e.data(), r.data());
+  if (ok != nullptr) {
+    *ok = good;
+  } else {
+    EXPECT_TRUE(good);
+  }
+  return r;
+}
+
+const std::vector<double> kStiffExample = {-30.0, 1e5};
+
+TEST(DecayEffectAmplitudeStiffness, MatchesATinyStepRk4) {
+  const auto times = grid(0.0, 1e-3, 601);
+  for (const auto& e : {kStiffExample, std::vector<double>{-300.0, 0.0}, std::vector<double>{0.0, -2e5}}) {
+    for (double phi : {-std::asin(0.14), 1.0, -2.0}) {
+      const std::vector<double> base = from_phase(1e-3, 0.14, 54.0, phi, 2e-4);
+      const auto ode = integrate_stiffness(0.14, 54.0, e[0], e[1], base[0], base[3], 1e-3, times.size(), 1e-6);
+      const auto model = as_predict(times, base, e);
+      const auto linear = as_predict(times, base, {0.0, 0.0});
+      double err = 0.0, effect = 0.0;
+      for (std::size_t i = 0; i < times.size(); ++i) {
+        err = std::max(err, std::abs(model[i] - base[4] - ode[i]));
+        effect = std::max(effect, std::abs(model[i] - linear[i]));
+      }
+      std::printf("amplitude stiffness e1 %g, e3 %g, phi %.2f: max |model - ODE| = %.2e m, effect %.2e m\n", e[0], e[1],
+                  phi, err, effect);
+      EXPECT_GT(effect, 2e-5);
+      EXPECT_LT(err, 1e-6 * 1e-3);
+      EXPECT_LT(err, 1e-4 * effect);
+    }
+  }
+}
+
+TEST(DecayEffectAmplitudeStiffness, NestsTheBaseModelExactlyAtTheNull) {
+  const std::vector<double> times = {0.31, 0.0, -0.02, 0.0047, 0.6, 0.17, -0.0031, 0.31, 1e-9, 0.4999};
+  std::vector<Decay> rows;
+  for (std::size_t i = 0; i < times.size(); ++i) rows.push_back(Decay{times[i], 1e-4 * static_cast<double>(i)});
+  using J = ceres::Jet<double, 7>;
+  for (const std::vector<double>& base : {kExample, from_phase(2e-3, 0.05, 80.0, -2.2, 3e-4),
+                                          std::vector<double>{1e-3, 1.0, 54.0, 0.02, 0.0},
+                                          std::vector<double>{-1e-3, 2.5, 54.0, 0.01, 1e-4}}) {
+    std::vector<J> b(5), e = {J(0.0, 5), J(0.0, 6)}, rj(rows.size());
+    for (int k = 0; k < 5; ++k) b[k] = J(base[k], k);
+    ASSERT_TRUE(DecayAmplitudeStiffness::residuals(rows, b.data(), e.data(), rj.data()));
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      J rb;
+      ASSERT_TRUE(rows[i](b.data(), &rb));
+      EXPECT_EQ(rj[i].a, rb.a) << "t " << times[i];
+      for (int k = 0; k < 5; ++k) EXPECT_EQ(rj[i].v[k], rb.v[k]) << "t " << times[i] << ", d/dp" << k;
+      if (std::abs(times[i]) > 1e-2) {
+        EXPECT_NE(rj[i].v[5], 0.0) << "t " << times[i];
+        EXPECT_NE(rj[i].v[6], 0.0) << "t " << times[i];
+      }
+    }
+  }
+}
+
+TEST(DecayEffectAmplitudeStiffness, JacobianMatchesFiniteDifferences) {
+  const auto times = grid(0.0, 7e-3, 86);
+  const auto rows = rows_at(times);
+  for (const auto& e : {kStiffExample, std::vector<double>{120.0, -1.5e5}}) {
+    const std::vector<double> base = from_phase(1.05e-3, 0.13, 55.0, 0.4, 1e-4);
+    std::vector<double> all = base;
+    all.insert(all.end(), e.begin(), e.end());
+    using J = ceres::Jet<double, 7>;
+    std::vector<J> q(7), r(rows.size());
+    for (int k = 0; k < 7; ++k) q[k] = J(all[k], k);
+    ASSERT_TRUE(DecayAmplitudeStiffness::residuals(rows, q.data(), q.data() + 5, r.data()));
+    for (int k = 0; k < 7; ++k) {
+      const double h = 1e-6 * std::max(std::abs(all[k]), k == 0 || k == 4 ? 1e-3 : 1.0);
+      std::vector<double> up = all, down = all;
+      up[k] += h;
+      down[k] -= h;
+      std::vector<double> ru(rows.size()), rd(rows.size());
+      ASSERT_TRUE(DecayAmplitudeStiffness::residuals(rows, up.data(), up.data() + 5, ru.data()));
+      ASSERT_TRUE(DecayAmplitudeStiffness::residuals(rows, down.data(), down.data() + 5, rd.data()));
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        const double fd = (ru[i] - rd[i]) / (2 * h);
+        // The step h of the grid is piecewise constant in the parameters: both sides use the same one here.
+        EXPECT_NEAR(r[i].v[k], fd, 1e-6 * std::abs(fd) + 1e-12) << "t " << times[i] << ", d/dp" << k;
+      }
+    }
+  }
+}
+
+TEST(DecayEffectAmplitudeStiffness, FitToAReleaseFromRestRecoversTheTruth) {
+  const Model& base = *Registry::instance().find("decay");
+  const Model m = compose(base, {Registry::instance().find_effect("decay", "amplitude_stiffness")});
+  const double X = 1e-3, zeta = 0.05, omega = 54.0, offset = 5e-5;
+  const double e1 = -80.0, e3 = 1.5e5;
+  const auto x = integrate_stiffness(zeta, omega, e1, e3, X, 0.0, 1e-3, 600, 1e-5);
+  core::Dataset ds;
+  ds.card.path = "(test)";
+  ds.card.data_path = "(test)";
+  ds.data.units = {{"t", "s"}, {"y", "m"}};
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    ds.data.variables["t"].push_back(static_cast<double>(i) * 1e-3);
+    ds.data.variables["y"].push_back(x[i] + offset);
+  }
+  const std::vector<double> truth = {X, zeta, omega, 0.0, offset, e1, e3};
+  const std::vector<double> start = {X * 1.03, 0.06, 54.8, 0.02 * omega * X, 0.0, 0.0, 0.0};  // effect at its null
+  core::ParameterTable table;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    core::Parameter p;
+    p.name = m.spec.parameters[k].name;
+    p.unit = core::resolve_unit(m.spec.parameters[k].unit, ds.data);
+    p.lower = m.spec.parameters[k].lower;
+    p.upper = m.spec.parameters[k].upper;
+    p.initial = p.value = start[k];
+    table.rows().push_back(p);
+  }
+  const core::FitResult result = core::fit(m, ds, table);
+  ASSERT_TRUE(result.converged()) << result.solver_message;
+  std::printf("amplitude stiffness fitted to release-from-rest ODE data: rmse %.2e X; relative errors", result.metrics.rmse / X);
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const double value = result.parameters[k].parameter.value;
+    const double scale = k == 4 ? X : k == 3 ? X * omega : std::abs(truth[k]);
+    std::printf(" %s %.1e", m.spec.parameters[k].name.c_str(), (value - truth[k]) / scale);
+    EXPECT_NEAR(value, truth[k], 1e-4 * scale) << m.spec.parameters[k].name;
+  }
+  std::printf("\n");
+  EXPECT_LT(result.metrics.rmse, 1e-6 * X);
+}
+
+// ω_eff from the mean spacing of the zero crossings of the undamped response released from rest at A.
+double effective_frequency(double A, const std::vector<double>& e, double omega) {
+  const auto times = grid(0.0, 2e-5, 60001);  // 1.2 s, about 10 cycles
+  const auto y = as_predict(times, {A, 0.0, omega, 0.0, 0.0}, e);
+  std::vector<double> crossings;
+  for (std::size_t i = 1; i < y.size(); ++i) {
+    if ((y[i - 1] < 0) != (y[i] < 0)) crossings.push_back(times[i - 1] + y[i - 1] / (y[i - 1] - y[i]) * 2e-5);
+  }
+  EXPECT_GE(crossings.size(), 18u);
+  return kPi * static_cast<double>(crossings.size() - 1) / (crossings.back() - crossings.front());
+}
+
+TEST(DecayEffectAmplitudeStiffness, FrequencyShiftsOfDuffingAndQuadraticSprings) {
+  // First order (harmonic balance): ω_eff = ω (1 + 3/8 e3 A²) and ω (1 + 4/(3π) e1 A).
+  const double omega = 54.0;
+  for (double A : {1e-3, 0.5e-3}) {
+    const double e3 = 2e4, e1 = 20.0;  // e3 A² = 0.02, e1 A = 0.02 at A = 1 mm
+    const double duffing = effective_frequency(A, {0.0, e3}, omega) / omega - 1;
+    const double quadratic = effective_frequency(A, {e1, 0.0}, omega) / omega - 1;
+    const double softening = effective_frequency(A, {-e1, 0.0}, omega) / omega - 1;
+    const double duffing_first = 3.0 / 8.0 * e3 * A * A, quadratic_first = 4.0 / (3 * kPi) * e1 * A;
+    std::printf("amplitude stiffness, A = %.1e m: Duffing shift %.5e (first order %.5e), |x|x shift %.5e / %.5e "
+                "(first order +-%.5e)\n",
+                A, duffing, duffing_first, quadratic, softening, quadratic_first);
+    EXPECT_NEAR(duffing, duffing_first, 0.02 * duffing_first);
+    EXPECT_NEAR(quadratic, quadratic_first, 0.05 * quadratic_first);
+    EXPECT_NEAR(softening, -quadratic_first, 0.05 * quadratic_first);
+  }
+}
+
+TEST(DecayEffectAmplitudeStiffness, TheSpringMustStayPositiveOverTheResponse) {
+  // k(x) = 1 + 2 e1 |x| + 3 e3 x² ≥ 0.1 up to the largest |x| reached (1 mm, released from rest).
+  const auto times = grid(0.0, 1e-3, 300);
+  const std::vector<double> base = {1e-3, 0.14, 54.0, 0.0, 0.0};
+  bool ok = false;
+  as_predict(times, base, {-400.0, 0.0}, &ok);  // k(A) = 0.2
+  EXPECT_TRUE(ok);
+  as_predict(times, base, {-460.0, 0.0}, &ok);  // k(A) = 0.08
+  EXPECT_FALSE(ok);
+  as_predict(times, base, {0.0, -2.5e5}, &ok);  // k(A) = 0.25
+  EXPECT_TRUE(ok);
+  as_predict(times, base, {0.0, -3.2e5}, &ok);  // k(A) = 0.04
+  EXPECT_FALSE(ok);
+  as_predict(times, base, {0.0, 5e7}, &ok);  // hardening: no limit
+  EXPECT_TRUE(ok);
+  // The vertex of k at |x| = −e1/(3 e3) = 0.5 mm inside the response: k* = 1 − e1²/(3 e3) = 0.05,
+  // although k(A) = 1 at the largest swing.
+  const double e3v = 1900.0 / 1.5e-3;
+  EXPECT_NEAR(DecayAmplitudeStiffness::min_tangent_stiffness(-1900.0, e3v, 1e-3), 1 - 1900.0 * 1900.0 / (3 * e3v), 1e-12);
+  EXPECT_NEAR(DecayAmplitudeStiffness::min_tangent_stiffness(-1900.0, e3v, 1e-3), 0.05, 1e-12);
+  as_predict(times, base, {-1900.0, e3v}, &ok);
+  EXPECT_FALSE(ok);
+  EXPECT_NEAR(DecayAmplitudeStiffness::min_tangent_stiffness(-1900.0, e3v, 0.4e-3), 1 - 3.8 * 0.4 + 3 * e3v * 0.16e-6, 1e-12);
+  const auto s = DecayAmplitudeStiffness::spec();
+  ASSERT_EQ(s.parameters.size(), 2u);
+  EXPECT_EQ(s.parameters[0].name, "e1");
+  EXPECT_EQ(s.parameters[0].unit, "1/{y}");
+  EXPECT_EQ(s.parameters[1].name, "e3");
+  EXPECT_EQ(s.parameters[1].unit, "1/{y}^2");
+  EXPECT_EQ(s.parameters[0].default_initial, 0.0);
+  EXPECT_EQ(s.parameters[1].default_initial, 0.0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -658,6 +927,8 @@ TEST(DecayEffectRegistry, AllThreeAreRegisteredAfterDrift) {
   ASSERT_LT(at("quadratic_damping"), n);
   ASSERT_LT(at("coulomb_friction"), n);
   ASSERT_LT(at("second_mode"), n);
+  ASSERT_LT(at("amplitude_stiffness"), n);
+  EXPECT_LT(at("second_mode"), at("amplitude_stiffness"));
   EXPECT_LT(at("drift"), at("quadratic_damping"));
   EXPECT_LT(at("quadratic_damping"), at("coulomb_friction"));
   EXPECT_LT(at("coulomb_friction"), at("second_mode"));

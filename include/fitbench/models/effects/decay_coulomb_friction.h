@@ -4,24 +4,36 @@
 // Equation of motion (x = y − offset, Δ = F_c / k the friction force over the stiffness):
 //     x'' + 2ζω x' + ω² x = −ω² Δ sign(x'),     sticking for good when, at a velocity zero, |x| ≤ Δ
 // EXACT piecewise solution (no envelope approximation: ../shared/notes/models.md §7 found that a
-// linear-envelope closed form leaves about 2 % excess RMSE against ODE data). Between two velocity
-// zeros x' keeps its sign s, and the motion is the linearly damped oscillation about the shifted
-// equilibrium −sΔ. With σ = ζω, ω_d = ω√(1−ζ²), ψ = atan2(σ, ω_d), r = e^{−σπ/ω_d}:
-//   velocity zeros: t_m = (mπ − φ − ψ)/ω_d (those of the base model), spaced π/ω_d; t_1 is the first
-//                   one after t = 0 (0 < t_1 ≤ π/ω_d), and segment j ≥ 1 starts at T_j = t_1 + (j−1)π/ω_d;
-//   segment 0 (t ≤ t_1, including every t < 0):
-//       y = offset + c0 + y0 e^{−σt} cos(ω_d t + φ),  c0 = −Δ sign(D1),  D1 = y0 e^{−σ t_1} cos(ω_d t_1 + φ)
-//       (the motion runs towards the excursion D1, so friction pushes the other way);
+// linear-envelope closed form leaves about 2 % excess RMSE against ODE data), for every ζ the base
+// model covers (under-, critically and overdamped). Between two velocity zeros x' keeps its sign s,
+// and the motion is the linearly damped free response about the shifted equilibrium −sΔ. With
+// σ = ζω, λ = ω²(1 − ζ²) and the base model's C, S (decay.h), the base velocity is
+//     f'(t) = e^{−σt} [v0 C(t) − b S(t)],   b = σ v0 + ω² x0,
+// and the unit response started at rest is g(τ) = e^{−στ} (C(τ) + σ S(τ)) (g(0) = 1, g'(0) = 0).
+//   t_1, the first velocity zero after t = 0 (the first root of S/C = v0/b):
+//       λ > 0: t_1 = θ/√λ, θ = atan2(v0 √λ, b) moved into (0, π] (0 < t_1 ≤ π/√λ);
+//       v0/b = q > 0 and |λ q²| < 1/4: t_1 = q Σ_k (−λq²)^k/(2k+1) (the same root as an entire
+//           function of λ: finite derivatives through ζ = 1);
+//       λ < 0: t_1 = atanh(√−λ q)/√−λ if 0 < √−λ q < 1, else there is none (an overdamped or critically
+//           damped response has at most one velocity zero, and none after a release from rest);
+//   later velocity zeros (λ > 0 only): spaced π/ω_d, ω_d = √λ; segment j ≥ 1 starts at
+//       T_j = t_1 + (j−1)π/ω_d; for λ ≤ 0 segment 1 lasts for ever (g has no velocity zero);
+//   segment 0 (t ≤ t_1, including every t < 0; every t when there is no t_1):
+//       y = offset + c0 + f(t) − offset,  c0 = −Δ sign(D1), D1 = x-excursion of the base at t_1
+//       (the motion runs towards the excursion D1, so friction pushes the other way); with no t_1,
+//       c0 = −Δ sign(f'(0+)) (sign(v0), or sign(−b) when v0 = 0);
 //   segment j ≥ 1 (T_j < t ≤ T_{j+1}), starting at rest, τ = t − T_j:
-//       y = offset + c_j + B_j e^{−στ} (cos ω_d τ + (σ/ω_d) sin ω_d τ),  c_j = Δ sign(B_j),
-//       |B_1| = |D1| − 2Δ,  |B_j| = |B_{j−1}| r − 2Δ, signs alternating (sign B_j = sign(D1) (−1)^{j−1}),
-//       closed form |B_j| = |B_1| r^{j−1} − 2Δ (1 − r^{j−1})/(1 − r)   ((1 − r^n)/(1 − r) → n at ζ = 0);
+//       y = offset + c_j + B_j g(τ),  c_j = Δ sign(B_j),
+//       |B_1| = |D1| − 2Δ,  |B_j| = |B_{j−1}| r − 2Δ, r = e^{−σπ/ω_d}, signs alternating
+//       (sign B_j = sign(D1) (−1)^{j−1}), closed form |B_j| = |B_1| r^{j−1} − 2Δ (1 − r^{j−1})/(1 − r)
+//       ((1 − r^n)/(1 − r) → n at ζ = 0);
 //   sticking: the first j with |B_j| ≤ 0 (i.e. |x(T_j)| ≤ Δ); from T_j on y = offset + x(T_j),
 //       x(T_j) = sign(B_j) (Δ + |B_j|) (valid whether or not the mass sticks there).
-// Since the base model itself is sign(B_j) |D1| r^{j−1} g(τ) on segment j (g(τ) = e^{−στ}(cos ω_d τ +
-// (σ/ω_d) sin ω_d τ), at rest at every T_j), a moving row is evaluated as the equivalent
-//       y = f(t) + sign(B_j) Δ (1 − 2 g(τ) (1 − r^j)/(1 − r))      (segment 0: f(t) − sign(D1) Δ),
-// f the base prediction: exactly linear in Δ and bit-for-bit the base model at Δ = 0.
+// Since the base model itself is sign(B_j) |D1| r^{j−1} g(τ) on segment j (at rest at every T_j), a
+// moving row is evaluated as the equivalent
+//       y = f(t) + sign(B_j) Δ (1 − 2 g(τ) (1 − r^j)/(1 − r))      (segment 0: f(t) + c0),
+// f the base prediction: exactly linear in Δ and bit-for-bit the base model at Δ = 0 (f is the base
+// model's own functor).
 // Every row is evaluated in closed form: the segment index and the sticking segment (a binary search
 // over the monotone |B_j|, at most log2(j) steps) come from the scalar parts of the Jets, the
 // derivatives flow through the rest. y is continuous and, across segment boundaries, continuously
@@ -34,11 +46,11 @@
 // derivative ∂y/∂Δ at Δ = 0+ exists (one-sided; the bounds stop at 0, and no row sticks for small
 // enough Δ): −sign(D1) on segment 0 and sign(B_j)(1 − 2 g(τ)(1 − r^j)/(1 − r)) on segment j, so the
 // score test at the null is well defined.
-// A ring-down released from rest at x(0) = X0 > Δ has φ = −ψ and y0 = (X0 − Δ)/cos ψ.
+// A ring-down released from rest at x(0) = X0 > Δ has base v0 = 0 and x0 = X0 − Δ (c0 = +Δ), at any ζ.
 // Checked against an RK4 integration of the equation of motion with event location of the velocity
 // zeros and the stick test (tests/models/effects/decay_effects_test.cc): agreement within 1e-10 X0
-// for a decay that sticks within the record, a lightly damped one, ζ = 0, and a record whose time
-// axis starts at 2.5 s (43 half cycles after t_1).
+// for a decay that sticks within the record, a lightly damped one, ζ = 0, a record whose time
+// axis starts at 2.5 s (43 half cycles after t_1), and overdamped releases and overshoots (ζ = 1, 1.5).
 //
 // Parameters:  0  Delta  Δ = F_c/k, friction force over stiffness (half-width of the dead band)  [{y}]
 //                        null 0, bounds [0, ∞)
@@ -46,6 +58,7 @@
 // would feed energy in.
 // Reference: ../shared/notes/models.md §2 (Coulomb/clamp friction) and §7.
 #include <cmath>
+#include <limits>
 
 #include <ceres/jet.h>
 
@@ -61,30 +74,56 @@ struct DecayCoulombFriction {
   template <typename T>
   static bool residual(const Decay& row, const T* base, const T* effect, T* r) {
     using std::atan2;
-    using std::cos;
-    using std::exp;
-    using std::sin;
     using std::sqrt;
     constexpr double kPi = 3.14159265358979323846;
-    const T& y0 = base[0];
+    const T& x0 = base[0];
     const T& zeta = base[1];
     const T& omega = base[2];
-    const T& phi = base[3];
+    const T& v0 = base[3];
     const T& offset = base[4];
     const T& delta = effect[0];
     const double t = row.t_s;
+    if (!row(base, r)) return false;  // the base model's residual f(t) − y, bit for bit
 
     const T sigma = zeta * omega;
-    const T omega_d = omega * sqrt(1.0 - zeta * zeta);
-    const T psi = atan2(sigma, omega_d);
+    const T lambda = omega * omega * ((1.0 - zeta) * (1.0 + zeta));
+    const T b = sigma * v0 + omega * omega * x0;
     // Divisions are written x * (1.0 / y): a Jet divides by multiplying with the reciprocal, and the
     // value must not depend on whether derivatives are asked for (batch and row costs agree bitwise).
-    const T half_period = kPi / omega_d;
-    // First velocity zero after t = 0.
-    const double m0 = std::floor((scalar(phi) + scalar(psi)) / kPi) + 1.0;
-    T t1 = (m0 * kPi - phi - psi) * (1.0 / omega_d);
-    if (!(scalar(t1) > 0.0)) t1 += half_period;  // rounding at (φ + ψ)/π close to an integer
-    const T d1 = y0 * exp(-sigma * t1) * cos(omega_d * t1 + phi);
+    const double ls = scalar(lambda), bs = scalar(b), vs = scalar(v0);
+    const double qs = bs != 0.0 ? vs / bs : 0.0;
+    bool has_t1 = false;
+    T t1 = T(0.0);
+    if (qs > 0.0 && std::abs(ls * qs * qs) < 0.25) {  // near critical damping: the series root
+      const T q = v0 * (1.0 / b);
+      const T m = -lambda * q * q;
+      T sum = T(1.0 / 61.0);
+      for (int k = 29; k >= 0; --k) sum = 1.0 / (2.0 * k + 1.0) + m * sum;
+      t1 = q * sum;
+      has_t1 = true;
+    } else if (ls > 0.0) {
+      const T w = sqrt(lambda);
+      T theta = atan2(v0 * w, b);
+      theta -= std::floor(scalar(theta) / kPi) * kPi;
+      if (!(scalar(theta) > 0.0)) theta += kPi;
+      t1 = theta * (1.0 / w);
+      has_t1 = true;
+    } else if (qs > 0.0 && -ls * qs * qs < 1.0) {  // overdamped, overshooting once
+      using std::log1p;
+      const T kappa = sqrt(-lambda);
+      const T z = kappa * v0 * (1.0 / b);
+      t1 = 0.5 * (log1p(z) - log1p(-z)) * (1.0 / kappa);  // atanh(z)/κ
+      has_t1 = true;
+    }
+    if (!has_t1) {  // no velocity zero after t = 0 (λ ≤ 0): friction opposes the initial motion for good
+      const double s0 = vs != 0.0 ? sign(vs) : sign(-bs);
+      r[0] += -s0 * delta;
+      return true;
+    }
+    if (!(scalar(t1) > 0.0)) return false;  // cannot happen for finite parameters; guard rounding
+    T ec, es;
+    Decay::basis(sigma, lambda, omega, t1, &ec, &es);
+    const T d1 = x0 * ec + (v0 + sigma * x0) * es;
     const double s1 = sign(scalar(d1));
 
     // While moving, y is the base model plus a correction linear in Δ (so that Δ = 0 reproduces the
@@ -92,27 +131,32 @@ struct DecayCoulombFriction {
     // |B_j| − |D1| r^{j−1} = −2Δ (1 − r^j)/(1 − r), hence
     //     y = f(t) + sign(B_j) Δ (1 − 2 (1 − r^j)/(1 − r) g(τ)),   (segment 0: f(t) − sign(D1) Δ).
     if (t <= scalar(t1)) {  // segment 0: the base model about the shifted equilibrium c0
-      r[0] = y0 * exp(-zeta * omega * t) * cos(omega_d * t + phi) + offset - row.y;
       r[0] += -s1 * delta;
       return true;
     }
 
-    const T q = sigma * half_period;        // r = e^{−q}
+    // Half period π/ω_d (for ever when λ ≤ 0: one segment after t_1).
+    const bool oscillates = ls > 0.0;
+    const T half_period = oscillates ? kPi * (1.0 / sqrt(lambda)) : T(0.0);
+    const double hs = oscillates ? scalar(half_period) : std::numeric_limits<double>::infinity();
+    const T q = sigma * half_period;        // r = e^{−q} (used only when j ≥ 2, which needs λ > 0)
     const T beta1 = s1 * d1 - 2.0 * delta;  // |B_1|
-    const double j = 1.0 + std::floor((t - scalar(t1)) / scalar(half_period));
-    if (scalar(amplitude(beta1, q, delta, j)) > 0.0) {  // moving in segment j
-      const T tau = t - (t1 + (j - 1.0) * half_period);
-      const T shape = exp(-sigma * tau) * (cos(omega_d * tau) + sigma * (1.0 / omega_d) * sin(omega_d * tau));
-      r[0] = y0 * exp(-zeta * omega * t) * cos(omega_d * t + phi) + offset - row.y;
-      r[0] += segment_sign(s1, j) * delta * (1.0 - 2.0 * geometric(q, j) * shape);
+    const double jd = 1.0 + std::floor((t - scalar(t1)) / hs);
+    if (!std::isfinite(jd)) return false;
+    if (scalar(amplitude(beta1, q, delta, jd)) > 0.0) {  // moving in segment j
+      const T tau = jd == 1.0 ? t - t1 : t - (t1 + (jd - 1.0) * half_period);
+      T gc, gs;
+      Decay::basis(sigma, lambda, omega, tau, &gc, &gs);
+      const T shape = gc + sigma * gs;
+      r[0] += segment_sign(s1, jd) * delta * (1.0 - 2.0 * geometric(q, jd) * shape);
       return true;
     }
     // Stuck: the first segment whose |B| ≤ 0 (|B_j| decreases with j; |B_1| + 2Δ/(1 − r) = |D1| ≥ 0).
-    const double b1 = scalar(beta1), qs = scalar(q), ds = scalar(delta);
-    double lo = 1.0, hi = j;  // amplitude(hi) <= 0
+    const double b1 = scalar(beta1), qq = scalar(q), ds = scalar(delta);
+    double lo = 1.0, hi = jd;  // amplitude(hi) <= 0
     while (lo < hi) {
       const double mid = std::floor(0.5 * (lo + hi));
-      if (amplitude(b1, qs, ds, mid) <= 0.0) {
+      if (amplitude(b1, qq, ds, mid) <= 0.0) {
         hi = mid;
       } else {
         lo = mid + 1.0;
@@ -154,6 +198,7 @@ struct DecayCoulombFriction {
   template <typename T>
   static T geometric(const T& q, double n) {
     if (n == 0.0) return T(0.0);
+    if (n == 1.0) return T(1.0);
     return n * one_minus_exp_over(n * q) * (1.0 / one_minus_exp_over(q));
   }
 

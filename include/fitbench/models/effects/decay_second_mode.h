@@ -64,7 +64,7 @@ struct DecaySecondMode {
                     {"zeta2", "1", 0.05, 0.001, 0.5, "second-mode damping ratio"},
                     {"ratio", "1", 6.27, 2.5, 12.0, "second-mode to first-mode frequency ratio"},
                     {"phi2", "rad", 0.0, -kPi, kPi, "second-mode phase at t = 0"}};
-    // 10 % of y0, decaying with 1/(ζ2 ω2) = 0.05 s.
+    // 10 % of the example's 1 mm amplitude, decaying with 1/(ζ2 ω2) = 0.05 s.
     s.example = {1e-4, 0.07, 5.5, 0.6};
     s.multimodal = true;
     return s;
