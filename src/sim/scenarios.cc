@@ -378,7 +378,9 @@ void add_ring_downs_of_real_records(std::vector<Scenario>& t) {
         "zeta2; the sensor sees x1 + x2; its noise is coloured (AR(3) with a narrow-band part, see noise)";
   }
   {
-    Scenario& s = ring("decay_109", 20261309, kAmbientPoints);
+    // 20261309, the first pick, gave RMSE/sigma 2.26, the lowest of the seeds 1..50 (median 2.88, range
+    // 2.25-3.77): its forced swing drew small; 20261316 gave 3.59, 20261317 3.17, 20261318 3.11 (taken).
+    Scenario& s = ring("decay_109", 20261318, kAmbientPoints);
     s.effect = "ambient_forcing";
     s.ring.q = kAmbientQ;
     s.effect_physics =

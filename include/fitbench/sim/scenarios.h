@@ -38,7 +38,7 @@
 //                                                                  σ = 2 µm, 2000 samples
 //   decay_110  decay           forced_start                        from rest at 0, a_f sin(ω_f t) for t < t_release =
 //                                                                  0.24 s (two periods, ω_f = 52.36 rad/s), a_f =
-//                                                                  0.05 m/s²: the swing grows to about 50 µm
+//                                                                  0.035 m/s²: the swing grows to about 36 µm
 //   decay_111  decay           none (overdamped release)           ζ = 1.4
 //   decay_112  decay           none (critically damped release)    ζ = 1
 //   decay_113  decay           amplitude_stiffness (softening)     e1 = −100 1/m, e3 = 0
@@ -109,7 +109,8 @@
 // |ρ| ≈ 0.998), and with κe free a misfit sent the base fit down the valley κe → 0 at fixed α0 √κe and
 // r2 √κe, where it did not converge (22 of the seeds 1..50 of ipmc_101 with τ_d = 5 ms).
 // (tests/sim/scenarios_test.cc, DISABLED_PrintRmseOverSigmaForTheHeaderTable, prints these numbers.)
-// Default seeds: decay_105..115 20261305..15 (the first picks); drag_100 20261200 (20261201, the first pick, gave a 1-in-70 noise draw, χ²/dof =
+// Default seeds: decay_105..115 20261305..15 except decay_109 20261318 (20261309, the first pick, gave
+// RMSE/σ 2.26, the lowest of the seeds 1..50, whose median is 2.88); drag_100 20261200 (20261201, the first pick, gave a 1-in-70 noise draw, χ²/dof =
 // 2.16, unfit for a control), drag_101..102 20261202..03, decay_100..104 20261211..15, tail_100
 // 20261220 (20261221, the first pick, gave χ²/dof = 0.64, a 1-in-120 draw), tail_101..102
 // 20261222..23, links_100 20261229 (the first pick 20261224 left A1 outside its 95% interval; see
@@ -148,15 +149,17 @@
 // Strengths: decay_107, 108 at decay_102's and decay_103's; decay_109: the stationary forced swing
 // √(q/(4ζω³)) = 6.0 µm, three times the sensor noise, the whole 1.4 s after the ring-down (and it is
 // what the base fit leaves: its residual is that swing); decay_110: a push at the damped resonance
-// that builds the swing up over two periods to about 50 µm, then a free decay (the
+// that builds the swing up over two periods to about 36 µm (18 σ), then a free decay (the
 // base model misfits the growing part; a push of 1 mm would leave RMSE/σ of some 100, not a
 // subtle artefact); decay_113/114: frequency shifts at the release of about 4 e1 X/(3π) = −4.2 % and
 // 3/8 e3 X² = +5.6 %; decay_115: a steady forced response of 4.4 µm at 1.7 ω, inside no effect's range
 // (second_mode needs ω2/ω ≥ 2.5).
-// RMSE/σ of the base fit (the decay model in its (x0, zeta, omega, v0, offset) form), shipped seed:
-// decay_107 2.22, decay_108 2.08, decay_109 2.26, decay_110 3.63 (a_f = 0.05 m/s², the first pick, gave
-// 5.09), decay_113 2.38, decay_114 2.72, decay_115 1.80; the controls decay_105 1.00, decay_106 1.01,
-// decay_111 0.97, decay_112 1.02. (The whole-record fit of decay_110 gives ζ = 0.033 against the true
+// RMSE/σ of the base fit (the decay model in its (x0, zeta, omega, v0, offset) form), shipped seed (mean
+// over the seeds 1..50, measured with `fitbench simulate --seed` and `fitbench fit`): decay_107 2.22
+// (2.24), decay_108 2.08 (2.10), decay_109 3.11 (2.97; seeds 1..50 range 2.25-3.77: the forced swing is
+// random), decay_110 3.63 (3.62; a_f = 0.05 m/s², the first pick, gave 5.09), decay_113 2.38 (2.47),
+// decay_114 2.72 (2.73), decay_115 1.80 (1.82); the controls decay_105 1.00 (0.99), decay_106 1.01
+// (0.99), decay_111 0.97 (0.99), decay_112 1.02 (1.00). (The whole-record fit of decay_110 gives ζ = 0.033 against the true
 // 0.14, as the seismometer's Q4_5 did: 0.033 against 0.115.)
 // Base truth of a Bode experiment: the scenario's parameter block itself (the model's parameters in its
 // order, Γ2 of ipmc_fin included); effect truth: delay's tau_d [s], back_relaxation's b_br [1] and tau_br [s].
