@@ -101,6 +101,96 @@ std::string resolve_unit(const std::string& unit, const models::Observations& da
   return out;
 }
 
+namespace {
+
+// The card's noise block (io::NoiseSpec) as the dataset's noise model (noise.h): units converted,
+// a rest window's samples read from the whole file and its AR model estimated there.
+void load_noise_model(const io::Card& card, const models::ModelSpec& spec, const io::Table& table,
+                      const std::map<std::string, const std::vector<double>*>& raw,
+                      const std::map<std::string, io::UnitConversion>& conversions, Dataset& ds) {
+  const io::NoiseSpec& n = *card.noise;
+  NoiseModel noise;
+  if (n.model == "white") {
+    noise.source = "card";
+    ds.noise = noise;
+    return;
+  }
+  if (!spec.time_series) {
+    throw InputError(card_where(card, "noise.model"), "\"ar\" needs a time series, and the model " + spec.name +
+                                                          " is not one (its rows are not samples of one record): remove the "
+                                                          "noise block or use \"white\"");
+  }
+  if (!spec.channels.empty()) {
+    throw InputError(card_where(card, "noise.model"), "\"ar\" is not available for a model with several channels (" +
+                                                          spec.name + "): use \"white\"");
+  }
+  noise.kind = NoiseKind::kAutoregressive;
+  const std::string& t_name = spec.inputs.front().name;
+  const std::string& y_name = spec.output.name;
+  const std::string t_unit = card.columns.at(t_name).unit, y_unit = card.columns.at(y_name).unit;
+  if (!n.coefficients.empty()) {
+    noise.ar = n.coefficients;
+    noise.fixed = true;
+    if (n.sigma) noise.innovation_sigma = conversions.at(y_name).difference(*n.sigma);
+    noise.source = "card: fixed coefficients";
+    if (!(ar_root_modulus(noise.ar) < 1.0)) {
+      throw InputError(card_where(card, "noise.coefficients"),
+                       "not a stationary AR model (a root of the polynomial has modulus " +
+                           format_number(ar_root_modulus(noise.ar)) + " >= 1): check the signs (n_t = sum a_j n_(t-j) + e_t)");
+    }
+  } else if (n.rest) {
+    const double t0 = conversions.at(t_name)(n.rest->first), t1 = conversions.at(t_name)(n.rest->second);
+    std::vector<double> rest;
+    for (std::size_t i = 0; i < table.rows(); ++i) {
+      const double t = conversions.at(t_name)((*raw.at(t_name))[i]);
+      if (t >= t0 && t <= t1) rest.push_back(conversions.at(y_name)((*raw.at(y_name))[i]));
+    }
+    constexpr std::size_t kMinRestSamples = 12;
+    if (rest.size() < kMinRestSamples) {
+      throw InputError(card_where(card, "noise.rest"),
+                       "only " + std::to_string(rest.size()) + " samples of " + card.data_path + " lie in [" +
+                           format_number(n.rest->first) + ", " + format_number(n.rest->second) + "] " + t_unit +
+                           ": a rest window needs at least " + std::to_string(kMinRestSamples) + " to estimate the noise");
+    }
+    const std::size_t max_order = n.order ? *n.order : n.max_order;
+    const ArEstimate e = estimate_ar(rest, max_order, n.order ? *n.order : 0);
+    if (n.order && e.ar.size() != *n.order) {
+      throw InputError(card_where(card, "noise.order"),
+                       "AR(" + std::to_string(*n.order) + ") cannot be estimated from the " + std::to_string(rest.size()) +
+                           " samples of the rest window: give a lower order or a longer window");
+    }
+    noise.ar = e.ar;
+    noise.fixed = true;
+    noise.innovation_sigma = e.innovation_sigma;
+    noise.source = "card: rest window [" + format_number(n.rest->first) + ", " + format_number(n.rest->second) + "] " +
+                   t_unit + " (" + std::to_string(rest.size()) + " samples): AR(" + std::to_string(e.ar.size()) + ")" +
+                   (n.order ? std::string(" as the card says") : " by BIC over orders 0.." + std::to_string(e.bic.size() - 1)) +
+                   ", innovation sigma " + format_number(e.innovation_sigma) + " " + ds.data.units.at(y_name);
+    if (!e.stationary) {
+      throw InputError(card_where(card, "noise.rest"), "the AR(" + std::to_string(e.ar.size()) +
+                                                           ") model estimated from the rest window is not stationary: the "
+                                                           "window is not at rest, or too short");
+    }
+  } else if (n.order) {
+    noise.ar.assign(*n.order, 0.0);
+    noise.source = "card: AR(" + std::to_string(*n.order) + "), coefficients fitted";
+  } else {
+    noise.choose_order_up_to = n.max_order;
+    noise.source = "card: AR order by BIC over 1.." + std::to_string(n.max_order);
+  }
+  if (ds.output_sigma) {
+    ds.card_sigma = ds.output_sigma;
+    ds.warnings.push_back("under the " + std::string(noise.innovation_sigma ? "card's" : "fitted") +
+                          " AR noise model the column sigma of " + y_name + " (" + format_number(*card.columns.at(y_name).sigma) +
+                          " " + y_unit + ", the noise's marginal std. dev.) is reported but does not weight the fit: the "
+                          "innovations' std. dev. does (" + (noise.innovation_sigma ? "known" : "estimated") + ")");
+  }
+  ds.output_sigma = noise.innovation_sigma;
+  ds.noise = noise;
+}
+
+}  // namespace
+
 Dataset load_dataset(const io::Card& card, const models::Model& model) {
   const auto& spec = model.spec;
   const io::Units& units = io::Units::instance();
@@ -287,6 +377,7 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
     throw InputError(card_where(card, "range"), "no rows of " + card.data_path + " (" + std::to_string(table.rows()) +
                                                     " rows) fall inside the window: widen it");
   }
+  if (card.noise) load_noise_model(card, spec, table, raw, conversions, ds);
   if (stacked) {
     stack_channels(spec, ds);
     ds.channels = spec.channels.size();

@@ -104,6 +104,50 @@ json FitResult::to_json() const {
   json constants_json = json::object();
   for (const auto& [name, c] : constants) constants_json[name] = {{"value", number_or_null(c.value)}, {"unit", c.unit}};
   j["constants"] = constants_json;
+  if (noise) {
+    json coefficients = json::object();
+    for (const auto& e : noise->coefficients) {
+      json ci = nullptr;
+      if (e.ci95_low && e.ci95_high) ci = {*e.ci95_low, *e.ci95_high};
+      coefficients[e.parameter.name] = {{"value", number_or_null(e.parameter.value)},
+                                        {"stderr", optional_number(e.stderr_value)},
+                                        {"ci95", ci},
+                                        {"unit", "1"},
+                                        {"fixed", e.parameter.fixed},
+                                        {"at_bound", e.at_bound}};
+    }
+    const bool ambient = noise->model.ambient();
+    j["noise"] = {{"model", ambient ? "ambient_forcing" : "ar"},
+                  {"name", noise->model.name()},
+                  {"order", noise->model.order()},
+                  {"equation", ambient ? "x'' + 2 zeta omega x' + omega^2 x = w(t), E[w(t)w(t')] = q delta(t - t'), plus white "
+                                         "measurement noise (sigma = innovation_sigma); lambda = q/(sigma^2 omega^3)"
+                                       : "n_t = sum_j a_j n_(t-j) + e_t (n: the noise part of the residual; e: white innovations)"},
+                  {"coefficients", coefficients},
+                  {"fixed", noise->model.fixed},
+                  {"innovation_sigma", {{"value", number_or_null(noise->innovation_sigma)},
+                                        {"unit", output_unit},
+                                        {"known", noise->innovation_sigma_known}}},
+                  {"innovation_rmse", {{"value", number_or_null(noise->innovation_rmse)}, {"unit", output_unit}}},
+                  {"card_sigma", noise->card_sigma ? json{{"value", *noise->card_sigma}, {"unit", output_unit}} : json(nullptr)},
+                  {"root_modulus", number_or_null(noise->root_modulus)},
+                  {"stationary", noise->root_modulus < 1.0},
+                  {"source", noise->model.source}};
+    if (ambient) {
+      j["noise"].erase("root_modulus");
+      j["noise"].erase("stationary");
+      j["noise"].erase("order");
+      j["noise"]["q"] = {{"value", optional_number(noise->q)},
+                         {"stderr", optional_number(noise->q_stderr)},
+                         {"unit", output_unit.empty() || output_unit == "1" ? std::string("1/s^3") : "(" + output_unit + ")^2/s^3"},
+                         {"description", "two-sided PSD of the ambient acceleration forcing"}};
+      j["noise"]["forced_variance"] = {{"value", optional_number(noise->forced_variance)},
+                                       {"unit", output_unit.empty() || output_unit == "1" ? std::string("1") : "(" + output_unit + ")^2"},
+                                       {"description", "stationary variance q/(4 zeta omega^3) of the forced response"}};
+    }
+  } else {
+    j["noise"] = {{"model", "white"}, {"name", "white"}};
+  }
   j["diagnostics"] = diagnostics ? diagnostics->to_json() : json(nullptr);
   j["warnings"] = warnings;
   j["provenance"] = provenance;
@@ -173,7 +217,39 @@ std::string FitResult::report() const {
     << output_unit << ", R^2 " << fmt(metrics.r2, 8)
     << ", reduced chi^2 " << fmt(metrics.reduced_chi2) << "\n";
   o << "  AICc " << fmt(metrics.aicc, 8) << ", BIC " << fmt(metrics.bic, 8) << "\n";
-  if (diagnostics) o << "\nResidual diagnostics\n" << diagnostics->report();
+  if (noise && noise->model.ambient()) {
+    o << "\nNoise model ambient forcing" << (noise->model.source.empty() ? "" : "  (" + noise->model.source + ")")
+      << "\n  x'' + 2 zeta omega x' + omega^2 x = w(t), white w of two-sided PSD q, plus white measurement noise\n"
+      << "  q " << (noise->q ? fmt(*noise->q, 4) : "-") << " +- " << (noise->q_stderr ? fmt(*noise->q_stderr, 3) : "-") << " ("
+      << output_unit << ")^2/s^3, forced response std. dev. "
+      << (noise->forced_variance ? fmt(std::sqrt(*noise->forced_variance), 4) : "-") << " " << output_unit
+      << ", measurement noise sigma " << fmt(noise->innovation_sigma, 4) << " " << output_unit << "\n";
+    for (const auto& e : noise->coefficients) {
+      const std::string interval =
+          (e.ci95_low && e.ci95_high) ? "[" + fmt(*e.ci95_low, 4) + ", " + fmt(*e.ci95_high, 4) + "]" : "-";
+      o << "  " << pad(e.parameter.name, 8) << pad(fmt(e.parameter.value, 6), 14)
+        << pad(e.stderr_value ? fmt(*e.stderr_value, 3) : "-", 12) << pad(interval, 24) << (e.parameter.fixed ? "held" : "")
+        << "\n";
+    }
+    o << "  the statistics above (chi^2, AICc, BIC) and the diagnostics below are of the innovations; rmse and R^2 of the residuals\n";
+  } else if (noise) {
+    o << "\nNoise model " << noise->model.name() << (noise->model.source.empty() ? "" : "  (" + noise->model.source + ")")
+      << "\n  n_t = sum_j a_j n_(t-j) + e_t; innovation sigma " << fmt(noise->innovation_sigma, 4) << " " << output_unit
+      << (noise->innovation_sigma_known ? " (known)" : " (estimated)") << ", innovation rmse "
+      << fmt(noise->innovation_rmse, 4) << " " << output_unit;
+    if (noise->card_sigma) o << ", card sigma " << fmt(*noise->card_sigma, 4) << " " << output_unit << " (not a weight)";
+    o << "\n  largest root modulus " << fmt(noise->root_modulus, 4) << (noise->root_modulus < 1.0 ? " (stationary)" : " (NOT stationary)")
+      << "\n";
+    for (const auto& e : noise->coefficients) {
+      const std::string interval =
+          (e.ci95_low && e.ci95_high) ? "[" + fmt(*e.ci95_low, 4) + ", " + fmt(*e.ci95_high, 4) + "]" : "-";
+      o << "  " << pad(e.parameter.name, 8) << pad(fmt(e.parameter.value, 6), 14)
+        << pad(e.stderr_value ? fmt(*e.stderr_value, 3) : "-", 12) << pad(interval, 24) << (e.parameter.fixed ? "held" : "")
+        << "\n";
+    }
+    o << "  the statistics above (chi^2, AICc, BIC) and the diagnostics below are of the innovations; rmse and R^2 of the residuals\n";
+  }
+  if (diagnostics) o << "\nResidual diagnostics" << (noise ? " (innovations)" : "") << "\n" << diagnostics->report();
   if (!warnings.empty()) {
     o << "\nWarnings\n";
     for (const auto& w : warnings) o << "  - " << w << "\n";

@@ -111,7 +111,7 @@ Card read_card(const std::string& card_path, const std::string& data_path) {
   const json& j = card.raw;
   if (!j.is_object()) r.fail("", std::string("must be a JSON object (got ") + j.type_name() + ")");
   r.only_keys(j, "", {"model", "title", "data", "columns", "constants", "parameters", "csv", "range",
-                      "provenance", "notes"});
+                      "provenance", "notes", "noise"});
 
   if (!j.contains("model")) r.fail("model", "missing: name the model to fit (see `fitbench models`)");
   card.model = r.string(j.at("model"), "model");
@@ -229,6 +229,61 @@ Card read_card(const std::string& card_path, const std::string& data_path) {
       }
       if (!p.contains("seed")) r.fail("provenance.seed", "missing: synthetic data must record its random seed");
     }
+  }
+  if (j.contains("noise")) {
+    const json& nz = r.object(j, "noise", "noise");
+    r.only_keys(nz, "noise", {"model", "order", "max_order", "rest", "coefficients", "sigma"});
+    NoiseSpec n;
+    if (!nz.contains("model")) r.fail("noise.model", "missing: \"white\" or \"ar\"");
+    n.model = r.string(nz.at("model"), "noise.model");
+    if (n.model != "white" && n.model != "ar") {
+      r.fail("noise.model", "must be \"white\" or \"ar\" (got \"" + n.model + "\")");
+    }
+    if (n.model == "white" && nz.size() > 1) {
+      r.fail("noise", "the white noise model takes no other field (got " + nz.dump() + ")");
+    }
+    const auto count = [&](const char* key, long long lo, long long hi) {
+      const json& v = nz.at(key);
+      if (!v.is_number_integer() || v.get<long long>() < lo || v.get<long long>() > hi) {
+        r.fail(std::string("noise.") + key, "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi) +
+                                                " (got " + v.dump() + ")");
+      }
+      return static_cast<std::size_t>(v.get<long long>());
+    };
+    if (nz.contains("max_order")) n.max_order = count("max_order", 1, 32);
+    if (nz.contains("order")) {
+      if (nz.at("order").is_string()) {
+        if (nz.at("order").get<std::string>() != "bic") {
+          r.fail("noise.order", "must be an integer from 0 to 32 or \"bic\" (got " + nz.at("order").dump() + ")");
+        }
+        n.order_by_bic = true;
+      } else {
+        n.order = count("order", 0, 32);
+      }
+    }
+    if (nz.contains("rest")) {
+      const json& w = nz.at("rest");
+      if (!w.is_array() || w.size() != 2 || !w[0].is_number() || !w[1].is_number() || !(w[0].get<double>() < w[1].get<double>())) {
+        r.fail("noise.rest", "must be [t0, t1] with t0 < t1, in the time column's unit (got " + w.dump() + ")");
+      }
+      n.rest = std::make_pair(w[0].get<double>(), w[1].get<double>());
+    }
+    if (nz.contains("coefficients")) {
+      const json& c = nz.at("coefficients");
+      if (!c.is_array() || c.empty()) r.fail("noise.coefficients", "must be a non-empty array of numbers a_1..a_p (got " + c.dump() + ")");
+      for (std::size_t k = 0; k < c.size(); ++k) n.coefficients.push_back(r.number(c[k], "noise.coefficients[" + std::to_string(k) + "]"));
+    }
+    n.sigma = r.optional_number(nz, "sigma", "noise.sigma");
+    if (n.sigma && !(*n.sigma > 0.0)) r.fail("noise.sigma", "must be > 0 (got " + nz.at("sigma").dump() + ")");
+    if (!n.coefficients.empty() && (n.rest || nz.contains("order") || nz.contains("max_order"))) {
+      r.fail("noise.coefficients", "a fixed AR model takes no \"rest\", \"order\" or \"max_order\": give either the "
+                                   "coefficients or a way to estimate them");
+    }
+    if (n.sigma && n.coefficients.empty()) {
+      r.fail("noise.sigma", "only a fixed AR model (\"coefficients\") takes a sigma; otherwise it is estimated");
+    }
+    if (n.model == "ar" && n.coefficients.empty() && !n.order && !n.rest) n.order_by_bic = true;
+    card.noise = n;
   }
   return card;
 }

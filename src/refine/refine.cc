@@ -14,6 +14,7 @@
 #include <boost/math/distributions/chi_squared.hpp>
 #include <ceres/cost_function.h>
 
+#include "fitbench/core/noise.h"
 #include "fitbench/diagnostics/residuals.h"
 #include "fitbench/models/registry.h"
 
@@ -73,9 +74,11 @@ struct Linearization {
   bool finite = false;
 };
 
+// Under a noise model (core::Dataset::noise) both are whitened by its filter, coefficients held: the
+// tests then see innovations.
 Linearization linearize(const Model& model, const core::Dataset& ds, const std::vector<double>& p) {
   const std::size_t n = ds.size(), P = p.size();
-  std::unique_ptr<ceres::CostFunction> cost(model.make_batch_cost(ds.data));
+  std::unique_ptr<ceres::CostFunction> cost(core::make_innovation_cost(model, ds.data, ds.noise));
   std::vector<double> r(n), J(n * P);
   const double* blocks[] = {p.data()};
   double* jac[] = {J.data()};
@@ -105,6 +108,8 @@ core::Dataset subset(const core::Dataset& ds, const std::vector<std::size_t>& ro
   core::Dataset out;
   out.card = ds.card;
   out.output_sigma = ds.output_sigma;
+  out.noise = ds.noise;
+  out.card_sigma = ds.card_sigma;
   for (std::size_t i : rows) {
     if (i < ds.row_sigma.size()) out.row_sigma.push_back(ds.row_sigma[i]);
   }
@@ -189,8 +194,40 @@ class Refiner {
     if (!ds_.row_sigma.empty()) return 1.0;
     if (ds_.output_sigma) return *ds_.output_sigma * *ds_.output_sigma;
     const auto& x = ds_.data.variable(base_.spec.inputs.front().name);
+    if (base_.spec.time_series && base_.spec.channels.empty()) {
+      // A sampled record: the innovation variance of a high-order AR fit of the residual. What the
+      // past of the residual predicts (a narrow-band vibration, a slow misfit) is not counted as
+      // noise; the current sample's noise is unpredictable from the past, so this does not fall
+      // below the white noise variance.
+      const core::ArEstimate e = core::estimate_ar(cur.fit.residuals, core::kDefaultMaxArOrder);
+      if (e.samples > 0) return e.innovation_sigma * e.innovation_sigma;
+    }
     const double s = diagnostics::difference_noise_sigma(cur.fit.residuals, x);
     return s * s;
+  }
+  // "AR(3) noise", "ambient forcing": what the verdict rests on, for sentences.
+  std::string noise_phrase() const {
+    return ds_.noise.ambient() ? std::string("ambient forcing") : ds_.noise.name() + " noise";
+  }
+  std::string noise_level_source() const {
+    if (!ds_.row_sigma.empty()) return "the card's sigmas (per row)";
+    if (ds_.output_sigma) {
+      return ds_.noise.white() ? "the card's sigma" : "the innovation sigma of the " + noise_phrase() + " model (known)";
+    }
+    if (!ds_.noise.white()) return "the innovations of the fitted " + noise_phrase() + " model";
+    if (base_.spec.time_series && base_.spec.channels.empty()) {
+      return "no sigma in the card: the innovation variance of a least-squares AR fit (order by BIC up to " +
+             std::to_string(core::kDefaultMaxArOrder) + ") of the residual";
+    }
+    return "no sigma in the card: the difference-based estimate of the residual (diagnostics::difference_noise_sigma)";
+  }
+  // The noise candidate of a round (refine.h): AR noise, order by BIC, against white for the current
+  // model. Fills `c`; `adopted` is the dataset under the fitted noise model.
+  void noise_candidate(const Current& cur, std::size_t round, core::NoiseKind kind, Candidate& c,
+                       core::Dataset& adopted) const;
+  bool noise_applicable() const {
+    return o_.noise_models && !ds_.card.noise && ds_.noise.white() && base_.spec.time_series &&
+           base_.spec.channels.empty() && ds_.row_sigma.empty();
   }
   Current make_current(std::vector<const Effect*> effects, const core::ParameterTable& fitted_table,
                        core::FitResult fit, double heldout) const {
@@ -209,7 +246,7 @@ class Refiner {
   ErrorSummary summary(const Current& cur) const;
 
   const Model& base_;
-  const core::Dataset& ds_;
+  core::Dataset ds_;  // the caller's, with the noise model refine settles on (step 0)
   const core::ParameterTable& table_;
   const RefineOptions& o_;
   std::size_t n_;
@@ -327,7 +364,8 @@ ScoreWork Refiner::score(const Current& cur, const Effect& e) const {
   std::vector<models::DiffJet> base_jets(base_.num_parameters());
   for (std::size_t k = 0; k < base_jets.size(); ++k) base_jets[k] = models::DiffJet(theta_c[k]);
   std::vector<models::DiffJet> effect_jets(q), out(n_);
-  const bool one_pass = w.identified.size() <= static_cast<std::size_t>(models::kCompositeStride);
+  // (Under ambient forcing the innovations filter depends on zeta and omega: the full linearisation.)
+  const bool one_pass = w.identified.size() <= static_cast<std::size_t>(models::kCompositeStride) && !ds_.noise.ambient();
   const auto columns_at = [&](const std::vector<double>& values, Linearization& l) {
     if (!one_pass) {
       std::vector<double> th = theta_c;
@@ -342,6 +380,16 @@ ScoreWork Refiner::score(const Current& cur, const Effect& e) const {
     for (std::size_t i = 0; i < n_ && l.finite; ++i) {
       for (std::size_t j = 0; j < w.identified.size(); ++j) {
         l.J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(Pc + w.identified[j])) = out[i].v[static_cast<Eigen::Index>(j)];
+      }
+    }
+    if (l.finite && !ds_.noise.white()) {  // the columns of the innovations, as linearize gives them
+      const auto& t = ds_.data.variable(base_.spec.inputs.front().name);
+      std::vector<double> column(n_);
+      for (std::size_t j = 0; j < w.identified.size(); ++j) {
+        const auto c = static_cast<Eigen::Index>(Pc + w.identified[j]);
+        for (std::size_t i = 0; i < n_; ++i) column[i] = l.J(static_cast<Eigen::Index>(i), c);
+        core::apply_innovations_filter(ds_.noise, t, column);
+        for (std::size_t i = 0; i < n_; ++i) l.J(static_cast<Eigen::Index>(i), c) = column[i];
       }
     }
     l.finite = l.finite && l.J.allFinite();
@@ -478,9 +526,15 @@ void Refiner::evaluate(const Current& cur, const Effect& e, const ScoreWork& wor
     // Sums of squares in the units of noise_variance: χ² with per-row sigmas, the SSR otherwise.
     const double ssr_current = ds_.row_sigma.empty() ? fc.ssr : fc.chi2;
     const double ssr_candidate = ds_.row_sigma.empty() ? f.metrics.ssr : f.metrics.chi2;
-    const double excess = ssr_current - static_cast<double>(n_ - cur.table.num_free()) * noise_variance(cur);
+    const double excess = ds_.noise.white()
+                              ? ssr_current - static_cast<double>(n_ - cur.table.num_free()) * noise_variance(cur)
+                              : kNaN;
     c.explained_fraction = excess > 0 ? (ssr_current - ssr_candidate) / excess : kNaN;
-    if (!(excess > 0)) {
+    if (!ds_.noise.white()) {
+      // Under a coloured noise model the innovations are already at the noise level: the effect has
+      // been compared with the noise model directly (LR, AICc, BIC, held-out innovations, the noise
+      // coefficients refitted with it), and there is no excess to share out.
+    } else if (!(excess > 0)) {
       failed.push_back("the current residual shows no excess over the noise level to explain");
     } else if (!(*c.explained_fraction >= o_.min_explained)) {
       failed.push_back("it explains only " + fmt(100 * *c.explained_fraction, 2) + "% of the excess residual (needs " +
@@ -491,11 +545,105 @@ void Refiner::evaluate(const Current& cur, const Effect& e, const ScoreWork& wor
   if (c.accepted) {
     c.reason = "accepted: LR p = " + fmt(p) + " < " + fmt(level) + ", AICc " + fmt(*c.delta_aicc, 4) + ", BIC " +
                fmt(*c.delta_bic, 4) + ", held-out rmse " + fmt(*c.heldout_rmse, 4) + " < " + fmt(cur.heldout, 4) + " " +
-               cur.fit.output_unit + ", explains " + fmt(100 * *c.explained_fraction, 3) + "% of the excess";
+               cur.fit.output_unit +
+               (ds_.noise.white() ? ", explains " + fmt(100 * *c.explained_fraction, 3) + "% of the excess"
+                                  : " (innovations under " + noise_phrase() + ", its coefficients refitted)");
   } else {
     c.reason = "rejected: ";
     for (std::size_t k = 0; k < failed.size(); ++k) c.reason += (k ? "; " : "") + failed[k];
   }
+}
+
+void Refiner::noise_candidate(const Current& cur, std::size_t round, core::NoiseKind kind, Candidate& c,
+                              core::Dataset& adopted) const {
+  const std::size_t max_order = o_.max_noise_order;
+  const bool ambient = kind == core::NoiseKind::kAmbientForcing;
+  c.round = round;
+  c.noise_model = true;
+  c.score.method = ambient ? "noise model: ambient forcing (Kalman-filter innovations), intensity fitted with the model"
+                           : "noise model: AR order by BIC over 1.." + std::to_string(max_order) +
+                                 ", coefficients fitted with the model (prediction error)";
+  core::Dataset trial = ds_;
+  trial.noise.kind = kind;
+  trial.noise.choose_order_up_to = ambient ? 0 : max_order;
+  trial.noise.source = "refine";
+  if (trial.output_sigma) trial.card_sigma = trial.output_sigma;
+  trial.output_sigma.reset();
+  say("round " + std::to_string(round) + ": noise model: " +
+      (ambient ? std::string("ambient forcing") : "AR(1.." + std::to_string(max_order) + ")") + " against white");
+  std::optional<core::FitResult> best;
+  // Ambient forcing from a weak, a moderate and a strong intensity (lambda/(4 zeta) is the forced
+  // variance over the measurement noise's): the lowest cost kept.
+  const std::vector<double> starts = ambient ? std::vector<double>{0.1, 10.0, 1000.0} : std::vector<double>{0.0};
+  for (double start : starts) {
+    trial.noise.lambda = start;
+    core::FitResult f = core::fit(cur.model, trial, cur.table, o_.fit);
+    if (!best || (f.converged() && (!best->converged() || f.metrics.ssr < best->metrics.ssr))) best = std::move(f);
+  }
+  core::FitResult f = std::move(*best);
+  c.effect = "noise " + (f.noise ? f.noise->model.name() : ambient ? std::string("ambient forcing") : std::string("AR"));
+  c.fitted = true;
+  const auto& w = cur.fit.metrics;
+  const double n = static_cast<double>(n_);
+  // Both likelihoods with the variance estimated (−2 ln L = n ln(SSR/n) + const; the card's sigma is
+  // the marginal std. dev. of the noise and does not enter): the white residual's against the
+  // innovations'.
+  const double d_white = n * std::log(w.ssr / n), d_ar = n * std::log(f.metrics.ssr / n);
+  const double q = f.noise ? static_cast<double>(f.noise->model.num_parameters()) : 1.0;
+  const double k_white = static_cast<double>(w.k), k_ar = k_white + q;
+  const auto aicc = [&](double d, double k) { return d + 2 * k + (n - k - 1 > 0 ? 2 * k * (k + 1) / (n - k - 1) : kNaN); };
+  const double lr = d_white - d_ar;
+  // AR: Bonferroni over the orders tried. Ambient forcing: its null lambda = 0 is on the boundary, so
+  // the LR statistic follows the mixture ½χ²₀ + ½χ²₁ (Self and Liang 1987): p = ½ P(χ²₁ > LR).
+  const double p = ambient ? (lr > 0 ? 0.5 * chi2_tail(lr, 1.0) : 1.0)
+                           : std::min(1.0, chi2_tail(lr, q) * static_cast<double>(max_order));
+  c.lr_statistic = lr;
+  c.lr_p_value = p;
+  c.score.statistic = lr;
+  c.score.dof = static_cast<std::size_t>(q);
+  c.score.p_value = p;
+  c.delta_aicc = aicc(d_ar, k_ar) - aicc(d_white, k_white);
+  c.delta_bic = (d_ar + k_ar * std::log(n)) - (d_white + k_white * std::log(n));
+  c.rmse = f.metrics.rmse;
+  std::vector<std::string> failed;
+  if (!f.converged() || !f.noise) failed.push_back("its fit did not converge (" + std::string(core::to_string(f.status)) + ")");
+  if (!(p < o_.alpha)) failed.push_back("LR p = " + fmt(p) + " >= " + fmt(o_.alpha));
+  if (ambient && f.noise && !f.noise->coefficients.empty() && f.noise->coefficients.front().at_bound) {
+    failed.push_back("its intensity ended at a bound");
+  }
+  if (!(*c.delta_aicc < 0)) failed.push_back("AICc does not fall (" + fmt(*c.delta_aicc, 4) + ")");
+  if (!(*c.delta_bic < 0)) failed.push_back("BIC does not fall (" + fmt(*c.delta_bic, 4) + ")");
+  if (!ambient && f.noise && !(f.noise->root_modulus < 1.0)) failed.push_back("the fitted AR model is not stationary");
+  adopted = trial;
+  if (f.noise) {
+    adopted.noise = f.noise->model;
+    adopted.noise.choose_order_up_to = 0;
+    adopted.noise.fixed = false;
+  }
+  const core::ParameterTable fitted_table = table_at(cur.table, f.values());
+  if (failed.empty()) {
+    // One-step prediction error on held-out blocks: the model alone (white) against the model plus
+    // the AR predictor from the past (the held-out innovations).
+    c.heldout_rmse = heldout_rmse(cur.model, adopted, fitted_table, o_.folds, o_.fit);
+    c.heldout_rmse_current = cur.heldout;
+    if (!(*c.heldout_rmse < cur.heldout)) {
+      failed.push_back("held-out one-step error does not fall (" + fmt(*c.heldout_rmse, 4) + " vs " + fmt(cur.heldout, 4) +
+                       " " + cur.fit.output_unit + ")");
+    }
+  }
+  c.accepted = failed.empty();
+  if (c.accepted) {
+    c.reason = "accepted: LR p = " + fmt(p) + " < " + fmt(o_.alpha) +
+               (ambient ? std::string(" (boundary mixture)") : " (Bonferroni over " + std::to_string(max_order) + " orders)") +
+               ", AICc " + fmt(*c.delta_aicc, 4) + ", BIC " + fmt(*c.delta_bic, 4) + ", held-out one-step error " +
+               fmt(*c.heldout_rmse, 4) + " < " + fmt(cur.heldout, 4) + " " + cur.fit.output_unit + "; innovations " +
+               (f.diagnostics && f.diagnostics->white ? "white" : "still structured");
+  } else {
+    c.reason = "rejected: ";
+    for (std::size_t k = 0; k < failed.size(); ++k) c.reason += (k ? "; " : "") + failed[k];
+  }
+  c.fit = std::move(f);
+  say("round " + std::to_string(round) + ": " + c.effect + ": " + c.reason);
 }
 
 ErrorSummary Refiner::summary(const Current& cur) const {
@@ -530,14 +678,23 @@ RefineResult Refiner::run() {
   out.before = summary(cur);
   say("baseline rmse " + fmt(cur.fit.metrics.rmse, 4) + " " + cur.fit.output_unit + ", residual " + cur.diagnosis.verdict);
 
+  if (cur.fit.noise) {
+    // The card's noise model: an order chosen by BIC stays that order in every later fit, and free
+    // coefficients start from the baseline's.
+    ds_.noise = cur.fit.noise->model;
+    ds_.noise.choose_order_up_to = 0;
+  }
   const auto all = o_.candidates.empty() ? models::Registry::instance().effects_for(base_.spec.name) : o_.candidates;
   if (cur.fit.converged()) {
-    for (std::size_t round = 1; round <= o_.max_effects; ++round) {
+    // The noise model competes with the effects in every round until one is adopted; it does not
+    // count against max_effects.
+    for (std::size_t round = 1; cur.effects.size() < o_.max_effects; ++round) {
       std::vector<const Effect*> remaining;
       for (const Effect* e : all) {
         if (std::find(cur.effects.begin(), cur.effects.end(), e) == cur.effects.end()) remaining.push_back(e);
       }
-      if (remaining.empty()) break;
+      const bool try_noise = noise_applicable();
+      if (remaining.empty() && !try_noise) break;
       const std::size_t m = remaining.size();
       std::vector<std::pair<Candidate, ScoreWork>> round_candidates;
       for (const Effect* e : remaining) {
@@ -576,7 +733,51 @@ RefineResult Refiner::run() {
             (e->spec.multimodal ? " (global stage: " + std::to_string(w.starts.size()) + " starts)" : ""));
         evaluate(cur, *e, w, m, c, tables[i]);
         say("round " + std::to_string(round) + ": " + c.effect + ": " + c.reason);
-        if (c.accepted && (!chosen || c.fit->metrics.bic < round_candidates[*chosen].first.fit->metrics.bic)) chosen = i;
+        if (c.accepted && (!chosen || *c.delta_bic < *round_candidates[*chosen].first.delta_bic)) chosen = i;
+      }
+      // The noise models' candidates (AR; ambient forcing for an oscillator): the better accepted one is
+      // adopted instead of the best effect when its BIC falls further.
+      Candidate noise;
+      core::Dataset noise_dataset;
+      std::vector<Candidate> other_noise;
+      if (try_noise) {
+        noise_candidate(cur, round, core::NoiseKind::kAutoregressive, noise, noise_dataset);
+        const auto [zi, oi] = core::oscillator_indices(cur.model);
+        if (zi >= 0 && oi >= 0) {
+          Candidate amb;
+          core::Dataset amb_dataset;
+          noise_candidate(cur, round, core::NoiseKind::kAmbientForcing, amb, amb_dataset);
+          const bool better = amb.accepted && (!noise.accepted || *amb.delta_bic < *noise.delta_bic);
+          if (better) {
+            std::swap(noise, amb);
+            std::swap(noise_dataset, amb_dataset);
+          }
+          if (amb.accepted && noise.accepted) amb.reason += "; but " + noise.effect + " lowers the BIC further";
+          other_noise.push_back(std::move(amb));
+        }
+      }
+      if (try_noise && noise.accepted && (!chosen || *noise.delta_bic < *round_candidates[*chosen].first.delta_bic)) {
+        noise.added = true;
+        if (chosen) {
+          noise.reason += "; preferred to " + round_candidates[*chosen].first.effect + " (BIC " +
+                          fmt(*round_candidates[*chosen].first.delta_bic, 4) + ")";
+          round_candidates[*chosen].first.reason += "; but the " + noise.effect.substr(6) +
+                                                    " noise model lowers the BIC further (" + fmt(*noise.delta_bic, 4) +
+                                                    "): tried again under it in the next round";
+        }
+        for (auto& rc : round_candidates) out.candidates.push_back(rc.first);
+        ds_ = noise_dataset;
+        cur = make_current(cur.effects, cur.table, *noise.fit, *noise.heldout_rmse);
+        out.candidates.push_back(std::move(noise));
+        for (auto& o : other_noise) out.candidates.push_back(std::move(o));
+        say("adopted " + noise_phrase() + ": innovations " + cur.diagnosis.verdict);
+        if (cur.diagnosis.white && remaining.empty()) break;
+        continue;
+      }
+      if (try_noise) {
+        if (noise.accepted && chosen) {
+          noise.reason += "; but " + round_candidates[*chosen].first.effect + " lowers the BIC further";
+        }
       }
       if (chosen) {
         auto& best = round_candidates[*chosen].first;
@@ -585,7 +786,7 @@ RefineResult Refiner::run() {
         for (const auto& rc : round_candidates) {
           const Candidate& other = rc.first;
           if (&other == &best || !other.accepted) continue;
-          const double gap = other.fit->metrics.bic - best.fit->metrics.bic;
+          const double gap = *other.delta_bic - *best.delta_bic;
           if (gap < kIndistinguishableBic) {
             best.reason += "; but " + other.effect + " fits almost as well (BIC higher by only " + fmt(gap, 2) +
                            "): the data hardly tell them apart";
@@ -594,11 +795,14 @@ RefineResult Refiner::run() {
         }
       }
       for (auto& rc : round_candidates) out.candidates.push_back(rc.first);
+      if (try_noise) out.candidates.push_back(std::move(noise));
+      for (auto& o : other_noise) out.candidates.push_back(std::move(o));
       if (!chosen) break;
       const Candidate& added = round_candidates[*chosen].first;
       std::vector<const Effect*> effects = cur.effects;
       effects.push_back(find(all, added.effect));
       cur = make_current(effects, tables[*chosen], *added.fit, *added.heldout_rmse);
+      if (cur.fit.noise) ds_.noise.ar = cur.fit.noise->model.ar;  // later tests whiten with the current coefficients
       out.effects_added.push_back(added.effect);
       say("added " + added.effect + ": rmse " + fmt(cur.fit.metrics.rmse, 4) + " " + cur.fit.output_unit + ", residual " +
           cur.diagnosis.verdict);
@@ -607,6 +811,10 @@ RefineResult Refiner::run() {
   }
   out.final_fit = cur.fit;
   out.final_model = cur.model;
+  out.noise = ds_.noise;
+  out.noise_level = noise_level_source();
+  const bool noise_adopted = std::any_of(out.candidates.begin(), out.candidates.end(),
+                                         [](const Candidate& c) { return c.noise_model && c.added; });
   out.after = summary(cur);
 
   for (std::size_t k = 0; k < base_.num_parameters(); ++k) {
@@ -635,13 +843,23 @@ RefineResult Refiner::run() {
     out.verdict_detail = "the baseline fit did not converge (" + std::string(core::to_string(out.baseline.status)) +
                          ": " + out.baseline.solver_message + "), so nothing was traced";
   } else if (out.effects_added.empty()) {
-    if (out.before.white) {
+    if (out.after.white && noise_adopted) {
       out.verdict = "white";
-      out.verdict_detail = "the baseline residual is consistent with noise (" + out.before.diagnosis +
+      out.verdict_detail = std::string(ds_.noise.ambient() ? "the residual is the response to random ambient forcing"
+                                                            : "the residual is coloured noise") +
+                           ": under " + noise_phrase() + " the innovations are white (" + out.after.diagnosis +
                            ") and no candidate effect is supported" + (tried.empty() ? "" : ": " + tried);
+    } else if (out.after.white) {
+      out.verdict = "white";
+      out.verdict_detail = (ds_.noise.white() ? std::string("the baseline residual is")
+                                              : "the innovations under " + noise_phrase() + " are") +
+                           " consistent with noise (" + out.after.diagnosis + ") and no candidate effect is supported" +
+                           (tried.empty() ? "" : ": " + tried);
     } else {
       out.verdict = "unexplained";
-      out.verdict_detail = "the residual is " + out.before.diagnosis + "; no known effect explains it" +
+      out.verdict_detail = (ds_.noise.white() ? std::string("the residual is")
+                                              : "the innovations under " + noise_phrase() + " are") +
+                           " " + out.after.diagnosis + "; no known effect explains it" +
                            (tried.empty() ? " (no candidate's score test is significant)" : ": " + tried);
     }
   } else {
@@ -650,13 +868,16 @@ RefineResult Refiner::run() {
     if (out.after.white) {
       out.verdict = "explained";
       out.verdict_detail = "adding " + list + " lowers the rmse from " + fmt(out.before.rmse, 4) + " to " +
-                           fmt(out.after.rmse, 4) + " " + out.final_fit.output_unit + " and leaves a white residual (" +
+                           fmt(out.after.rmse, 4) + " " + out.final_fit.output_unit + " and leaves " +
+                           (ds_.noise.white() ? "a white residual (" : "white innovations under " + noise_phrase() + " (") +
                            out.after.diagnosis + ")";
       for (const auto& a : ambiguous_) out.verdict_detail += "; note: the data hardly distinguish " + a;
     } else {
       out.verdict = "unexplained";
       out.verdict_detail = "after adding " + list + " (rmse " + fmt(out.before.rmse, 4) + " -> " + fmt(out.after.rmse, 4) +
-                           " " + out.final_fit.output_unit + ") the residual is still " + out.after.diagnosis +
+                           " " + out.final_fit.output_unit + ") the " +
+                           (ds_.noise.white() ? "residual" : "innovations under " + noise_phrase() + "") +
+                           " still " + (ds_.noise.white() ? "is " : "are ") + out.after.diagnosis +
                            "; no further known effect explains it" + (tried.empty() ? "" : ": " + tried);
     }
   }
@@ -671,6 +892,7 @@ json RefineOptions::to_json() const {
           {"screen_alpha", screen_alpha},     {"max_fitted", max_fitted},
           {"min_explained", min_explained},   {"folds", folds},
           {"score_grid_points", score_grid_points}, {"global_starts", global_starts},
+          {"noise_models", noise_models},     {"max_noise_order", max_noise_order},
           {"candidates", [this] {
              json names = json::array();
              for (const auto* e : candidates) names.push_back(e->spec.name);
@@ -728,7 +950,12 @@ double heldout_rmse(const Model& model, const core::Dataset& ds, const core::Par
     if (fr.status == core::FitStatus::kFailed) return kNaN;
     const std::vector<double> p = fr.values();
     const double* blocks[] = {p.data()};
-    if (!all_rows->Evaluate(blocks, r.data(), nullptr)) return kNaN;
+    if (fr.noise) {  // the held-out innovations, under the fold's own noise coefficients
+      std::unique_ptr<ceres::CostFunction> innovations(core::make_innovation_cost(model, ds.data, fr.noise->model));
+      if (!innovations->Evaluate(blocks, r.data(), nullptr)) return kNaN;
+    } else if (!all_rows->Evaluate(blocks, r.data(), nullptr)) {
+      return kNaN;
+    }
     // Prediction − observation on the held-out rows; standardised (r_i/σ_i) with per-row sigmas.
     for (std::size_t i : test) {
       const double ri = ds.row_sigma.empty() ? r[i] : r[i] / ds.row_sigma[i];
@@ -764,6 +991,15 @@ json RefineResult::to_json() const {
   j["verdict"] = verdict;
   j["verdict_detail"] = verdict_detail;
   j["effects_added"] = effects_added;
+  j["noise"] = noise.to_json();
+  j["noise"]["name"] = noise.name();
+  if (final_fit.noise) {
+    j["noise"]["coefficients"] = final_fit.to_json()["noise"]["coefficients"];
+    j["noise"]["innovation_sigma"] = {{"value", number_or_null(final_fit.noise->innovation_sigma)},
+                                      {"unit", final_fit.output_unit},
+                                      {"known", final_fit.noise->innovation_sigma_known}};
+  }
+  j["noise_level"] = noise_level;
   j["before"] = summary_json(before, baseline.output_unit);
   j["after"] = summary_json(after, final_fit.output_unit);
   json bias_json = json::array();
@@ -796,6 +1032,7 @@ json RefineResult::to_json() const {
       }
     }
     cands.push_back({{"effect", c.effect},
+                     {"kind", c.noise_model ? "noise_model" : "effect"},
                      {"round", c.round},
                      {"score", {{"method", c.score.method},
                                 {"statistic", number_or_null(c.score.statistic)},

@@ -440,21 +440,30 @@ void plot_residuals(const core::Dataset& ds, const refine::RefineResult& r, cons
   if (*hi > *lo) g << "set xrange [" << data_number(*lo) << ":" << data_number(*hi) << "]\n";
   g << "set xlabel " << quoted(with_unit(c.xname, c.xunit)) << "\n";
   g << "set ylabel " << quoted(with_unit("residual", c.yunit)) << "\n";
-  const auto panel = [&](const std::string& title, const std::vector<double>& residual, const char* colour) {
+  const auto panel = [&](const std::string& title, const std::vector<double>& residual, const char* colour,
+                         std::optional<double> sigma, const std::string& sigma_label) {
     g << "plot ";
-    if (ds.output_sigma && *hi > *lo) {
-      const std::string s = data_number(*ds.output_sigma);
+    if (sigma && *hi > *lo) {
+      const std::string s = data_number(*sigma);
       g << "'+' using 1:(-" << s << "):(" << s << ") with filledcurves fc rgb '#e5e5e5' fs solid noborder title "
-        << quoted("\xC2\xB1\xCF\x83 = " + num(*ds.output_sigma, 3) + (c.yunit.empty() ? "" : " " + c.yunit) +
-                  " (card)")
+        << quoted("\xC2\xB1\xCF\x83 = " + num(*sigma, 3) + (c.yunit.empty() ? "" : " " + c.yunit) + " (" + sigma_label + ")")
         << ", ";
     }
     g << "'-' using 1:2 with points pt 7 ps 0.4 lc rgb '" << colour << "' title " << quoted(title)
       << ", 0 with lines lc rgb 'black' notitle\n";
     inline_data(g, x, residual);
   };
-  panel(legend_rmse("before: " + r.model, r.before.rmse, c.yunit), r.baseline.residuals, "#7f7f7f");
-  panel(legend_rmse("after: " + r.final_model.spec.name, r.after.rmse, c.yunit), r.final_fit.residuals, "#d62728");
+  const std::optional<double> card_sigma = ds.noise.white() ? ds.output_sigma : ds.card_sigma;
+  panel(legend_rmse("before: " + r.model, r.before.rmse, c.yunit), r.baseline.residuals, "#7f7f7f", card_sigma, "card");
+  if (r.final_fit.noise && r.final_fit.innovations.size() == x.size()) {
+    // Under a noise model the tests judge the innovations: draw those, with their sigma.
+    panel(legend_rmse("after: " + r.final_model.spec.name + ", innovations under " + r.final_fit.noise->model.name() + " noise",
+                      r.final_fit.noise->innovation_rmse, c.yunit),
+          r.final_fit.innovations, "#d62728", r.final_fit.noise->innovation_sigma, "innovations");
+  } else {
+    panel(legend_rmse("after: " + r.final_model.spec.name, r.after.rmse, c.yunit), r.final_fit.residuals, "#d62728",
+          card_sigma, "card");
+  }
   g << "unset multiplot\n";
   run_gnuplot(g.str(), path);
 }
@@ -498,6 +507,31 @@ void plot_autocorrelation(const core::Dataset& ds, const refine::RefineResult& r
   run_gnuplot(g.str(), path);
 }
 
+// The noise model the verdict rests on, and how the noise level was judged.
+void noise_section(std::ostringstream& md, const refine::RefineResult& r) {
+  md << "## Noise model\n\n";
+  md << "Verdict under **" << r.noise.name() << "** measurement noise";
+  if (!r.noise.source.empty()) md << " (" << one_line(r.noise.source) << ")";
+  md << ". Noise level for the excess test: " << one_line(r.noise_level) << ".\n\n";
+  if (r.final_fit.noise) {
+    const auto& nz = *r.final_fit.noise;
+    const std::string& unit = r.final_fit.output_unit;
+    md << "n_t = \xCE\xA3 a_j n_(t\xE2\x88\x92j) + e_t; innovation \xCF\x83 = " << num(nz.innovation_sigma) << " " << unit
+       << (nz.innovation_sigma_known ? " (known)" : " (estimated)") << ", innovation rmse " << num(nz.innovation_rmse) << " "
+       << unit;
+    if (nz.card_sigma) md << ", card \xCF\x83 " << num(*nz.card_sigma) << " " << unit << " (marginal, not a weight)";
+    md << "; largest root modulus " << num(nz.root_modulus) << (nz.root_modulus < 1.0 ? " (stationary)" : " (not stationary)")
+       << ". The after column's AICc, BIC, held-out error and whiteness tests are of the innovations.\n\n";
+    md << "| coefficient | value | stderr | 95% interval |\n|---|---:|---:|---|\n";
+    for (const auto& c : nz.coefficients) {
+      md << "| " << code(c.parameter.name) << " | " << num(c.parameter.value) << " | "
+         << (c.parameter.fixed ? std::string("held") : num(c.stderr_value, 2)) << " | "
+         << interval(c.ci95_low, c.ci95_high, c.stderr_value) << " |\n";
+    }
+    md << "\n";
+  }
+}
+
 }  // namespace
 
 std::string refine_markdown(const refine::RefineResult& r, const std::string& data_label,
@@ -510,6 +544,7 @@ std::string refine_markdown(const refine::RefineResult& r, const std::string& da
      << r.baseline.metrics.n << " rows; "
      << (r.baseline.metrics.weighted ? "weighted by the card's sigma" : "unweighted (sigma estimated from the residual)")
      << "; output unit " << (r.baseline.output_unit.empty() ? std::string(kDash) : r.baseline.output_unit) << ".\n\n";
+  noise_section(md, r);
   before_after(md, r);
   effects_added(md, r);
   bias_table(md, r);

@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fitbench/core/noise.h"
 #include "fitbench/core/parameter_table.h"
 #include "fitbench/io/card.h"
 #include "fitbench/models/model.h"
@@ -40,6 +41,11 @@ struct Dataset {
   std::size_t rows_in_file = 0;
   std::size_t channels = 1;            // responses per file row (ModelSpec::channels); rows = kept file rows × channels
   std::vector<int> line_numbers;       // file line of each row used
+  // The measurement-noise model (noise.h): white unless the card's `noise` block (or refine) says
+  // otherwise. When it is not white, output_sigma is the std. dev. of the INNOVATIONS if known, else
+  // empty (estimated by the fit), and card_sigma keeps the column's own sigma for the report.
+  NoiseModel noise;
+  std::optional<double> card_sigma;    // the card's output sigma (SI) when a noise model replaced it as weight
   std::vector<std::string> warnings;
 
   std::size_t size() const { return data.size(); }

@@ -72,6 +72,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fitbench/core/dataset.h"
+#include "fitbench/core/noise.h"
 #include "fitbench/core/parameter_table.h"
 #include "fitbench/diagnostics/residuals.h"
 #include "fitbench/models/model.h"
@@ -155,6 +156,27 @@ struct FitResult {
   std::vector<std::string> warnings;
   nlohmann::json provenance = nlohmann::json::object();
 
+  // The measurement-noise model of the fit (noise.h), absent for white noise. Under a noise model
+  // `residuals` stay prediction − observation, `innovations` are the whitened residuals, and the
+  // metrics ssr, chi2, reduced_chi2, aic, aicc and bic are those of the innovations (the Gaussian
+  // likelihood of the record under that noise model; k counts the free noise coefficients), while
+  // rmse, max_abs_error and r2 stay those of the residuals; the diagnostics judge the innovations.
+  struct Noise {
+    NoiseModel model;                           // as fitted: ar holds the fitted coefficients
+    std::vector<ParameterEstimate> coefficients;  // a_1..a_p with standard errors and 95% intervals
+    double innovation_sigma = 0.0;              // SI: known (model.innovation_sigma) or √(ssr/dof)
+    bool innovation_sigma_known = false;
+    double innovation_rmse = 0.0;               // √(Σ e²/n), SI
+    double root_modulus = 0.0;                  // largest root modulus of the AR polynomial (< 1: stationary)
+    std::optional<double> card_sigma;           // the card's column sigma (marginal), for comparison
+    // Ambient forcing (NoiseKind::kAmbientForcing): the measurement-noise std. dev. is innovation_sigma,
+    // q the forcing's two-sided acceleration PSD [{y}²/s³] with its standard error, forced_variance the
+    // stationary variance q/(4ζω³) of the forced response [{y}²].
+    std::optional<double> q, q_stderr, forced_variance;
+  };
+  std::optional<Noise> noise;
+  std::vector<double> innovations;      // empty for white noise
+
   bool converged() const { return status == FitStatus::kConverged; }
   std::vector<double> values() const;
   // The parameter set for simulators (documented in README.md, "The parameter JSON").
@@ -163,7 +185,10 @@ struct FitResult {
   std::string report() const;
 };
 
-// Fits `model` to `dataset` starting from `table`. Never throws for solver outcomes and does no
+// Fits `model` to `dataset` starting from `table`, under the dataset's noise model (noise.h: white,
+// or AR(p) fitted jointly with the model by prediction error). Never throws for solver outcomes
+// (a noise model the model cannot carry — AR noise on a model that is not a time series, or with
+// per-row sigmas — is an InputError, normally caught when the card is loaded) and does no
 // file I/O: the caller attaches provenance (make_provenance) before writing the result.
 FitResult fit(const models::Model& model, const Dataset& dataset, const ParameterTable& table,
               const FitOptions& options = {});

@@ -18,8 +18,20 @@
 //     "parameters": {"C_D": {"initial": 0.1, "min": 0, "max": 2, "fixed": false, "unit": "1"}},
 //     "csv": {"delimiter": ",", "skip_rows": 0},         optional (delimiter: ",", ";", "\t", " ")
 //     "range": {"U": [0.01, null]},                      optional window, in the column's unit
-//     "provenance": {"kind": "synthetic", "source": "...", "generator": "fitbench synth ...", "seed": 1}
+//     "provenance": {"kind": "synthetic", "source": "...", "generator": "fitbench synth ...", "seed": 1},
+//     "noise": {"model": "ar", "order": "bic"}           optional measurement-noise model (core/noise.h)
 //   }
+//
+// The noise block (time-series models only; default: white):
+//   {"model": "white"}                                 independent errors (the default)
+//   {"model": "ar", "order": 3}                        AR(3) noise, coefficients fitted with the model
+//   {"model": "ar", "order": "bic", "max_order": 8}    the order chosen by BIC from 1..max_order (default 8)
+//   {"model": "ar", "rest": [0, 3.3]}                  order (BIC over 0..max_order, or "order": p), coefficients
+//                                                      and innovation sigma estimated from the samples with t in
+//                                                      [t0, t1] (the time column's unit; the record at rest, may
+//                                                      lie outside "range"), then held in the fit
+//   {"model": "ar", "coefficients": [-0.5, 0.2], "sigma": 0.004}   a fixed AR model; sigma (optional,
+//                                                      the output column's unit) is the innovation std. dev.
 //
 // Synthetic data record their generator and seed; or, when the card must not give away what the data
 // contain (datasets for `fitbench refine` with an undeclared effect), "truth": "truth/x.truth.json"
@@ -34,6 +46,8 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -58,6 +72,17 @@ struct ParameterOverride {
   std::string unit;  // empty: the parameter's SI unit
 };
 
+// The card's noise block as written (units not yet converted: core/dataset.cc does that).
+struct NoiseSpec {
+  std::string model = "white";          // "white" or "ar"
+  std::optional<std::size_t> order;     // a fixed order
+  bool order_by_bic = false;            // "order": "bic" (the default for "ar" without order or coefficients)
+  std::size_t max_order = 8;
+  std::optional<std::pair<double, double>> rest;  // in the unit of the time column
+  std::vector<double> coefficients;     // a fixed model
+  std::optional<double> sigma;          // innovation std. dev. of a fixed model, in the output column's unit
+};
+
 struct Card {
   std::string path;       // the card file
   std::string data_path;  // the data file it describes
@@ -70,6 +95,7 @@ struct Card {
   // variable -> [min, max] in the column's unit; nullopt for an open end.
   std::map<std::string, std::pair<std::optional<double>, std::optional<double>>> range;
   nlohmann::json provenance = nlohmann::json::object();
+  std::optional<NoiseSpec> noise;
   nlohmann::json raw;     // the card exactly as read
 };
 

@@ -32,15 +32,42 @@
 //         time for time series (neighbouring samples do not leak), rows dealt round-robin in input order
 //         otherwise; every fold fit starts from the full-data fit;
 //       - it explains at least min_explained of the EXCESS residual, (SSR_current − SSR_extended) /
-//         (SSR_current − (n − k) σ_n²), σ_n the card's sigma or the difference-based noise estimate
-//         (diagnostics::difference_noise_sigma). An effect that is significant but leaves most of the
+//         (SSR_current − (n − k) σ_n²), σ_n the card's sigma or the noise level estimated below
+//         (white noise only; see "Noise models"). An effect that is significant but leaves most of the
 //         structure is a surrogate for something else, not the explanation (notes/models.md §7).
 //     Of the accepted candidates, the one with the lowest BIC is added. The round ends the loop when
 //     none is accepted, or when the residual is white afterwards.
 //  Candidates are screened even when the residual already looks white: the score tests are targeted
 //  and far more powerful than the omnibus whiteness tests on short records (12 points of a drag curve).
 //
-// Verdict: "white" (no effect added, the baseline residual is white), "explained" (effects added and
+// Noise models (core/noise.h). A record's noise need not be white: a sensor's is often coloured, and
+// a structure in a lab is shaken by its surroundings. When the card has no `noise` block and the
+// model is a time series with one sigma for every row, every round also fits the NOISE CANDIDATES,
+// against the current model under white noise:
+//   - "noise AR(p)": AR(p) noise, p chosen by BIC over 1..max_noise_order, the coefficients fitted
+//     with the model (prediction error); LR = n ln(SSR_white/SSR_innovations) ~ χ²(p), Bonferroni
+//     over the orders;
+//   - "noise ambient forcing" (models with zeta and omega: decay and decay with effects): the
+//     oscillator shaken by white force noise plus white measurement noise, the exact likelihood of its
+//     Kalman-filter innovations (core/ambient.h); its null (intensity 0) is on the boundary, so p is
+//     half the χ²(1) tail (the ½χ²₀ + ½χ²₁ mixture).
+//   Both likelihoods estimate the variance (the card's sigma is the marginal std. dev. of the noise);
+//   a noise candidate is accepted like an effect (LR p < alpha, AICc and BIC fall, the held-out
+//   ONE-STEP prediction error falls: the model alone against the model plus the noise model's
+//   prediction from the past), and the accepted candidate with the largest BIC fall (effects and
+//   noise models alike) is added: a deterministic effect the data carry beats the noise model that
+//   would imitate it, because the noise model must then absorb structure it cannot predict. A noise
+//   model adopted does not count against max_effects; later rounds run under it: score tests,
+//   LR, AICc/BIC and held-out errors on the innovations, every candidate fitted with the noise
+//   parameters refitted. The excess-share test (min_explained) then does not apply: the innovations
+//   are already at the noise, and the effect has been compared with the noise model directly.
+//   A card's `noise` block fixes the noise model instead (an order chosen by BIC stays that order).
+// Noise level for the excess test without a card sigma: for a sampled record the innovation variance
+// of a least-squares AR fit (order by BIC up to 8) of the residual — narrow-band structure, being
+// predictable from the past, is not counted as noise — otherwise the difference-based estimate
+// (diagnostics::difference_noise_sigma); RefineResult::noise_level says which.
+//
+// Verdict: "white" (no effect added, the residual — or the innovations of the adopted noise model — is white), "explained" (effects added and
 // the final residual is white), "unexplained" (structure remains: verdict_detail says what, and what
 // the candidates could not do). An effect is never added to make structure look explained.
 //
@@ -56,6 +83,7 @@
 
 #include "fitbench/core/dataset.h"
 #include "fitbench/core/fit.h"
+#include "fitbench/core/noise.h"
 #include "fitbench/core/parameter_table.h"
 #include "fitbench/models/effect.h"
 #include "fitbench/models/model.h"
@@ -73,6 +101,10 @@ struct RefineOptions {
   std::size_t folds = 5;           // cross-validation folds
   std::size_t score_grid_points = 16;  // grid points per nuisance parameter of the score test
   std::size_t global_starts = 6;   // local fits of the global stage of a multimodal effect
+  // Step 0 (time series with one sigma per row and no `noise` block in the card): try AR noise,
+  // order by BIC up to max_noise_order, against white noise.
+  bool noise_models = true;
+  std::size_t max_noise_order = 8;
   core::FitOptions fit;            // every local fit (baseline, candidates, folds)
   std::ostream* progress = nullptr;  // one line per step when set (the CLI: stderr unless -q)
   nlohmann::json to_json() const;
@@ -87,7 +119,8 @@ struct ScoreTest {
 };
 
 struct Candidate {
-  std::string effect;
+  std::string effect;          // the effect's name, or "noise AR(p)" for the noise model's candidate
+  bool noise_model = false;    // the noise model's candidate (see the header comment)
   std::size_t round = 1;
   ScoreTest score;
   bool fitted = false;
@@ -126,6 +159,8 @@ struct RefineResult {
   std::vector<Candidate> candidates;       // every candidate of every round, in ranking order per round
   ErrorSummary before, after;
   std::vector<BiasEntry> bias;             // base parameters, in model order
+  core::NoiseModel noise;                  // the noise model the verdict rests on (white unless step 0 or the card chose one)
+  std::string noise_level;                 // which noise level the excess test used, in words
   std::string verdict;                     // "white", "explained" or "unexplained"
   std::string verdict_detail;              // one or two sentences
   RefineOptions options;
