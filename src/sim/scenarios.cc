@@ -714,6 +714,17 @@ Signal decay_signal(const Scenario& s, const std::vector<double>& x, core::Norma
 }
 
 bool forced(const Scenario& s) { return s.ring.force_amplitude != 0.0; }
+
+// The first mode's state at the end of the force, integrated on the record's own sample times (the
+// same RK4 substeps as the data, not one long gap with coarser ones).
+RingDownTrajectory state_at_force_end(const Scenario& s) {
+  std::vector<double> times;
+  for (std::size_t i = 0; static_cast<double>(i) / s.sample_rate < s.ring.force_end; ++i) {
+    times.push_back(static_cast<double>(i) / s.sample_rate);
+  }
+  times.push_back(s.ring.force_end);
+  return integrate_ring_down(s.ring, times);
+}
 bool ambient(const Scenario& s) { return s.ring.q > 0.0; }
 
 // The homogeneous linear first mode x'' + 2ζωx' + ω²x = 0 carried from the state (x, v) at time t0 to
@@ -757,7 +768,7 @@ void decay_settings(const Scenario& s, json& j) {
     j["force_phase"] = quantity(p.force_phase, "rad");
     if (std::isfinite(p.force_end)) {
       j["force_end"] = quantity(p.force_end, "s");
-      const RingDownTrajectory r = integrate_ring_down(p, {p.force_end});
+      const RingDownTrajectory r = state_at_force_end(s);
       j["x_at_force_end"] = quantity(r.x1.back(), "m");
       j["v_at_force_end"] = quantity(r.v1.back(), "m/s");
     } else {
@@ -798,7 +809,7 @@ json decay_base_truth(const Scenario& s) {
   double x0 = p.X1 - std::copysign(p.Delta, p.X1), v0 = 0.0;
   if (forced(s) && std::isfinite(p.force_end)) {
     // A forced start: the free decay after the release, carried back to t = 0.
-    const RingDownTrajectory r = integrate_ring_down(p, {p.force_end});
+    const RingDownTrajectory r = state_at_force_end(s);
     std::tie(x0, v0) = free_linear_state(p.omega, p.zeta, r.x1.back(), r.v1.back(), -p.force_end);
   } else if (forced(s)) {
     // A force through the whole record: physics = base model + the steady-state forced response.

@@ -4,8 +4,10 @@
 // small cams, the harmonic chain with the phasor relation of models/kinematics.h.
 #include "fitbench/sim/physics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <limits>
 #include <vector>
 
@@ -137,6 +139,182 @@ TEST(SimPhysics, SensorAddsOffsetDriftAndSeededNoise) {
   const auto r = integrate_ring_down(p, t);
   for (std::size_t i = 0; i < t.size(); ++i) {
     EXPECT_DOUBLE_EQ(y[i], r.x1[i] + p.offset + p.drift * t[i] + 2e-6 * b.next());
+  }
+}
+
+// The overdamped and critically damped releases against the textbook solutions (the RK4 integrator
+// takes ζ ≥ 1 as it is: its substep is set by the fast decay rate ω(ζ + √(ζ²−1))).
+TEST(SimPhysics, OverdampedAndCriticalReleasesAreTheTextbookSolutions) {
+  const auto t = sample_times(601, 1e-3);
+  for (const double zeta : {1.0, 1.4}) {
+    RingDownPhysics p;
+    p.zeta = zeta;
+    const RingDownTrajectory r = integrate_ring_down(p, t);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      double x;
+      if (zeta == 1.0) {
+        x = p.X1 * (1.0 + p.omega * t[i]) * std::exp(-p.omega * t[i]);
+      } else {  // roots −a, −b: x = X (b e^{−at} − a e^{−bt})/(b − a)
+        const double h = p.omega * std::sqrt(zeta * zeta - 1.0);
+        const double a = zeta * p.omega - h, b = zeta * p.omega + h;
+        x = p.X1 * (b * std::exp(-a * t[i]) - a * std::exp(-b * t[i])) / (b - a);
+      }
+      ASSERT_NEAR(r.x1[i], x, 1e-12) << "zeta " << zeta << " t " << t[i];
+    }
+  }
+}
+
+// A force a sin(ω_f t) on the linear oscillator from rest at 0: the exact solution is the steady
+// response plus the free motion that cancels it at t = 0 (x(0) = 0, x'(0) = 0); after t_f the motion is
+// free from the state at t_f.
+TEST(SimPhysics, ForcedOscillatorIsTheExactSolutionAndStopsAtTheForceEnd) {
+  RingDownPhysics p;
+  p.X1 = 0.0;
+  p.force_amplitude = 0.05;
+  p.force_omega = 2.0 * kPi / 0.12;
+  p.force_end = 0.24;
+  const auto t = sample_times(601, 1e-3);
+  const RingDownTrajectory r = integrate_ring_down(p, t);
+  const double w = p.omega, wf = p.force_omega, z = p.zeta;
+  const double re = w * w - wf * wf, im = 2.0 * z * w * wf;
+  const double A = p.force_amplitude / std::hypot(re, im), th = std::atan2(im, re);
+  const double sg = z * w, wd = w * std::sqrt(1.0 - z * z);
+  // x = A sin(ω_f t − θ) + e^{−σt}(c1 cos ω_d t + c2 sin ω_d t), x(0) = 0, x'(0) = 0.
+  const double c1 = A * std::sin(th), c2 = (sg * c1 - A * wf * std::cos(th)) / wd;
+  const auto exact = [&](double s) {
+    return A * std::sin(wf * s - th) + std::exp(-sg * s) * (c1 * std::cos(wd * s) + c2 * std::sin(wd * s));
+  };
+  const auto exact_v = [&](double s) {
+    return A * wf * std::cos(wf * s - th) +
+           std::exp(-sg * s) * ((c2 * wd - sg * c1) * std::cos(wd * s) - (c1 * wd + sg * c2) * std::sin(wd * s));
+  };
+  double peak = 0.0;
+  for (std::size_t i = 0; i <= 240; ++i) {
+    ASSERT_NEAR(r.x1[i], exact(t[i]), 1e-12) << t[i];
+    peak = std::max(peak, std::fabs(r.x1[i]));
+  }
+  EXPECT_GT(peak, 4e-5);
+  const double x_f = exact(0.24), v_f = exact_v(0.24);
+  for (std::size_t i = 241; i < t.size(); ++i) {
+    const double s = t[i] - 0.24;
+    const double free = std::exp(-sg * s) * (x_f * std::cos(wd * s) + (v_f + sg * x_f) / wd * std::sin(wd * s));
+    ASSERT_NEAR(r.x1[i], free, 1e-12) << t[i];
+  }
+}
+
+// The amplitude-dependent spring: e1 = 0 is the cubic spring of before bit for bit; a softening e1 < 0
+// lengthens the half-period at small amplitude by the first-order harmonic-balance factor
+// 1 + 4 e1 X/(3π) of the frequency (the |x| x term's fundamental is 8 X/(3π) of X²), and a spring that
+// would stop restoring within the swing is refused.
+TEST(SimPhysics, AmplitudeDependentSpringSoftensAndIsCheckedOverTheSwing) {
+  RingDownPhysics p;
+  p.zeta = 0.0;
+  p.Delta = 1e-15;  // only to record the turning points
+  p.X1 = 1e-4;
+  p.e1 = -100.0;  // e1 X = −0.01
+  const RingDownTrajectory r = integrate_ring_down(p, sample_times(1001, 1e-3));
+  ASSERT_GE(r.turning_t.size(), 11u);
+  const double half_period = (r.turning_t[10] - r.turning_t[0]) / 10.0;
+  const double predicted = kPi / (p.omega * (1.0 + 4.0 / (3.0 * kPi) * p.e1 * p.X1));
+  EXPECT_NEAR(half_period / predicted, 1.0, 3e-4);  // the next order is O((e1 X)^2) = 1e-4
+  RingDownPhysics bad;
+  bad.e1 = -600.0;  // 1 + 2 e1 r < 0 before r = 1 mm
+  EXPECT_THROW(integrate_ring_down(bad, {0.0}), InputError);
+  bad = {};
+  bad.beta = -1e6;  // 1 + 3 beta r^2 < 0 at r = 1 mm
+  EXPECT_THROW(integrate_ring_down(bad, {0.0}), InputError);
+}
+
+// The AR measurement noise: the Yule–Walker autocovariance of AR(1) is the textbook σ_e²/(1 − φ²) φ^k,
+// AR(2)'s lag 1 is φ1/(1 − φ2); a non-stationary polynomial is refused; the draws are the recursion
+// after the burn-in, seeded.
+TEST(SimPhysics, ArNoiseIsTheRecursionAfterItsBurnInWithTheYuleWalkerCovariance) {
+  const std::vector<double> g1 = ar_autocovariance({{0.6}, 2.0, 0}, 3);
+  for (std::size_t k = 0; k <= 3; ++k) EXPECT_NEAR(g1[k], 4.0 / (1.0 - 0.36) * std::pow(0.6, k), 1e-12);
+  const std::vector<double> g2 = ar_autocovariance({{-0.4, 0.2}, 1.0, 0}, 2);
+  EXPECT_NEAR(g2[1] / g2[0], -0.5, 1e-14);
+  EXPECT_NEAR(g2[0], 1.0 / 0.72, 1e-12);
+  EXPECT_NEAR(ar_innovation_sigma({-0.4, 0.2}, 2e-6), 2e-6 * std::sqrt(0.72), 1e-18);
+  EXPECT_THROW(ar_autocovariance({{1.0}, 1.0, 0}, 1), InputError);
+  EXPECT_THROW(ar_autocovariance({{0.5, 0.6}, 1.0, 0}, 1), InputError);  // a root inside: 1 − 0.5z − 0.6z² at z = 0.94
+  const ArNoise n{{-0.4, 0.2}, 1.5, 5};
+  core::NormalSource a(11), b(11);
+  const std::vector<double> x = ar_noise(n, 20, a);
+  double h1 = 0.0, h2 = 0.0;
+  for (std::size_t i = 0; i < 25; ++i) {
+    const double v = -0.4 * h1 + 0.2 * h2 + 1.5 * b.next();
+    h2 = h1;
+    h1 = v;
+    if (i >= 5) {
+      ASSERT_NEAR(x[i - 5], v, 1e-14 * std::fabs(v)) << i;  // the same recursion, summed in another order
+    }
+  }
+}
+
+// The exact discretisation of the stochastic oscillator: Φ is the free motion over Δt, and Q is the
+// integral ∫_0^Δt q (g, g')ᵀ(g, g') ds of the impulse response g (Simpson's rule, 4000 intervals).
+TEST(SimPhysics, OscillatorStepIsTheExactTransitionAndProcessNoiseCovariance) {
+  const double w = 54.0, z = 0.14, q = 3.2e-6;
+  const double sg = z * w, wd = w * std::sqrt(1.0 - z * z);
+  const auto g = [&](double s) { return std::exp(-sg * s) * std::sin(wd * s) / wd; };
+  const auto gd = [&](double s) { return std::exp(-sg * s) * (std::cos(wd * s) - sg / wd * std::sin(wd * s)); };
+  for (const double dt : {1e-3, 0.05}) {
+    const OscillatorStep st = oscillator_step(w, z, q, dt);
+    EXPECT_NEAR(st.Phi[1], g(dt), 1e-15);
+    EXPECT_NEAR(st.Phi[3], gd(dt), 1e-14);
+    EXPECT_NEAR(st.Phi[0], gd(dt) + 2.0 * sg * g(dt), 1e-14);
+    EXPECT_NEAR(st.Phi[2], -w * w * g(dt), 1e-12);
+    const int n = 4000;
+    double i11 = 0.0, i12 = 0.0, i22 = 0.0;
+    for (int k = 0; k <= n; ++k) {
+      const double s = dt * k / n, c = (k == 0 || k == n) ? 1.0 : (k % 2 ? 4.0 : 2.0);
+      i11 += c * g(s) * g(s);
+      i12 += c * g(s) * gd(s);
+      i22 += c * gd(s) * gd(s);
+    }
+    const double h = dt / n / 3.0;
+    EXPECT_NEAR(st.Q[0] / (q * h * i11), 1.0, 1e-8) << dt;
+    EXPECT_NEAR(st.Q[1] / (q * h * i12), 1.0, 1e-8) << dt;
+    EXPECT_NEAR(st.Q[2], st.Q[1], 0.0);
+    EXPECT_NEAR(st.Q[3] / (q * h * i22), 1.0, 1e-8) << dt;
+  }
+}
+
+// A long ambient-forced record (200 s at 1 kHz, the first 2 s of the release dropped): its variance is
+// the stationary q/(4ζω³) within 4 standard errors of a sample variance of a Gaussian process,
+// se = γ0 √(2 Σ_k ρ_k² / N) with ρ_k the oscillator's autocorrelation e^{−σ|τ|}(cos ω_d τ + σ/ω_d sin ω_d |τ|).
+TEST(SimPhysics, AmbientForcedRecordHasTheStationaryVarianceOfTheTheory) {
+  RingDownPhysics p;
+  p.q = 3.2e-6;
+  const std::size_t n = 200000, skip = 2000;
+  const auto t = sample_times(n + skip, 1e-3);
+  core::NormalSource source(20261399);
+  const std::vector<double> x = ambient_ring_down(p, t, source);
+  double mean = 0.0;
+  for (std::size_t i = skip; i < x.size(); ++i) mean += x[i] / n;
+  double var = 0.0;
+  for (std::size_t i = skip; i < x.size(); ++i) var += (x[i] - mean) * (x[i] - mean) / n;
+  const double theory = p.q / (4.0 * p.zeta * p.omega * p.omega * p.omega);
+  const double sg = p.zeta * p.omega, wd = p.omega * std::sqrt(1.0 - p.zeta * p.zeta);
+  double sum_rho2 = 1.0;
+  for (int k = 1; k < 20000; ++k) {
+    const double tau = k * 1e-3;
+    const double rho = std::exp(-sg * tau) * (std::cos(wd * tau) + sg / wd * std::sin(wd * tau));
+    sum_rho2 += 2.0 * rho * rho;
+  }
+  const double se = theory * std::sqrt(2.0 * sum_rho2 / n);
+  std::printf("[ ambient ] variance %.4g m^2, theory %.4g m^2, se %.2g (%.2f se off)\n", var, theory, se,
+              (var - theory) / se);
+  EXPECT_NEAR(var, theory, 4.0 * se);
+  EXPECT_LT(se / theory, 0.05);  // the test can see a 20 % error
+  // Started from rest at X1 with q = 0 it is the free linear ring-down (the release part).
+  RingDownPhysics quiet;
+  quiet.q = 0.0;
+  core::NormalSource unused(1);
+  const auto t600 = sample_times(600, 1e-3);
+  const std::vector<double> free = ambient_ring_down(quiet, t600, unused);
+  for (std::size_t i = 0; i < t600.size(); ++i) {
+    ASSERT_NEAR(free[i], released_mode(quiet.X1, quiet.zeta, quiet.omega, t600[i]), 1e-15) << i;
   }
 }
 

@@ -36,6 +36,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 const fs::path kDatasets = fs::path(FITBENCH_SOURCE_DIR) / "datasets";
+constexpr double kPiForTests = 3.14159265358979323846;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -104,15 +105,18 @@ TEST(SimScenarioTable, HasTheStemsWithDistinctSeeds) {
     EXPECT_EQ(find_scenario(s.stem), &s);
   }
   EXPECT_EQ(stems, (std::set<std::string>{"drag_100", "drag_101", "drag_102", "decay_100", "decay_101", "decay_102",
-                                           "decay_103", "decay_104", "tail_100", "tail_101", "tail_102", "links_100",
+                                           "decay_103", "decay_104", "decay_105", "decay_106", "decay_107",
+                                           "decay_108", "decay_109", "decay_110", "decay_111", "decay_112",
+                                           "decay_113", "decay_114", "decay_115", "tail_100", "tail_101", "tail_102", "links_100",
                                            "links_101", "ipmc_000_alone", "ipmc_000_tail1", "ipmc_000_tail2",
                                            "ipmc_000_tail3", "ipmc_000_tail4", "ipmc_001_strip1", "ipmc_001_strip2",
                                            "ipmc_100", "ipmc_101", "ipmc_102"}));
   EXPECT_EQ(seeds.size(), scenarios().size());
   EXPECT_EQ(find_scenario("decay_999"), nullptr);
   EXPECT_EQ(scenario_stems(),
-            "drag_100, drag_101, drag_102, decay_100, decay_101, decay_102, decay_103, decay_104, tail_100, tail_101, "
-            "tail_102, links_100, links_101, ipmc_000_alone, ipmc_000_tail1, ipmc_000_tail2, ipmc_000_tail3, "
+            "drag_100, drag_101, drag_102, decay_100, decay_101, decay_102, decay_103, decay_104, decay_105, decay_106, "
+            "decay_107, decay_108, decay_109, decay_110, decay_111, decay_112, decay_113, decay_114, decay_115, "
+            "tail_100, tail_101, tail_102, links_100, links_101, ipmc_000_alone, ipmc_000_tail1, ipmc_000_tail2, ipmc_000_tail3, "
             "ipmc_000_tail4, ipmc_001_strip1, ipmc_001_strip2, ipmc_100, ipmc_101, ipmc_102");
 }
 
@@ -203,7 +207,10 @@ TEST_P(SimScenario, CardAndCsvCommentsDoNotGiveTheEffectAway) {
                         "beta", "delta", "effect", "clean", "control", "gauge", "harmonic", "bias",
                         "saturation", "saturates", "saturated", "clip", "clipped", "cam", "cams", "law", "arctan",
                         "atan", "stop", "stops", "limit", "flat", "clamp", "clamped", "lambda", "delay", "delayed",
-                        "latency", "relaxation", "relaxes", "relaxing"}) {
+                        "latency", "relaxation", "relaxes", "relaxing", "push", "pushed", "pushing", "forced",
+                        "forcing", "ambient", "shaking", "shaken", "machine", "stiffness", "softening",
+                        "stiff", "soft", "autoregressive", "coloured", "colored", "correlated", "overdamped",
+                        "critical", "critically", "periodic", "resonance", "hum"}) {
     EXPECT_EQ(found.count(w), 0u) << "the card or CSV comments of " << s.stem << " say \"" << w << "\"";
   }
   for (const auto& other : scenarios()) {
@@ -410,6 +417,247 @@ TEST(SimScenarioFit, DISABLED_PrintRmseOverSigmaForTheHeaderTable) {
     }
     std::printf("[ rmse/sigma ] %-14s %-34s shipped %.3f, mean over seeds 1..%d %.3f\n", s.stem.c_str(),
                 s.effect.empty() ? "(control)" : s.effect.c_str(), shipped, kSeeds, sum / kSeeds);
+  }
+}
+
+// --- The ring-downs of real records (issues 13 and 14), decay_105..115 ---
+
+// The lag-k sample autocorrelation of x (mean removed).
+double sample_autocorrelation(const std::vector<double>& x, std::size_t k) {
+  double mean = 0.0;
+  for (const double v : x) mean += v / static_cast<double>(x.size());
+  double c0 = 0.0, ck = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    c0 += (x[i] - mean) * (x[i] - mean);
+    if (i >= k) ck += (x[i] - mean) * (x[i - k] - mean);
+  }
+  return ck / c0;
+}
+
+// Least-squares AR(p) fit of x (the normal equations, solved by Gaussian elimination): the
+// coefficients and the residual (innovation) std. dev.
+std::pair<std::vector<double>, double> least_squares_ar(const std::vector<double>& x, std::size_t p) {
+  std::vector<std::vector<double>> a(p, std::vector<double>(p + 1, 0.0));
+  for (std::size_t i = p; i < x.size(); ++i) {
+    for (std::size_t r = 0; r < p; ++r) {
+      for (std::size_t c = 0; c < p; ++c) a[r][c] += x[i - 1 - r] * x[i - 1 - c];
+      a[r][p] += x[i - 1 - r] * x[i];
+    }
+  }
+  for (std::size_t c = 0; c < p; ++c) {
+    for (std::size_t r = 0; r < p; ++r) {
+      if (r == c) continue;
+      const double f = a[r][c] / a[c][c];
+      for (std::size_t k = c; k <= p; ++k) a[r][k] -= f * a[c][k];
+    }
+  }
+  std::vector<double> phi(p);
+  for (std::size_t r = 0; r < p; ++r) phi[r] = a[r][p] / a[r][r];
+  double ss = 0.0;
+  for (std::size_t i = p; i < x.size(); ++i) {
+    double e = x[i];
+    for (std::size_t k = 0; k < p; ++k) e -= phi[k] * x[i - 1 - k];
+    ss += e * e;
+  }
+  return {phi, std::sqrt(ss / static_cast<double>(x.size() - p))};
+}
+
+// The AR measurement noise of decay_105..108 has the properties their truth files state: from a long
+// record (200000 samples) of the same noise, the lag-1 autocorrelation is the stated one within 4
+// standard errors (Bartlett's formula from the exact autocorrelation), the stated one is about −0.5,
+// the least-squares AR(p) fit recovers the coefficients and the innovation std. dev. within 4 standard
+// errors (σ_e/√(2N) for the std. dev.), and the first recorded sample is already stationary (over 2000
+// seeds its variance is γ0 within 4 standard errors, √(2/2000) γ0).
+TEST(SimRealRecords, ArNoiseHasTheStatedAutocorrelationAndInnovationSigma) {
+  for (const char* stem : {"decay_105", "decay_106", "decay_107", "decay_108"}) {
+    const Scenario& s = *find_scenario(stem);
+    ASSERT_FALSE(s.ar.coefficients.empty()) << stem;
+    const json truth = simulate(s, s.seed).truth;
+    const json& noise = truth.at("noise");
+    EXPECT_EQ(noise.at("model"), "ar");
+    EXPECT_EQ(noise.at("coefficients").get<std::vector<double>>(), s.ar.coefficients);
+    EXPECT_EQ(noise.at("innovation_sigma").at("value").get<double>(), s.ar.innovation_sigma);
+    EXPECT_EQ(noise.at("innovation_sigma").at("unit"), "m");
+    EXPECT_NEAR(noise.at("stationary_sigma").at("value").get<double>(), s.sigma, 1e-12 * s.sigma);
+    const double stated_rho1 = noise.at("autocorrelation_lag1").get<double>();
+    EXPECT_NEAR(stated_rho1, -0.5, 0.02) << stem;
+
+    const std::vector<double> gamma = ar_autocovariance(s.ar, 400);
+    const double rho1 = gamma[1] / gamma[0];
+    EXPECT_NEAR(stated_rho1, rho1, 1e-12);
+    constexpr std::size_t kN = 200000;
+    core::NormalSource source(s.seed);
+    const std::vector<double> x = ar_noise(s.ar, kN, source);
+    // Bartlett: var r1 = (1/N) Σ_{k>=1} (ρ_{k+1} + ρ_{k−1} − 2 ρ1 ρ_k)².
+    double bartlett = 0.0;
+    for (std::size_t k = 1; k < 399; ++k) {
+      const double v = gamma[k + 1] / gamma[0] + gamma[k - 1] / gamma[0] - 2.0 * rho1 * gamma[k] / gamma[0];
+      bartlett += v * v;
+    }
+    const double se_rho1 = std::sqrt(bartlett / kN);
+    const double r1 = sample_autocorrelation(x, 1);
+    EXPECT_NEAR(r1, rho1, 4.0 * se_rho1) << stem;
+    const auto [phi, innovation] = least_squares_ar(x, s.ar.coefficients.size());
+    EXPECT_NEAR(innovation, s.ar.innovation_sigma, 4.0 * s.ar.innovation_sigma / std::sqrt(2.0 * kN)) << stem;
+    for (std::size_t k = 0; k < phi.size(); ++k) {
+      // The coefficients' standard errors are at most about 1/√N each (σ_e² (XᵀX)⁻¹ ≤ 1/N for these
+      // polynomials): 4/√N = 0.009.
+      EXPECT_NEAR(phi[k], s.ar.coefficients[k], 4.0 / std::sqrt(static_cast<double>(kN))) << stem << " phi" << k + 1;
+    }
+    std::printf("[ ar noise ] %s: lag-1 %.4f (theory %.4f, se %.4f), innovation sigma %.4g m (truth %.4g m), "
+                "AR fit", stem, r1, rho1, se_rho1, innovation, s.ar.innovation_sigma);
+    for (const double c : phi) std::printf(" %.4f", c);
+    std::printf("\n");
+    constexpr int kSeeds = 2000;
+    double first = 0.0;
+    for (int k = 0; k < kSeeds; ++k) {
+      core::NormalSource one(static_cast<std::uint64_t>(k) + 1);
+      const double v = ar_noise(s.ar, 1, one)[0];
+      first += v * v / kSeeds;
+    }
+    EXPECT_NEAR(first, gamma[0], 4.0 * std::sqrt(2.0 / kSeeds) * gamma[0]) << stem;
+  }
+}
+
+// The shipped AR-noise records: the noise in them (the record minus the noise-free physics of the same
+// scenario) is the scenario's AR recursion for the shipped seed, and for the controls the noise of the
+// last 0.4 s (400 samples) has about the stated std. dev. and a clearly negative lag-1 autocorrelation.
+TEST(SimRealRecords, ShippedArRecordsCarryTheirAutoregressiveNoise) {
+  for (const char* stem : {"decay_105", "decay_106", "decay_107", "decay_108"}) {
+    const Scenario& s = *find_scenario(stem);
+    const Simulated sim = simulate(s, s.seed);
+    const auto& t = sim.observations.variable("t");
+    const auto& y = sim.observations.variable("y");
+    Scenario quiet = s;
+    quiet.ar.innovation_sigma = 0.0;
+    const Simulated clean_sim = simulate(quiet, s.seed);
+    const auto& clean = clean_sim.observations.variable("y");
+    core::NormalSource source(s.seed);
+    const std::vector<double> n = ar_noise(s.ar, t.size(), source);
+    std::vector<double> rest;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      ASSERT_NEAR(y[i] - clean[i], n[i], 1e-15) << stem << " row " << i;
+      if (t[i] >= 0.6) rest.push_back(y[i] - clean[i]);
+    }
+    if (!s.effect.empty()) continue;
+    double ss = 0.0;
+    for (const double v : rest) ss += v * v / static_cast<double>(rest.size());
+    EXPECT_NEAR(std::sqrt(ss) / s.sigma, 1.0, 0.2) << stem;  // 400 correlated samples
+    EXPECT_LT(sample_autocorrelation(rest, 1), -0.3) << stem;
+  }
+}
+
+// The ambient-forced record: the strip never comes to rest. Over the 1.4 s after the ring-down (t >=
+// 0.6 s) the record's std. dev. is several times the sensor noise, as the stationary forced swing
+// sqrt(q/(4 zeta omega^3)) = 3 sigma says (the variance theory itself: physics_test.cc, a 200 s record).
+TEST(SimRealRecords, AmbientForcedRecordKeepsSwingingAfterTheRingDown) {
+  const Scenario& s = *find_scenario("decay_109");
+  const Simulated sim = simulate(s, s.seed);
+  const json truth = sim.truth;
+  const double q = truth_value(truth, "effect_truth", "q");
+  EXPECT_EQ(truth["effect_truth"]["q"]["unit"], "m^2/s^3");
+  const double stationary = std::sqrt(q / (4.0 * s.ring.zeta * std::pow(s.ring.omega, 3)));
+  EXPECT_NEAR(truth_value(truth, "settings", "stationary_std_of_x"), stationary, 1e-15);
+  EXPECT_GT(stationary, 2.5 * s.sigma);
+  const auto& t = sim.observations.variable("t");
+  const auto& y = sim.observations.variable("y");
+  double ss = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] < 0.6) continue;
+    ss += y[i] * y[i];
+    ++n;
+  }
+  const double tail = std::sqrt(ss / static_cast<double>(n));
+  std::printf("[ ambient ] decay_109 std. dev. after 0.6 s: %.3g m = %.2f sigma (stationary theory with the noise "
+              "%.2f sigma)\n", tail, tail / s.sigma, std::sqrt(stationary * stationary + s.sigma * s.sigma) / s.sigma);
+  EXPECT_GT(tail, 2.0 * s.sigma);
+}
+
+// The forced start: the noise-free swing grows during the push (the largest |x| of each half drive
+// period is larger than the one before, up to the release) and decays after it (each half damped period
+// after the release smaller than the one before); the shipped record shows the growth too (the
+// largest |y| of the second drive period is above the first's by many sigma).
+TEST(SimRealRecords, ForcedStartEnvelopeGrowsDuringThePushAndDecaysAfterIt) {
+  const Scenario& s = *find_scenario("decay_110");
+  const json truth = simulate(s, s.seed).truth;
+  const double t_release = truth_value(truth, "effect_truth", "t_release");
+  EXPECT_EQ(t_release, s.ring.force_end);
+  const double half_drive = kPiForTests / s.ring.force_omega;
+  std::vector<double> t;
+  for (std::size_t i = 0; i < s.points; ++i) t.push_back(static_cast<double>(i) / s.sample_rate);
+  const RingDownTrajectory r = integrate_ring_down(s.ring, t);
+  const auto peak = [&](double a, double b, const std::vector<double>& x) {
+    double m = 0.0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (t[i] >= a && t[i] < b) m = std::max(m, std::fabs(x[i]));
+    }
+    return m;
+  };
+  double previous = 0.0;
+  for (double a = 0.0; a + half_drive <= t_release + 1e-9; a += half_drive) {
+    const double m = peak(a, a + half_drive, r.x1);
+    EXPECT_GT(m, previous * 1.05) << "half drive period from " << a << " s";
+    previous = m;
+  }
+  const double half_damped = kPiForTests / (s.ring.omega * std::sqrt(1.0 - s.ring.zeta * s.ring.zeta));
+  previous = peak(t_release, t_release + half_damped, r.x1);
+  for (double a = t_release + half_damped; a + half_damped <= t.back(); a += half_damped) {
+    const double m = peak(a, a + half_damped, r.x1);
+    EXPECT_LT(m, previous) << "half period after the release from " << a << " s";
+    previous = m;
+  }
+  const auto& y = simulate(s, s.seed).observations.variable("y");
+  const double first = peak(0.0, 2.0 * half_drive, y), second = peak(2.0 * half_drive, 4.0 * half_drive, y);
+  std::printf("[ forced start ] decay_110: largest |y| in the first drive period %.3g m, in the second %.3g m\n", first,
+              second);
+  EXPECT_GT(second - first, 3.0 * s.sigma);
+}
+
+// Where the base model describes the physics exactly, the base truth IS it: the over- and critically
+// damped releases (decay_111, 112) everywhere, the forced start (decay_110) from its release on, and the
+// periodic forcing (decay_115) once the steady forced response of its truth is taken off; noise-free,
+// to 1e-9 of the swing.
+TEST(SimRealRecords, BaseTruthIsTheNoiseFreePhysicsWhereTheBaseModelHoldsIt) {
+  const models::Model& decay = *models::Registry::instance().find("decay");
+  for (const char* stem : {"decay_110", "decay_111", "decay_112", "decay_115"}) {
+    Scenario s = *find_scenario(stem);
+    const json truth = simulate(s, s.seed).truth;
+    std::vector<double> p;
+    for (const auto& ps : decay.spec.parameters) p.push_back(truth_value(truth, "base_truth", ps.name));
+    s.sigma = 0.0;
+    const Simulated clean = simulate(s, s.seed);
+    const auto& t = clean.observations.variable("t");
+    const auto& y = clean.observations.variable("y");
+    double worst = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (s.effect == "forced_start" && t[i] < s.ring.force_end) continue;
+      double physics = y[i];
+      if (s.effect == "outside_library:periodic_forcing") {
+        const double A = truth_value(truth, "effect_truth", "response_amplitude");
+        const double w = s.ring.omega, wf = s.ring.force_omega;
+        const double lag = std::atan2(2.0 * s.ring.zeta * w * wf, w * w - wf * wf);
+        physics -= A * std::sin(wf * t[i] + s.ring.force_phase - lag);
+      }
+      worst = std::max(worst, std::fabs(decay.predict(clean.observations, i, p) - physics));
+      scale = std::max(scale, std::fabs(physics));
+    }
+    std::printf("[ truth ] %s decay: max |prediction - physics| = %.3g m of %.3g m\n", stem, worst, scale);
+    EXPECT_LT(worst, 1e-9 * scale) << stem;
+  }
+}
+
+// The base fit of the new effect stems leaves the RMSE the header table states, in the 1.5-4 band of a
+// visible lab artefact (the controls: within the chi-square spread, tested above).
+TEST(SimRealRecords, BaseFitOfTheNewEffectStemsLeavesRmseOneAndAHalfToFourTimesTheNoise) {
+  for (const char* stem : {"decay_107", "decay_108", "decay_109", "decay_110", "decay_113", "decay_114", "decay_115"}) {
+    const Scenario& s = *find_scenario(stem);
+    const core::FitResult r = fit_shipped(s);
+    ASSERT_TRUE(r.converged()) << stem << ": " << r.solver_message;
+    const double ratio = rmse_over_sigma(r);
+    std::printf("[ rmse/sigma ] %s (%s): %.3f\n", stem, s.effect.c_str(), ratio);
+    EXPECT_GE(ratio, 1.5) << stem;
+    EXPECT_LE(ratio, 4.0) << stem;
   }
 }
 

@@ -140,10 +140,10 @@
 // rest noise of the seismometer records in ../shared/realdata), each run through a burn-in of 2000
 // samples from zeros so that the record is stationary; the card's sigma and noise_sigma are the
 // stationary std. dev. (2 µm, what a rest measurement gives), the truth's `noise` block holds the model,
-// coefficients and innovation σ. 1000 samples (1 s): the 0.6 s in which the ring-down is above 1 % of
-// its start, then 0.4 s near rest in which the record is the noise alone, so that an AR(8) fitted with
-// the model (issue 13: p up to 8 by BIC) has some 400 pure-noise samples besides the ring-down's
-// residual. decay_109 (ambient forcing) has 2000 samples (2 s): the release has died out by 0.6 s, and
+// coefficients and innovation σ. 1000 samples (1 s): the ring-down falls to 1 % of its start (5 σ) by
+// 0.6 s and below σ from 0.82 s on, so the last 0.4 s are mostly noise and an AR(8) fitted with the
+// model (issue 13: p up to 8 by BIC) has some 1000 residuals of which the ring-down dominates only the
+// first half. (A record with a true rest segment, the swing below 0.1 σ, would need 1.15 s or more.) decay_109 (ambient forcing) has 2000 samples (2 s): the release has died out by 0.6 s, and
 // the 1.4 s after it, about 19 correlation times 1/(ζω) = 0.13 s of the forced swinging, are what tells
 // the process noise from the measurement noise in a Kalman likelihood. The rest have the rig's 600.
 // Strengths: decay_107, 108 at decay_102's and decay_103's; decay_109: the stationary forced swing
