@@ -116,19 +116,36 @@ void load_noise_model(const io::Card& card, const models::ModelSpec& spec, const
     return;
   }
   if (!spec.time_series) {
-    throw InputError(card_where(card, "noise.model"), "\"ar\" needs a time series, and the model " + spec.name +
+    throw InputError(card_where(card, "noise.model"), "\"" + n.model + "\" needs a time series, and the model " + spec.name +
                                                           " is not one (its rows are not samples of one record): remove the "
                                                           "noise block or use \"white\"");
   }
   if (!spec.channels.empty()) {
-    throw InputError(card_where(card, "noise.model"), "\"ar\" is not available for a model with several channels (" +
+    throw InputError(card_where(card, "noise.model"), "\"" + n.model + "\" is not available for a model with several channels (" +
                                                           spec.name + "): use \"white\"");
   }
-  noise.kind = NoiseKind::kAutoregressive;
+  if (n.model == "ambient_forcing") {
+    bool oscillator = false, has_zeta = false;
+    for (const auto& p : spec.parameters) {
+      oscillator = oscillator || p.name == "omega";
+      has_zeta = has_zeta || p.name == "zeta";
+    }
+    if (!oscillator || !has_zeta) {
+      throw InputError(card_where(card, "noise.model"), "\"ambient_forcing\" needs an oscillator model with parameters zeta "
+                                                          "and omega (model " + spec.name + " has none): use \"white\" or \"ar\"");
+    }
+    noise.kind = NoiseKind::kAmbientForcing;
+    noise.lambda = n.lambda ? *n.lambda : 1.0;
+    noise.source = "card: ambient forcing, intensity fitted";
+  } else {
+    noise.kind = NoiseKind::kAutoregressive;
+  }
   const std::string& t_name = spec.inputs.front().name;
   const std::string& y_name = spec.output.name;
   const std::string t_unit = card.columns.at(t_name).unit, y_unit = card.columns.at(y_name).unit;
-  if (!n.coefficients.empty()) {
+  if (noise.ambient()) {
+    // nothing more: the intensity is fitted with the model
+  } else if (!n.coefficients.empty()) {
     noise.ar = n.coefficients;
     noise.fixed = true;
     if (n.sigma) noise.innovation_sigma = conversions.at(y_name).difference(*n.sigma);
@@ -180,8 +197,8 @@ void load_noise_model(const io::Card& card, const models::ModelSpec& spec, const
   }
   if (ds.output_sigma) {
     ds.card_sigma = ds.output_sigma;
-    ds.warnings.push_back("under the " + std::string(noise.innovation_sigma ? "card's" : "fitted") +
-                          " AR noise model the column sigma of " + y_name + " (" + format_number(*card.columns.at(y_name).sigma) +
+    ds.warnings.push_back("under the " + std::string(noise.innovation_sigma ? "card's" : "fitted") + " " +
+                          (noise.ambient() ? "ambient-forcing" : "AR") + " noise model the column sigma of " + y_name + " (" + format_number(*card.columns.at(y_name).sigma) +
                           " " + y_unit + ", the noise's marginal std. dev.) is reported but does not weight the fit: the "
                           "innovations' std. dev. does (" + (noise.innovation_sigma ? "known" : "estimated") + ")");
   }

@@ -313,11 +313,13 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
     e.parameter = table[k2];
     e.parameter.value = p[k2];
     if (!e.parameter.fixed) {
-      const double span = std::max({1.0, std::abs(e.parameter.lower), std::abs(e.parameter.upper)});
-      const double tol = 1e-10 * (std::isfinite(span) ? span : std::max(1.0, std::abs(p[k2])));
+      // Within 1e-10 of the bound, relative to the bound's own size (a bound of 1e12 must not make a
+      // value of 5 near the other bound, 0).
+      const auto near = [](double v, double bound) {
+        return std::isfinite(bound) && std::abs(v - bound) <= 1e-10 * std::max(1.0, std::abs(bound));
+      };
       const double v = p_solver[k2];
-      e.at_bound = (std::isfinite(e.parameter.lower) && std::abs(v - e.parameter.lower) <= tol) ||
-                   (std::isfinite(e.parameter.upper) && std::abs(v - e.parameter.upper) <= tol);
+      e.at_bound = near(v, e.parameter.lower) || near(v, e.parameter.upper);
       if (e.at_bound) {
         result.warnings.push_back("parameter " + e.parameter.name + " ended at a bound: its uncertainty assumes an "
                                   "interior minimum and is not reliable; widen the bound or fix the parameter");
@@ -655,7 +657,15 @@ FitResult fit_choosing_order(const models::Model& model, const Dataset& ds, cons
   }
   std::optional<FitResult> best;
   std::string tried;
-  for (std::size_t p = 1; p <= ds.noise.choose_order_up_to; ++p) {
+  // The order a least-squares AR fit of the white fit's residual prefers by BIC (at least 1), and its
+  // neighbours, are fitted jointly with the model; the joint fit of lowest BIC wins. (Fitting every
+  // order jointly costs max_order fits for the same answer: the joint BIC and the residual's differ
+  // only by the model's small readjustment.)
+  const std::size_t max_order = ds.noise.choose_order_up_to;
+  const std::size_t preferred =
+      std::clamp<std::size_t>(estimate_ar(white.residuals, max_order, 1).ar.size(), 1, max_order);
+  const std::size_t first = std::max<std::size_t>(1, preferred - 1), last = std::min(max_order, preferred + 1);
+  for (std::size_t p = first; p <= last; ++p) {
     Dataset d = ds;
     d.noise.choose_order_up_to = 0;
     const ArEstimate e = estimate_ar(white.residuals, p, p);
@@ -668,7 +678,9 @@ FitResult fit_choosing_order(const models::Model& model, const Dataset& ds, cons
   }
   if (!best) return white;
   best->noise->model.source = ds.noise.source + ": AR(" + std::to_string(best->noise->model.order()) +
-                              ") chosen (BIC by order " + tried + ")";
+                              ") chosen (a least-squares AR fit of the white residual prefers AR(" +
+                              std::to_string(preferred) + ") over 1.." + std::to_string(max_order) +
+                              "; joint fits, BIC by order " + tried + ")";
   return *best;
 }
 

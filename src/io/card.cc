@@ -232,15 +232,22 @@ Card read_card(const std::string& card_path, const std::string& data_path) {
   }
   if (j.contains("noise")) {
     const json& nz = r.object(j, "noise", "noise");
-    r.only_keys(nz, "noise", {"model", "order", "max_order", "rest", "coefficients", "sigma"});
+    r.only_keys(nz, "noise", {"model", "order", "max_order", "rest", "coefficients", "sigma", "lambda"});
     NoiseSpec n;
     if (!nz.contains("model")) r.fail("noise.model", "missing: \"white\" or \"ar\"");
     n.model = r.string(nz.at("model"), "noise.model");
-    if (n.model != "white" && n.model != "ar") {
-      r.fail("noise.model", "must be \"white\" or \"ar\" (got \"" + n.model + "\")");
+    if (n.model != "white" && n.model != "ar" && n.model != "ambient_forcing") {
+      r.fail("noise.model", "must be \"white\", \"ar\" or \"ambient_forcing\" (got \"" + n.model + "\")");
     }
     if (n.model == "white" && nz.size() > 1) {
       r.fail("noise", "the white noise model takes no other field (got " + nz.dump() + ")");
+    }
+    if (n.model == "ambient_forcing") {
+      r.only_keys(nz, "noise", {"model", "lambda"});
+      n.lambda = r.optional_number(nz, "lambda", "noise.lambda");
+      if (n.lambda && !(*n.lambda >= 0.0)) r.fail("noise.lambda", "must be >= 0 (got " + nz.at("lambda").dump() + ")");
+      card.noise = n;
+      return card;
     }
     const auto count = [&](const char* key, long long lo, long long hi) {
       const json& v = nz.at(key);

@@ -178,6 +178,38 @@ const Effect* find(const std::vector<const Effect*>& effects, const std::string&
   return nullptr;
 }
 
+// The held-out one-step prediction error of the noise model of `ds` at the model's values in `table`
+// (held): per fold, the noise parameters alone are fitted on the other folds' rows, and the
+// innovations of every row under them are taken on the fold's rows; root mean square over all rows.
+// NaN when a fold fit fails.
+double heldout_noise_error(const Model& model, const core::Dataset& ds, const core::ParameterTable& table,
+                           std::size_t folds, const core::FitOptions& options) {
+  const std::size_t n = ds.size();
+  if (n < 2) return kNaN;
+  core::ParameterTable held = table;
+  for (std::size_t k = 0; k < held.size(); ++k) held[k].fixed = true;
+  const std::vector<double> theta = table.values();
+  const std::vector<std::size_t> fold_of = cv_folds(model, ds.data, folds);
+  const std::size_t K = *std::max_element(fold_of.begin(), fold_of.end()) + 1;
+  std::vector<double> r(n);
+  double sum = 0.0;
+  for (std::size_t f = 0; f < K; ++f) {
+    std::vector<std::size_t> train;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (fold_of[i] != f) train.push_back(i);
+    }
+    const core::FitResult fr = core::fit(model, subset(ds, train), held, options);
+    if (fr.status == core::FitStatus::kFailed || !fr.noise) return kNaN;
+    std::unique_ptr<ceres::CostFunction> innovations(core::make_innovation_cost(model, ds.data, fr.noise->model));
+    const double* blocks[] = {theta.data()};
+    if (!innovations->Evaluate(blocks, r.data(), nullptr)) return kNaN;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (fold_of[i] == f) sum += r[i] * r[i];
+    }
+  }
+  return std::sqrt(sum / static_cast<double>(n));
+}
+
 class Refiner {
  public:
   Refiner(const Model& base, const core::Dataset& ds, const core::ParameterTable& table, const RefineOptions& o)
@@ -572,9 +604,9 @@ void Refiner::noise_candidate(const Current& cur, std::size_t round, core::Noise
   say("round " + std::to_string(round) + ": noise model: " +
       (ambient ? std::string("ambient forcing") : "AR(1.." + std::to_string(max_order) + ")") + " against white");
   std::optional<core::FitResult> best;
-  // Ambient forcing from a weak, a moderate and a strong intensity (lambda/(4 zeta) is the forced
-  // variance over the measurement noise's): the lowest cost kept.
-  const std::vector<double> starts = ambient ? std::vector<double>{0.1, 10.0, 1000.0} : std::vector<double>{0.0};
+  // Ambient forcing starts from lambda = 1 (the forced variance a quarter of the measurement noise's
+  // over zeta); AR from the least-squares fit of the residual (core::fit).
+  const std::vector<double> starts = {1.0};
   for (double start : starts) {
     trial.noise.lambda = start;
     core::FitResult f = core::fit(cur.model, trial, cur.table, o_.fit);
@@ -622,12 +654,15 @@ void Refiner::noise_candidate(const Current& cur, std::size_t round, core::Noise
   }
   const core::ParameterTable fitted_table = table_at(cur.table, f.values());
   if (failed.empty()) {
-    // One-step prediction error on held-out blocks: the model alone (white) against the model plus
-    // the AR predictor from the past (the held-out innovations).
-    c.heldout_rmse = heldout_rmse(cur.model, adopted, fitted_table, o_.folds, o_.fit);
-    c.heldout_rmse_current = cur.heldout;
-    if (!(*c.heldout_rmse < cur.heldout)) {
-      failed.push_back("held-out one-step error does not fall (" + fmt(*c.heldout_rmse, 4) + " vs " + fmt(cur.heldout, 4) +
+    // One-step prediction error on held-out blocks at the model's fitted values: the residual itself
+    // (white noise predicts nothing from the past) against the innovations under noise parameters
+    // fitted on the other blocks only. (Refitting the model in each fold as for an effect would judge
+    // the model's extrapolation into the held-out block, which a noise filter amplifies or damps.)
+    const double white_error = std::sqrt(cur.fit.metrics.ssr / n);
+    c.heldout_rmse = heldout_noise_error(cur.model, adopted, fitted_table, o_.folds, o_.fit);
+    c.heldout_rmse_current = white_error;
+    if (!(*c.heldout_rmse < white_error)) {
+      failed.push_back("held-out one-step error does not fall (" + fmt(*c.heldout_rmse, 4) + " vs " + fmt(white_error, 4) +
                        " " + cur.fit.output_unit + ")");
     }
   }
@@ -636,7 +671,7 @@ void Refiner::noise_candidate(const Current& cur, std::size_t round, core::Noise
     c.reason = "accepted: LR p = " + fmt(p) + " < " + fmt(o_.alpha) +
                (ambient ? std::string(" (boundary mixture)") : " (Bonferroni over " + std::to_string(max_order) + " orders)") +
                ", AICc " + fmt(*c.delta_aicc, 4) + ", BIC " + fmt(*c.delta_bic, 4) + ", held-out one-step error " +
-               fmt(*c.heldout_rmse, 4) + " < " + fmt(cur.heldout, 4) + " " + cur.fit.output_unit + "; innovations " +
+               fmt(*c.heldout_rmse, 4) + " < " + fmt(*c.heldout_rmse_current, 4) + " " + cur.fit.output_unit + "; innovations " +
                (f.diagnostics && f.diagnostics->white ? "white" : "still structured");
   } else {
     c.reason = "rejected: ";
@@ -767,7 +802,12 @@ RefineResult Refiner::run() {
         }
         for (auto& rc : round_candidates) out.candidates.push_back(rc.first);
         ds_ = noise_dataset;
-        cur = make_current(cur.effects, cur.table, *noise.fit, *noise.heldout_rmse);
+        {
+          // Later effects are judged against the held-out innovations of the current model refitted
+          // in each fold under the adopted noise model, as theirs will be.
+          const double h = heldout_rmse(cur.model, ds_, table_at(cur.table, noise.fit->values()), o_.folds, o_.fit);
+          cur = make_current(cur.effects, cur.table, *noise.fit, h);
+        }
         out.candidates.push_back(std::move(noise));
         for (auto& o : other_noise) out.candidates.push_back(std::move(o));
         say("adopted " + noise_phrase() + ": innovations " + cur.diagnosis.verdict);

@@ -218,7 +218,8 @@ TEST(NoiseTest, OrderByBicFindsTheSimulatedOrder) {
   ASSERT_TRUE(f.converged());
   ASSERT_TRUE(f.noise.has_value());
   EXPECT_EQ(f.noise->model.order(), 2u) << f.noise->model.source;
-  EXPECT_NE(f.noise->model.source.find("BIC by order 1:"), std::string::npos) << f.noise->model.source;
+  EXPECT_NE(f.noise->model.source.find("prefers AR(2) over 1..6; joint fits, BIC by order 1: "), std::string::npos)
+      << f.noise->model.source;
 }
 
 TEST(NoiseTest, ArNoiseOnAModelThatIsNotATimeSeriesIsAnInputError) {

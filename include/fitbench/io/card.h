@@ -32,6 +32,9 @@
 //                                                      lie outside "range"), then held in the fit
 //   {"model": "ar", "coefficients": [-0.5, 0.2], "sigma": 0.004}   a fixed AR model; sigma (optional,
 //                                                      the output column's unit) is the innovation std. dev.
+//   {"model": "ambient_forcing", "lambda": 1}          (oscillators: decay) random ambient forcing plus white
+//                                                      measurement noise, its intensity lambda = q/(sigma^2 omega^3)
+//                                                      fitted from "lambda" (default 1; core/ambient.h)
 //
 // Synthetic data record their generator and seed; or, when the card must not give away what the data
 // contain (datasets for `fitbench refine` with an undeclared effect), "truth": "truth/x.truth.json"
@@ -74,13 +77,14 @@ struct ParameterOverride {
 
 // The card's noise block as written (units not yet converted: core/dataset.cc does that).
 struct NoiseSpec {
-  std::string model = "white";          // "white" or "ar"
+  std::string model = "white";          // "white", "ar" or "ambient_forcing"
   std::optional<std::size_t> order;     // a fixed order
   bool order_by_bic = false;            // "order": "bic" (the default for "ar" without order or coefficients)
   std::size_t max_order = 8;
   std::optional<std::pair<double, double>> rest;  // in the unit of the time column
   std::vector<double> coefficients;     // a fixed model
   std::optional<double> sigma;          // innovation std. dev. of a fixed model, in the output column's unit
+  std::optional<double> lambda;         // ambient_forcing: where the intensity starts (default 1)
 };
 
 struct Card {
