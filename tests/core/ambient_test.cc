@@ -1,7 +1,9 @@
 // Ambient forcing (core/ambient.h): the discretisation against brute force, the filter against the
 // exact Gaussian likelihood of the whole record, the exact null, the Jacobian against central
 // differences, and fits of independently simulated ring-downs (with and without forcing) whose
-// intervals and likelihood-ratio statistics behave as the theory says.
+// intervals and likelihood-ratio statistics behave as the theory says. The 50-seed tests
+// (AmbientFitStatistical, about 2.5 s each in Release) run in the optimised build only, as every
+// test named "Statistical" (tools/test.sh).
 #include "fitbench/core/ambient.h"
 
 #include <gtest/gtest.h>
@@ -542,7 +544,7 @@ TEST(AmbientFit, RecoversTheForcingAndTheOscillatorOnASimulatedRecord) {
 // model's regressors (damped cosines at ω) share the forced response's band; a restricted
 // (REML-type) likelihood would remove it. The white-noise fit's intervals for ζ cover in only
 // about 1 of 5 seeds on the same data: they ignore the forcing.
-TEST(AmbientFit, IntervalsForQCoverTheTruthOverFiftySeeds) {
+TEST(AmbientFitStatistical, IntervalsForQCoverTheTruthOverFiftySeeds) {
   int q_cover = 0, z_cover = 0, w_cover = 0, z_cover_white = 0, converged = 0;
   constexpr int kSeeds = 50;
   double sum_q = 0.0, sum_q2 = 0.0, sum_se = 0.0;
@@ -580,7 +582,7 @@ TEST(AmbientFit, IntervalsForQCoverTheTruthOverFiftySeeds) {
 // (mixture 0.5), LR > 2.71 in 1 (0.5%, nominal 5%): in a 2000-sample ring-down the asymptotic
 // mixture is conservative, for the same reason as q̂'s bias above (fitting the ring-down removes
 // noise power near ω, so the forcing's score is negative more often than not).
-TEST(AmbientFit, WithoutForcingTheParameterStaysAtTheNullAndTheLrTestHoldsItsLevel) {
+TEST(AmbientFitStatistical, WithoutForcingTheParameterStaysAtTheNullAndTheLrTestHoldsItsLevel) {
   constexpr int kSeeds = 50;
   int at_zero = 0, exceed = 0;
   double max_lr = 0.0, max_lambda = 0.0;

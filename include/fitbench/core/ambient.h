@@ -69,7 +69,7 @@
 //   functions of u, evaluated by their Taylor series for |u| ≤ 1, so Φ is one analytic expression
 //   through ζ = 1 (critical damping) for under-, critically and over-damped oscillators alike.
 //   Q_d: 12-point Gauss–Legendre quadrature of Φ G Gᵀ Φᵀ on [0, θ/2^m], m chosen so that the fastest
-//   rate (ζ + √(ζ²−1) or 1) times the subinterval is ≤ 1/2 (error below 1e-20 relative), then m
+//   rate (ζ + √(ζ²−1) or 1) times the subinterval is ≤ 1/2 (quadrature error far below rounding), then m
 //   doublings Q(2T) = Q(T) + Φ(T) Q(T) Φ(T)ᵀ. No subtraction of large terms (P∞ − Φ P∞ Φᵀ would lose
 //   digits at small ωΔt and fails at ζ = 0), and valid for every ζ ≥ 0.
 //   Derivatives of the filter matrices with respect to (ζ, ω, λ): ceres::Jet<double, 3>.
