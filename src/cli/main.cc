@@ -769,6 +769,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1e-12, 0.5));
   refine->add_flag("-q,--quiet", refine_quiet, "no report on stdout, no progress on stderr");
+  bool refine_white_only = false;
+  refine->add_flag("--white-noise-only", refine_white_only,
+                   "do not try AR or ambient-forcing noise models (a card's noise block still applies)");
   add_solver_options(refine);
 
   bool models_json = false;
@@ -833,6 +836,7 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(run_dir, run_out, fit_options, !run_no_refine);
     if (*refine) {
       refine_options.fit = fit_options;
+      refine_options.noise_models = !refine_white_only;
       return cmd_refine(refine_data, refine_card, refine_output, refine_report, refine_plots, refine_quiet, refine_options);
     }
     if (*models) return cmd_models(models_json);

@@ -728,7 +728,9 @@ RefineResult Refiner::run() {
       for (const Effect* e : all) {
         if (std::find(cur.effects.begin(), cur.effects.end(), e) == cur.effects.end()) remaining.push_back(e);
       }
-      const bool try_noise = noise_applicable();
+      // Noise models are tried only where the residual is not white: there is nothing for them to describe
+      // otherwise (and the omnibus tests that found it white are the same on the innovations).
+      const bool try_noise = noise_applicable() && !cur.diagnosis.white;
       if (remaining.empty() && !try_noise) break;
       const std::size_t m = remaining.size();
       std::vector<std::pair<Candidate, ScoreWork>> round_candidates;

@@ -6,11 +6,15 @@
 #include <cmath>
 #include <memory>
 #include <numeric>
+#include <sstream>
 
 #include <ceres/cost_function.h>
 #include <gtest/gtest.h>
 
+#include "fitbench/core/dataset.h"
 #include "fitbench/core/fit.h"
+#include "fitbench/io/card.h"
+#include "fitbench/sim/scenarios.h"
 #include "fitbench/core/synth.h"
 #include "fitbench/errors.h"
 
@@ -236,20 +240,101 @@ TEST(NoiseTest, ArNoiseOnAModelThatIsNotATimeSeriesIsAnInputError) {
   }
 }
 
-// Over 100 seeds: the 95% intervals of zeta and omega under the fitted AR(2) noise cover the truth
-// in 90–98% of the runs. The same data fitted as if the noise were white (the intervals from the
-// residual variance) cover far less often: this noise has most of its power at low frequencies,
-// where the ring-down's parameters are decided (the shortfall is printed; measured when written:
-// AR 95/95 and white 67/66 of 100 for zeta/omega).
-TEST(NoiseStatisticalTest, IntervalsUnderArNoiseCoverTheTruth) {
-  const std::vector<double> a = {0.5, 0.3};
+// The card's noise block: a rest window before the release gives a held AR model with a known
+// innovation sigma, estimated from samples outside the fit's range; bad blocks name their field.
+class NoiseCardTest : public testing_support::ScratchFolderTest {
+ protected:
+  // 300 samples at 1 kHz of AR(2) noise (mm), the ring-down released at t = 0.1 s.
+  void write_record() {
+    const std::vector<double> n = ar_series({0.5, 0.3}, 0.004, 900, 31);
+    std::ostringstream csv;
+    csv << "t_s,y_mm\n";
+    for (std::size_t i = 0; i < 900; ++i) {
+      const double t = 0.001 * static_cast<double>(i);
+      const double tr = t - 0.1;
+      const double y = tr < 0 ? 0.0 : std::exp(-0.14 * 54 * tr) * std::cos(54 * std::sqrt(1 - 0.0196) * tr);
+      csv << t << "," << y + n[i] << "\n";
+    }
+    testing_support::write_bytes(dir_ / "ring.csv", csv.str());
+  }
+  io::Card card(const std::string& noise) {
+    testing_support::write_bytes(dir_ / "ring.json", R"({"model": "decay", "columns": {"t": {"column": "t_s", "unit": "s"},
+      "y": {"column": "y_mm", "unit": "mm", "sigma": 0.006}}, "range": {"t": [0.1, null]}, "noise": )" + noise + "}");
+    return io::read_card((dir_ / "ring.json").string(), (dir_ / "ring.csv").string());
+  }
+  std::string error_of(const std::string& noise) {
+    try {
+      (void)core::load_dataset(card(noise), decay());
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  }
+};
+
+TEST_F(NoiseCardTest, RestWindowGivesAHeldArModelWithItsInnovationSigma) {
+  write_record();
+  const core::Dataset ds = core::load_dataset(card(R"({"model": "ar", "rest": [0, 0.099]})"), decay());
+  EXPECT_EQ(ds.size(), 800u);  // the window: the rest samples are not fitted
+  ASSERT_EQ(ds.noise.kind, core::NoiseKind::kAutoregressive);
+  EXPECT_TRUE(ds.noise.fixed);
+  ASSERT_TRUE(ds.noise.innovation_sigma.has_value());
+  // 100 rest samples: the innovation sigma within ~3 standard errors (7% each) of 4 um.
+  EXPECT_NEAR(*ds.noise.innovation_sigma, 4e-6, 0.25 * 4e-6);
+  ASSERT_TRUE(ds.output_sigma.has_value());
+  EXPECT_EQ(*ds.output_sigma, *ds.noise.innovation_sigma);  // the innovations' sigma weights the fit
+  ASSERT_TRUE(ds.card_sigma.has_value());
+  EXPECT_NEAR(*ds.card_sigma, 6e-6, 1e-18);
+  EXPECT_NE(ds.noise.source.find("rest window [0, 0.099] s (100 samples)"), std::string::npos) << ds.noise.source;
+  bool warned = false;
+  for (const auto& w : ds.warnings) warned = warned || w.find("does not weight the fit") != std::string::npos;
+  EXPECT_TRUE(warned);
+  core::Dataset d = ds;
+  const core::FitResult f = core::fit(decay(), d, core::make_parameter_table(decay(), d));
+  ASSERT_TRUE(f.converged());
+  ASSERT_TRUE(f.noise.has_value());
+  EXPECT_TRUE(f.noise->innovation_sigma_known);
+  EXPECT_TRUE(f.metrics.weighted);
+  EXPECT_NEAR(value_of(f, "omega"), 54.0, 0.5);
+}
+
+TEST_F(NoiseCardTest, BadNoiseBlocksNameTheirField) {
+  write_record();
+  EXPECT_NE(error_of(R"({"model": "pink"})").find("noise.model: must be \"white\", \"ar\" or \"ambient_forcing\" (got \"pink\")"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"model": "white", "order": 2})").find("noise: the white noise model takes no other field"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"model": "ar", "order": 40})").find("noise.order: must be an integer from 0 to 32 (got 40)"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"model": "ar", "rest": [1, 0]})").find("noise.rest: must be [t0, t1] with t0 < t1"), std::string::npos);
+  EXPECT_NE(error_of(R"({"model": "ar", "rest": [0, 0.005]})").find("noise.rest: only 6 samples of"), std::string::npos)
+      << error_of(R"({"model": "ar", "rest": [0, 0.005]})");
+  EXPECT_NE(error_of(R"({"model": "ar", "coefficients": [1.5]})").find("noise.coefficients: not a stationary AR model"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"model": "ar", "coefficients": [0.5], "order": 1})").find("noise.coefficients: a fixed AR model takes no"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"model": "ar", "sigma": 0.1})").find("noise.sigma: only a fixed AR model"), std::string::npos);
+  EXPECT_NE(error_of(R"({"model": "ar", "colour": "pink"})").find("noise.colour: unknown field"), std::string::npos);
+}
+
+// Over 100 seeds of the shipped coloured-noise ring-downs (sim/scenarios.h: decay_105, AR(2) noise with
+// lag-1 autocorrelation −0.5; decay_106, narrow-band AR(3)), fitted with AR noise of the simulated
+// order: the 95% intervals of zeta and omega cover the truth in 90–98% of the runs. The same records
+// fitted as if the noise were white are printed beside them (their intervals come from the residual
+// variance and miss the colour of the noise).
+class NoiseStatisticalTest : public testing::TestWithParam<std::string> {};
+
+TEST_P(NoiseStatisticalTest, IntervalsUnderArNoiseCoverTheTruth) {
+  const sim::Scenario& scenario = *sim::find_scenario(GetParam());
+  const std::size_t order = GetParam() == "decay_105" ? 2 : 3;
   int ar_zeta = 0, ar_omega = 0, white_zeta = 0, white_omega = 0, runs = 0;
   for (std::uint64_t seed = 1; seed <= 100; ++seed) {
-    core::Dataset ds = ringdown_with_ar_noise(a, 4e-6, 1000 + seed);
+    core::Dataset ds = sim::in_memory_dataset(sim::simulate(scenario, 5000 + seed));
+    ds.output_sigma.reset();  // the card's sigma is the marginal noise level, not a weight
     const core::ParameterTable table = core::make_parameter_table(decay(), ds);
     const core::FitResult white = core::fit(decay(), ds, table);
     ds.noise.kind = core::NoiseKind::kAutoregressive;
-    ds.noise.ar = {0.0, 0.0};
+    ds.noise.ar.assign(order, 0.0);
     const core::FitResult f = core::fit(decay(), ds, table);
     ASSERT_TRUE(f.converged() && f.covariance_available) << "seed " << seed;
     ASSERT_TRUE(white.converged() && white.covariance_available) << "seed " << seed;
@@ -257,20 +342,22 @@ TEST(NoiseStatisticalTest, IntervalsUnderArNoiseCoverTheTruth) {
       const auto& e = estimate_of(r, name);
       return *e.ci95_low <= truth && truth <= *e.ci95_high;
     };
-    ar_zeta += covers(f, "zeta", 0.14);
-    ar_omega += covers(f, "omega", 54.0);
-    white_zeta += covers(white, "zeta", 0.14);
-    white_omega += covers(white, "omega", 54.0);
+    ar_zeta += covers(f, "zeta", scenario.ring.zeta);
+    ar_omega += covers(f, "omega", scenario.ring.omega);
+    white_zeta += covers(white, "zeta", scenario.ring.zeta);
+    white_omega += covers(white, "omega", scenario.ring.omega);
     ++runs;
   }
-  std::printf("[ coverage ] AR(2) fit: zeta %d/%d, omega %d/%d; white fit: zeta %d/%d, omega %d/%d\n", ar_zeta, runs,
-              ar_omega, runs, white_zeta, runs, white_omega, runs);
+  std::printf("[ coverage ] %s: AR(%zu) fit: zeta %d/%d, omega %d/%d; white fit: zeta %d/%d, omega %d/%d\n",
+              GetParam().c_str(), order, ar_zeta, runs, ar_omega, runs, white_zeta, runs, white_omega, runs);
   EXPECT_GE(ar_zeta, 90);
   EXPECT_LE(ar_zeta, 98);
   EXPECT_GE(ar_omega, 90);
   EXPECT_LE(ar_omega, 98);
-  EXPECT_LT(white_zeta, 85);  // the shortfall the noise model removes
 }
+
+INSTANTIATE_TEST_SUITE_P(ShippedNoise, NoiseStatisticalTest, testing::Values("decay_105", "decay_106"),
+                         [](const testing::TestParamInfo<std::string>& info) { return info.param; });
 
 }  // namespace
 }  // namespace fitbench

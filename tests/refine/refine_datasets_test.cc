@@ -107,13 +107,72 @@ TEST(ShippedCleanControl, NothingIsAddedAndTheResidualIsWhite) {
   }
 }
 
-TEST(ShippedOutsideTheLibrary, HardeningSpringEndsUnexplainedWithoutAWrongEffect) {
+// decay_104's hardening spring, x'' + 2ζω x' + ω² x (1 + β x²) = 0, ended `unexplained` until the
+// library had amplitude_stiffness, whose e3 is β.
+TEST(ShippedHardeningSpring, IsExplainedByAmplitudeStiffnessWithItsBeta) {
   const Refined r = refine_file("decay_104");
-  ASSERT_EQ(truth_of("decay_104")["effect"], "outside_library:hardening_spring");
+  const auto truth = truth_of("decay_104");
+  ASSERT_EQ(truth["effect"], "outside_library:hardening_spring");
+  ASSERT_FALSE(r.result.effects_added.empty()) << r.result.report();
+  EXPECT_EQ(r.result.effects_added.front(), "amplitude_stiffness") << r.result.report();
+  EXPECT_EQ(r.result.verdict, "explained") << r.result.verdict_detail;
+  const core::ParameterEstimate* e3 = nullptr;
+  for (const auto& p : r.result.final_fit.parameters) {
+    if (p.parameter.name == "e3") e3 = &p;
+  }
+  ASSERT_NE(e3, nullptr);
+  EXPECT_TRUE(covers(*e3, truth["effect_truth"]["beta"]["value"].get<double>())) << e3->parameter.value;
+}
+
+TEST(ShippedOutsideTheLibrary, PeriodicForcingEndsUnexplainedWithoutAWrongEffect) {
+  const Refined r = refine_file("decay_115");
+  ASSERT_EQ(truth_of("decay_115")["effect"], "outside_library:periodic_forcing");
   EXPECT_EQ(r.result.verdict, "unexplained") << r.result.report();
   EXPECT_TRUE(r.result.effects_added.empty()) << r.result.report();
   EXPECT_NE(r.result.verdict_detail.find("no known effect explains it"), std::string::npos) << r.result.verdict_detail;
   EXPECT_NE(r.result.verdict_detail.find("structured"), std::string::npos) << r.result.verdict_detail;
+}
+
+// Ring-downs whose noise is coloured (AR(2), narrow-band AR(3)) and carry no effect: refine adopts the
+// AR noise model of the simulated order, adds no effect, and calls the innovations white; the model's
+// intervals then cover the truth.
+TEST(ShippedColouredNoise, ArNoiseOfTheSimulatedOrderAndNoEffect) {
+  for (const std::string stem : {"decay_105", "decay_106"}) {
+    const Refined r = refine_file(stem);
+    const auto truth = truth_of(stem);
+    const auto& res = r.result;
+    EXPECT_EQ(res.verdict, "white") << stem << ": " << res.verdict_detail;
+    EXPECT_TRUE(res.effects_added.empty()) << stem << "\n" << res.report();
+    ASSERT_EQ(res.noise.kind, core::NoiseKind::kAutoregressive) << stem;
+    EXPECT_EQ(res.noise.order(), truth["noise"]["order"].get<std::size_t>()) << stem;
+    EXPECT_NE(res.verdict_detail.find("coloured noise: under AR("), std::string::npos) << res.verdict_detail;
+    ASSERT_TRUE(res.final_fit.noise.has_value());
+    const auto& a = truth["noise"]["coefficients"];
+    for (std::size_t j = 0; j < res.final_fit.noise->coefficients.size() && j < a.size(); ++j) {
+      EXPECT_TRUE(covers(res.final_fit.noise->coefficients[j], a[j].get<double>())) << stem << " a" << j + 1;
+    }
+    for (std::size_t k = 0; k < res.final_fit.parameters.size(); ++k) {
+      const std::string& name = res.final_fit.parameters[k].parameter.name;
+      EXPECT_TRUE(covers(res.final_fit.parameters[k], truth["base_truth"][name]["value"].get<double>())) << stem << " " << name;
+    }
+  }
+}
+
+// A ring-down shaken by random ambient forcing: refine adopts the ambient-forcing noise model (no
+// deterministic effect) and recovers its intensity q within the reported interval.
+TEST(ShippedAmbientForcing, AmbientForcingIsAdoptedAndItsIntensityRecovered) {
+  const Refined r = refine_file("decay_109");
+  const auto truth = truth_of("decay_109");
+  const auto& res = r.result;
+  EXPECT_EQ(res.verdict, "white") << res.verdict_detail;
+  EXPECT_TRUE(res.effects_added.empty()) << res.report();
+  ASSERT_EQ(res.noise.kind, core::NoiseKind::kAmbientForcing) << res.report();
+  ASSERT_TRUE(res.final_fit.noise && res.final_fit.noise->q && res.final_fit.noise->q_stderr);
+  const double q = truth["effect_truth"]["q"]["value"].get<double>();
+  EXPECT_NEAR(*res.final_fit.noise->q, q, 1.96 * *res.final_fit.noise->q_stderr)
+      << *res.final_fit.noise->q << " +- " << *res.final_fit.noise->q_stderr;
+  EXPECT_NEAR(res.final_fit.noise->innovation_sigma, truth["noise_sigma"]["value"].get<double>(),
+              0.1 * truth["noise_sigma"]["value"].get<double>());
 }
 
 // --- over seeds --------------------------------------------------------------------------------

@@ -42,8 +42,8 @@
 //
 // Noise models (core/noise.h). A record's noise need not be white: a sensor's is often coloured, and
 // a structure in a lab is shaken by its surroundings. When the card has no `noise` block and the
-// model is a time series with one sigma for every row, every round also fits the NOISE CANDIDATES,
-// against the current model under white noise:
+// model is a time series with one sigma for every row, every round whose current residual is not
+// white also fits the NOISE CANDIDATES, against the current model under white noise:
 //   - "noise AR(p)": AR(p) noise, p chosen by BIC over 1..max_noise_order, the coefficients fitted
 //     with the model (prediction error); LR = n ln(SSR_white/SSR_innovations) ~ χ²(p), Bonferroni
 //     over the orders;
