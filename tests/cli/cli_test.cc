@@ -351,9 +351,11 @@ TEST_F(CliTest, ModelsJsonIsValidAndDescribesTheModels) {
   EXPECT_EQ(drag->at("effects")[0].at("parameters")[0].at("name"), "F0");
   EXPECT_EQ(drag->at("effects")[0].at("parameters")[0].at("null"), 0.0);
   EXPECT_TRUE(drag->at("effects")[0].at("parameters")[0].at("min").is_null());
-  ASSERT_EQ(decay->at("effects").size(), 4u);
+  ASSERT_EQ(decay->at("effects").size(), 5u);
   EXPECT_EQ(decay->at("effects")[3].at("name"), "second_mode");
   EXPECT_EQ(decay->at("effects")[3].at("multimodal"), true);
+  EXPECT_EQ(decay->at("effects")[4].at("name"), "amplitude_stiffness");
+  EXPECT_EQ(decay->at("effects")[4].at("multimodal"), false);
 
   ASSERT_EQ(drag->at("parameters").size(), 1u);
   const json& cd = drag->at("parameters")[0];
@@ -382,7 +384,7 @@ TEST_F(CliTest, ModelsJsonIsValidAndDescribesTheModels) {
     EXPECT_EQ(decay->at("parameters")[k].at("name"), expected[k].first);
     EXPECT_EQ(decay->at("parameters")[k].at("unit"), expected[k].second);
   }
-  EXPECT_EQ(decay->at("parameters")[1].at("max"), 0.999);
+  EXPECT_EQ(decay->at("parameters")[1].at("max"), 50.0);
   EXPECT_TRUE(decay->at("parameters")[3].at("min").is_null());
   EXPECT_EQ(decay->at("variables")[1].at("unit"), "any");
 }

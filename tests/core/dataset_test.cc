@@ -483,9 +483,9 @@ TEST_F(DatasetTest, InitialOutsideThePhysicalBoundsIsRejected) {
   j["parameters"] = {{"C_D", {{"initial", -0.5}}}};
   expect_error(j, drag_data(), drag(), where("parameters.C_D.initial"), "= -0.5 1 is outside the bounds [0, inf]");
   json k = decay_card();
-  k["parameters"] = {{"zeta", {{"initial", 1.2}}}};
+  k["parameters"] = {{"zeta", {{"initial", 60}}}};
   expect_error(k, decay_data(300), decay(), where("parameters.zeta.initial"),
-               "= 1.2 1 is outside the bounds [0, 0.999]");
+               "= 60 1 is outside the bounds [0, 50]");
 }
 
 TEST_F(DatasetTest, CardBoundsNarrowTheModelsAndClampTheGuess) {

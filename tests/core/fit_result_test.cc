@@ -227,7 +227,8 @@ TEST(FitResultJson, HasExactlyTheDocumentedKeys) {
             (std::set<std::string>{"n", "k", "dof", "ssr", "chi2", "rmse", "max_abs_error", "r2", "reduced_chi2", "aic",
                                    "aicc", "bic", "weighted", "output", "unit"}));
   ASSERT_TRUE(j["derived"].is_object());
-  EXPECT_EQ(keys(j["derived"]), (std::set<std::string>{"f_n", "T_d", "Q"}));
+  // Underdamped (the example's ζ = 0.14): T_d and the classic amplitude y0 and phase phi.
+  EXPECT_EQ(keys(j["derived"]), (std::set<std::string>{"f_n", "Q", "T_d", "y0", "phi"}));
   for (const auto& [name, d] : j["derived"].items()) {
     EXPECT_EQ(keys(d), (std::set<std::string>{"value", "stderr", "unit", "description"})) << name;
   }
