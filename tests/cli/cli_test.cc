@@ -595,7 +595,7 @@ TEST_F(CliTest, BadInputFewerRowsThanFreeParameters) {
 
 TEST_F(CliTest, BadInputUnknownCardField) {
   drag_case(kGoodDragData, [](json& c) { c["colums"] = json::object(); });
-  expect_bad_input("card d.json: colums: unknown field (allowed here: columns, constants, csv, data, model, notes, "
+  expect_bad_input("card d.json: colums: unknown field (allowed here: columns, constants, csv, data, model, noise, notes, "
                    "parameters, provenance, range, title)");
 }
 

@@ -210,8 +210,9 @@ TEST(FitResultJson, HasExactlyTheDocumentedKeys) {
   // README.md, "The parameter JSON".
   const json j = decay_fit().to_json();
   EXPECT_EQ(keys(j), (std::set<std::string>{"fitbench_version", "model", "title", "status", "solver", "parameters",
-                                            "covariance", "metrics", "derived", "constants", "diagnostics", "warnings",
-                                            "provenance"}));
+                                            "covariance", "metrics", "derived", "constants", "noise", "diagnostics",
+                                            "warnings", "provenance"}));
+  EXPECT_EQ(j["noise"], (json{{"model", "white"}, {"name", "white"}}));  // a card without a noise block
   EXPECT_TRUE(j["constants"].is_object());  // the decay fit's card gives no constants
   EXPECT_EQ(keys(j["solver"]),
             (std::set<std::string>{"message", "iterations", "residual_evaluations", "jacobian_evaluations", "settings"}));

@@ -319,9 +319,15 @@ TEST_F(NoiseCardTest, BadNoiseBlocksNameTheirField) {
 
 // Over 100 seeds of the shipped coloured-noise ring-downs (sim/scenarios.h: decay_105, AR(2) noise with
 // lag-1 autocorrelation −0.5; decay_106, narrow-band AR(3)), fitted with AR noise of the simulated
-// order: the 95% intervals of zeta and omega cover the truth in 90–98% of the runs. The same records
-// fitted as if the noise were white are printed beside them (their intervals come from the residual
-// variance and miss the colour of the noise).
+// order: the 95% intervals of zeta and omega cover the truth in 90–98% of the runs (measured when
+// written: decay_105 94 and 93 of 100, decay_106 93 and 94). The same records fitted as if the noise
+// were white are printed beside them: 100 of 100 for both, because this noise (lag-1 −0.5) has little
+// power at the ring-down's frequency and the white intervals are about 1.5 times too WIDE (decay_105:
+// stderr of zeta 9.4e-5 white against 6.3e-5 under AR(2)). Noise with its power at low frequencies
+// makes them too narrow instead: with AR(2) a = (0.5, 0.3) on the decay example (600 samples) the
+// white intervals covered zeta in 56 and omega in 39 of 100 seeds, the AR(2) fit's in 89 and 91 (a
+// shortfall of the conditional likelihood on that short, strongly coloured record: its first samples,
+// where the ring-down is largest, enter with the truncated filter; not asserted here).
 class NoiseStatisticalTest : public testing::TestWithParam<std::string> {};
 
 TEST_P(NoiseStatisticalTest, IntervalsUnderArNoiseCoverTheTruth) {

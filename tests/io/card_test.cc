@@ -253,7 +253,7 @@ TEST_F(CardTest, UnknownTopLevelField) {
   json j = minimal_card();
   j["colour"] = "red";
   expect_error(j, "colour",
-               "unknown field (allowed here: columns, constants, csv, data, model, notes, parameters, provenance, "
+               "unknown field (allowed here: columns, constants, csv, data, model, noise, notes, parameters, provenance, "
                "range, title)");
 }
 

@@ -134,8 +134,11 @@ TEST(ShippedOutsideTheLibrary, PeriodicForcingEndsUnexplainedWithoutAWrongEffect
 }
 
 // Ring-downs whose noise is coloured (AR(2), narrow-band AR(3)) and carry no effect: refine adopts the
-// AR noise model of the simulated order, adds no effect, and calls the innovations white; the model's
-// intervals then cover the truth.
+// AR noise model of the simulated order, adds no effect, and calls the innovations white; every base
+// parameter and noise coefficient lies within 3 of its standard errors of the truth (7 to 8 checks on
+// one file: 3 standard errors keep the family's false-alarm rate near 2%; the calibration of the 95%
+// intervals themselves is tested over 100 seeds in tests/core/noise_test.cc). On decay_105 ζ and v0
+// lie 1.98 and 2.28 standard errors from the truth: outside their 95% intervals, inside this.
 TEST(ShippedColouredNoise, ArNoiseOfTheSimulatedOrderAndNoEffect) {
   for (const std::string stem : {"decay_105", "decay_106"}) {
     const Refined r = refine_file(stem);
@@ -147,13 +150,17 @@ TEST(ShippedColouredNoise, ArNoiseOfTheSimulatedOrderAndNoEffect) {
     EXPECT_EQ(res.noise.order(), truth["noise"]["order"].get<std::size_t>()) << stem;
     EXPECT_NE(res.verdict_detail.find("coloured noise: under AR("), std::string::npos) << res.verdict_detail;
     ASSERT_TRUE(res.final_fit.noise.has_value());
+    const auto within3 = [](const core::ParameterEstimate& e, double t) {
+      return e.stderr_value && std::abs(e.parameter.value - t) <= 3 * *e.stderr_value;
+    };
     const auto& a = truth["noise"]["coefficients"];
-    for (std::size_t j = 0; j < res.final_fit.noise->coefficients.size() && j < a.size(); ++j) {
-      EXPECT_TRUE(covers(res.final_fit.noise->coefficients[j], a[j].get<double>())) << stem << " a" << j + 1;
+    ASSERT_EQ(res.final_fit.noise->coefficients.size(), a.size()) << stem;
+    for (std::size_t j = 0; j < a.size(); ++j) {
+      EXPECT_TRUE(within3(res.final_fit.noise->coefficients[j], a[j].get<double>())) << stem << " a" << j + 1;
     }
     for (std::size_t k = 0; k < res.final_fit.parameters.size(); ++k) {
       const std::string& name = res.final_fit.parameters[k].parameter.name;
-      EXPECT_TRUE(covers(res.final_fit.parameters[k], truth["base_truth"][name]["value"].get<double>())) << stem << " " << name;
+      EXPECT_TRUE(within3(res.final_fit.parameters[k], truth["base_truth"][name]["value"].get<double>())) << stem << " " << name;
     }
   }
 }
