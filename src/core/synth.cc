@@ -1,5 +1,7 @@
 #include "fitbench/core/synth.h"
 
+#include "fitbench/core/dataset.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -148,9 +150,8 @@ SynthData synthesize(const models::Model& model, const SynthOptions& o, const st
   if (!constants.empty()) card["constants"] = constants;
   nlohmann::json truth = nlohmann::json::object();
   for (std::size_t k = 0; k < p.size(); ++k) {
-    std::string unit = spec.parameters[k].unit;
-    if (unit == "{" + output.name + "}") unit = out_si;
-    truth[spec.parameters[k].name] = {{"value", p[k]}, {"unit", unit}};
+    // "{y}" and compound units such as "{y}/s" (decay's v0) in the output's SI unit.
+    truth[spec.parameters[k].name] = {{"value", p[k]}, {"unit", resolve_unit(spec.parameters[k].unit, data)}};
   }
   card["provenance"] = {{"kind", "synthetic"},
                         {"source", o.source.empty() ? "fitbench synth with the model's example values" : o.source},

@@ -205,19 +205,21 @@ namespace fitbench::core {
 namespace {
 
 TEST(Fit, BoundIsJudgedBeforeThePhaseIsWrapped) {
-  // Truth φ = 3.9 rad with φ bounded to [−1, 3.5]: the fit stops at φ = 3.5, reported wrapped as
-  // 3.5 − 2π, and must still be flagged as at its bound.
-  const auto& m = model("decay");
+  // tail_sine's phase gamma0 (wrapped into (−π, π] by its canonicalize): truth 3.9 rad with gamma0
+  // bounded to [−1, 3.5]: the fit stops at 3.5, reported wrapped as 3.5 − 2π, and must still be
+  // flagged as at its bound. (decay, which this test used, no longer has a phase.)
+  const auto& m = model("tail_sine");
   std::vector<double> truth = m.spec.example.parameters;
-  truth[3] = 3.9;
-  Dataset ds = noisy_example(m, 5e-6, 8, true, truth);
+  truth[1] = 3.9;
+  Dataset ds = noisy_example(m, 0.01, 8, true, truth);
   ParameterTable table = table_from_guess(m, ds);
-  table[3].lower = -1.0;
-  table[3].upper = 3.5;
-  table[3].initial = table[3].value = 3.0;
+  table[1].fixed = false;
+  table[1].lower = -1.0;
+  table[1].upper = 3.5;
+  table[1].initial = table[1].value = 3.0;
   const FitResult r = fit(m, ds, table);
-  EXPECT_NEAR(r.parameters[3].parameter.value, 3.5 - 2 * M_PI, 1e-9);
-  EXPECT_TRUE(r.parameters[3].at_bound);
+  EXPECT_NEAR(r.parameters[1].parameter.value, 3.5 - 2 * M_PI, 1e-9);
+  EXPECT_TRUE(r.parameters[1].at_bound);
 }
 
 }  // namespace
