@@ -105,9 +105,10 @@ namespace {
 
 // The card's noise block (io::NoiseSpec) as the dataset's noise model (noise.h): units converted,
 // a rest window's samples read from the whole file and its AR model estimated there.
-void load_noise_model(const io::Card& card, const models::ModelSpec& spec, const io::Table& table,
+void load_noise_model(const io::Card& card, const models::Model& model, const io::Table& table,
                       const std::map<std::string, const std::vector<double>*>& raw,
                       const std::map<std::string, io::UnitConversion>& conversions, Dataset& ds) {
+  const models::ModelSpec& spec = model.spec;
   const io::NoiseSpec& n = *card.noise;
   NoiseModel noise;
   if (n.model == "white") {
@@ -125,12 +126,8 @@ void load_noise_model(const io::Card& card, const models::ModelSpec& spec, const
                                                           spec.name + "): use \"white\"");
   }
   if (n.model == "ambient_forcing") {
-    bool oscillator = false, has_zeta = false;
-    for (const auto& p : spec.parameters) {
-      oscillator = oscillator || p.name == "omega";
-      has_zeta = has_zeta || p.name == "zeta";
-    }
-    if (!oscillator || !has_zeta) {
+    const auto [zeta, omega] = oscillator_indices(model);
+    if (zeta < 0 || omega < 0) {
       throw InputError(card_where(card, "noise.model"), "\"ambient_forcing\" needs an oscillator model with parameters zeta "
                                                           "and omega (model " + spec.name + " has none): use \"white\" or \"ar\"");
     }
@@ -394,7 +391,7 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
     throw InputError(card_where(card, "range"), "no rows of " + card.data_path + " (" + std::to_string(table.rows()) +
                                                     " rows) fall inside the window: widen it");
   }
-  if (card.noise) load_noise_model(card, spec, table, raw, conversions, ds);
+  if (card.noise) load_noise_model(card, model, table, raw, conversions, ds);
   if (stacked) {
     stack_channels(spec, ds);
     ds.channels = spec.channels.size();

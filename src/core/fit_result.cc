@@ -217,29 +217,23 @@ std::string FitResult::report() const {
     << output_unit << ", R^2 " << fmt(metrics.r2, 8)
     << ", reduced chi^2 " << fmt(metrics.reduced_chi2) << "\n";
   o << "  AICc " << fmt(metrics.aicc, 8) << ", BIC " << fmt(metrics.bic, 8) << "\n";
-  if (noise && noise->model.ambient()) {
-    o << "\nNoise model ambient forcing" << (noise->model.source.empty() ? "" : "  (" + noise->model.source + ")")
-      << "\n  x'' + 2 zeta omega x' + omega^2 x = w(t), white w of two-sided PSD q, plus white measurement noise\n"
-      << "  q " << (noise->q ? fmt(*noise->q, 4) : "-") << " +- " << (noise->q_stderr ? fmt(*noise->q_stderr, 3) : "-") << " ("
-      << output_unit << ")^2/s^3, forced response std. dev. "
-      << (noise->forced_variance ? fmt(std::sqrt(*noise->forced_variance), 4) : "-") << " " << output_unit
-      << ", measurement noise sigma " << fmt(noise->innovation_sigma, 4) << " " << output_unit << "\n";
-    for (const auto& e : noise->coefficients) {
-      const std::string interval =
-          (e.ci95_low && e.ci95_high) ? "[" + fmt(*e.ci95_low, 4) + ", " + fmt(*e.ci95_high, 4) + "]" : "-";
-      o << "  " << pad(e.parameter.name, 8) << pad(fmt(e.parameter.value, 6), 14)
-        << pad(e.stderr_value ? fmt(*e.stderr_value, 3) : "-", 12) << pad(interval, 24) << (e.parameter.fixed ? "held" : "")
-        << "\n";
-    }
-    o << "  the statistics above (chi^2, AICc, BIC) and the diagnostics below are of the innovations; rmse and R^2 of the residuals\n";
-  } else if (noise) {
+  if (noise) {
     o << "\nNoise model " << noise->model.name() << (noise->model.source.empty() ? "" : "  (" + noise->model.source + ")")
-      << "\n  n_t = sum_j a_j n_(t-j) + e_t; innovation sigma " << fmt(noise->innovation_sigma, 4) << " " << output_unit
-      << (noise->innovation_sigma_known ? " (known)" : " (estimated)") << ", innovation rmse "
-      << fmt(noise->innovation_rmse, 4) << " " << output_unit;
-    if (noise->card_sigma) o << ", card sigma " << fmt(*noise->card_sigma, 4) << " " << output_unit << " (not a weight)";
-    o << "\n  largest root modulus " << fmt(noise->root_modulus, 4) << (noise->root_modulus < 1.0 ? " (stationary)" : " (NOT stationary)")
       << "\n";
+    if (noise->model.ambient()) {
+      o << "  x'' + 2 zeta omega x' + omega^2 x = w(t), white w of two-sided PSD q, plus white measurement noise\n"
+        << "  q " << (noise->q ? fmt(*noise->q, 4) : "-") << " +- " << (noise->q_stderr ? fmt(*noise->q_stderr, 3) : "-")
+        << " (" << output_unit << ")^2/s^3, forced response std. dev. "
+        << (noise->forced_variance ? fmt(std::sqrt(*noise->forced_variance), 4) : "-") << " " << output_unit
+        << ", measurement noise sigma " << fmt(noise->innovation_sigma, 4) << " " << output_unit << "\n";
+    } else {
+      o << "  n_t = sum_j a_j n_(t-j) + e_t; innovation sigma " << fmt(noise->innovation_sigma, 4) << " " << output_unit
+        << (noise->innovation_sigma_known ? " (known)" : " (estimated)") << ", innovation rmse "
+        << fmt(noise->innovation_rmse, 4) << " " << output_unit;
+      if (noise->card_sigma) o << ", card sigma " << fmt(*noise->card_sigma, 4) << " " << output_unit << " (not a weight)";
+      o << "\n  largest root modulus " << fmt(noise->root_modulus, 4)
+        << (noise->root_modulus < 1.0 ? " (stationary)" : " (NOT stationary)") << "\n";
+    }
     for (const auto& e : noise->coefficients) {
       const std::string interval =
           (e.ci95_low && e.ci95_high) ? "[" + fmt(*e.ci95_low, 4) + ", " + fmt(*e.ci95_high, 4) + "]" : "-";

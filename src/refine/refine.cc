@@ -603,16 +603,10 @@ void Refiner::noise_candidate(const Current& cur, std::size_t round, core::Noise
   trial.output_sigma.reset();
   say("round " + std::to_string(round) + ": noise model: " +
       (ambient ? std::string("ambient forcing") : "AR(1.." + std::to_string(max_order) + ")") + " against white");
-  std::optional<core::FitResult> best;
   // Ambient forcing starts from lambda = 1 (the forced variance a quarter of the measurement noise's
   // over zeta); AR from the least-squares fit of the residual (core::fit).
-  const std::vector<double> starts = {1.0};
-  for (double start : starts) {
-    trial.noise.lambda = start;
-    core::FitResult f = core::fit(cur.model, trial, cur.table, o_.fit);
-    if (!best || (f.converged() && (!best->converged() || f.metrics.ssr < best->metrics.ssr))) best = std::move(f);
-  }
-  core::FitResult f = std::move(*best);
+  trial.noise.lambda = 1.0;
+  core::FitResult f = core::fit(cur.model, trial, cur.table, o_.fit);
   c.effect = "noise " + (f.noise ? f.noise->model.name() : ambient ? std::string("ambient forcing") : std::string("AR"));
   c.fitted = true;
   const auto& w = cur.fit.metrics;
@@ -816,10 +810,8 @@ RefineResult Refiner::run() {
         if (cur.diagnosis.white && remaining.empty()) break;
         continue;
       }
-      if (try_noise) {
-        if (noise.accepted && chosen) {
-          noise.reason += "; but " + round_candidates[*chosen].first.effect + " lowers the BIC further";
-        }
+      if (try_noise && noise.accepted && chosen) {
+        noise.reason += "; but " + round_candidates[*chosen].first.effect + " lowers the BIC further";
       }
       if (chosen) {
         auto& best = round_candidates[*chosen].first;
