@@ -1,6 +1,8 @@
 // Ambient forcing of a linear oscillator: Kalman-filter innovations as a Ceres cost (see ambient.h).
 #include "fitbench/core/ambient.h"
 
+#include "fitbench/models/ipmc_physics.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -24,41 +26,19 @@ inline double value_of(const Jet3& x) { return x.a; }
 inline bool finite(double x) { return std::isfinite(x); }
 inline bool finite(const Jet3& x) { return ceres::isfinite(x); }
 
-// Gauss–Legendre nodes and weights on [0, 1], computed once by Newton's method on P_n.
+// Gauss–Legendre nodes and weights on [0, 1]: the project's n-point rule on [−1, 1]
+// (models::ipmc::detail::build_gauss_legendre_rule, also used for the IPMC's generalised force), mapped once.
 constexpr int kGaussNodes = 12;
 struct GaussRule {
   std::array<double, kGaussNodes> x{}, w{};
 };
 const GaussRule& gauss_rule() {
   static const GaussRule rule = [] {
+    const models::ipmc::GaussLegendreRule r = models::ipmc::detail::build_gauss_legendre_rule(kGaussNodes);
     GaussRule g;
-    constexpr int n = kGaussNodes;
-    constexpr double kPi = 3.14159265358979323846;
-    for (int k = 1; k <= n; ++k) {
-      double x = std::cos(kPi * (k - 0.25) / (n + 0.5));
-      double dp = 1.0;
-      for (int it = 0; it < 100; ++it) {
-        double p0 = 1.0, p1 = x;
-        for (int j = 1; j < n; ++j) {
-          const double p2 = ((2 * j + 1) * x * p1 - j * p0) / (j + 1);
-          p0 = p1;
-          p1 = p2;
-        }
-        dp = n * (x * p1 - p0) / (x * x - 1.0);
-        const double dx = p1 / dp;
-        x -= dx;
-        if (std::abs(dx) < 1e-16) break;
-      }
-      // Recompute P_n' at the converged node for the weight.
-      double p0 = 1.0, p1 = x;
-      for (int j = 1; j < n; ++j) {
-        const double p2 = ((2 * j + 1) * x * p1 - j * p0) / (j + 1);
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = n * (x * p1 - p0) / (x * x - 1.0);
-      g.x[k - 1] = 0.5 * (1.0 + x);
-      g.w[k - 1] = 1.0 / ((1.0 - x * x) * dp * dp);  // 2/((1−x²)P'²) on [−1,1], halved for [0,1]
+    for (int k = 0; k < kGaussNodes; ++k) {
+      g.x[static_cast<std::size_t>(k)] = 0.5 * (1.0 + r.x[static_cast<std::size_t>(k)]);
+      g.w[static_cast<std::size_t>(k)] = 0.5 * r.w[static_cast<std::size_t>(k)];
     }
     return g;
   }();
