@@ -607,7 +607,8 @@ TEST(SimRealRecords, ForcedStartEnvelopeGrowsDuringThePushAndDecaysAfterIt) {
     EXPECT_LT(m, previous) << "half period after the release from " << a << " s";
     previous = m;
   }
-  const auto& y = simulate(s, s.seed).observations.variable("y");
+  const Simulated shipped = simulate(s, s.seed);
+  const auto& y = shipped.observations.variable("y");
   const double first = peak(0.0, 2.0 * half_drive, y), second = peak(2.0 * half_drive, 4.0 * half_drive, y);
   std::printf("[ forced start ] decay_110: largest |y| in the first drive period %.3g m, in the second %.3g m\n", first,
               second);
