@@ -13,9 +13,12 @@ ctest --test-dir build --output-on-failure -j"$jobs"
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DFITBENCH_SANITIZE=ON >/dev/null
 cmake --build build-sanitize -j"$jobs"
-# The statistical tests (100 seeded refines per scenario, names containing "Statistical") run in the
-# optimised build only: they repeat code paths the shipped-dataset tests already run under the
-# sanitizers, and would take most of the CI budget there.
+# The statistical tests (100 seeded refines per scenario, names containing "Statistical"; the interval
+# coverage of every model over seeds, Coverage.NinetyFivePercent*; the simulated scenarios' fits over
+# seeds, SimScenarioFit.*Seeds / *WellAboveTheNoise) run in the optimised build only: they repeat
+# code paths the single-dataset tests already run under the sanitizers, and would take most of the
+# CI budget there.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -E Statistical
+  ctest --test-dir build-sanitize --output-on-failure -j"$jobs" \
+  -E 'Statistical|Coverage\.NinetyFivePercent|SimScenarioFit\.(CleanControlIntervalsCoverTheBaseTruthAbout95PercentOfSeeds|EffectDatasetsLeaveTheBaseModelWellAboveTheNoise)'
 echo "fitbench: all tests passed (optimised and sanitized builds)"

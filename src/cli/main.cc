@@ -772,6 +772,10 @@ int main(int argc, char** argv) {
   bool refine_white_only = false;
   refine->add_flag("--white-noise-only", refine_white_only,
                    "do not try AR or ambient-forcing noise models (a card's noise block still applies)");
+  bool refine_keep_every_row = false;
+  refine->add_flag("--no-free-decay-check", refine_keep_every_row,
+                   "keep every row: do not look for where a free decay begins (as the card's "
+                   "\"refine\": {\"free_decay_check\": false})");
   add_solver_options(refine);
 
   bool models_json = false;
@@ -837,6 +841,7 @@ int main(int argc, char** argv) {
     if (*refine) {
       refine_options.fit = fit_options;
       refine_options.noise_models = !refine_white_only;
+      refine_options.free_decay_check = !refine_keep_every_row;
       return cmd_refine(refine_data, refine_card, refine_output, refine_report, refine_plots, refine_quiet, refine_options);
     }
     if (*models) return cmd_models(models_json);

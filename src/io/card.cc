@@ -111,7 +111,7 @@ Card read_card(const std::string& card_path, const std::string& data_path) {
   const json& j = card.raw;
   if (!j.is_object()) r.fail("", std::string("must be a JSON object (got ") + j.type_name() + ")");
   r.only_keys(j, "", {"model", "title", "data", "columns", "constants", "parameters", "csv", "range",
-                      "provenance", "notes", "noise"});
+                      "provenance", "notes", "noise", "refine"});
 
   if (!j.contains("model")) r.fail("model", "missing: name the model to fit (see `fitbench models`)");
   card.model = r.string(j.at("model"), "model");
@@ -228,6 +228,16 @@ Card read_card(const std::string& card_path, const std::string& data_path) {
                "missing: synthetic data must say how it was generated (or name the file recording it in \"truth\")");
       }
       if (!p.contains("seed")) r.fail("provenance.seed", "missing: synthetic data must record its random seed");
+    }
+  }
+  if (j.contains("refine")) {
+    const json& rf = r.object(j, "refine", "refine");
+    r.only_keys(rf, "refine", {"free_decay_check"});
+    if (rf.contains("free_decay_check")) {
+      if (!rf.at("free_decay_check").is_boolean()) {
+        r.fail("refine.free_decay_check", "must be true or false (got " + rf.at("free_decay_check").dump() + ")");
+      }
+      card.refine_free_decay_check = rf.at("free_decay_check").get<bool>();
     }
   }
   if (j.contains("noise")) {

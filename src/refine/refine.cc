@@ -12,6 +12,7 @@
 
 #include <Eigen/Dense>
 #include <boost/math/distributions/chi_squared.hpp>
+#include <boost/math/distributions/normal.hpp>
 #include <ceres/cost_function.h>
 
 #include "fitbench/core/noise.h"
@@ -26,6 +27,7 @@ using models::Model;
 using nlohmann::json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kPi = 3.14159265358979323846;
 // Two accepted effects whose BICs differ by less than this are reported as hard to tell apart
 // (a BIC difference below 2 is "not worth more than a bare mention", Kass and Raftery 1995).
 constexpr double kIndistinguishableBic = 2.0;
@@ -272,6 +274,10 @@ class Refiner {
     c.diagnosis = diagnosis_of(c.fit);
     return c;
   }
+  // The free-decay check (refine.h). Fills `check`; when it adopts a window, `window` is the
+  // current model refitted on it and ds_ is NOT yet changed (run() does that).
+  void check_free_decay(const Current& cur, FreeDecayCheck& check, std::vector<std::size_t>& window_rows,
+                        std::optional<core::FitResult>& window_fit) const;
   ScoreWork score(const Current& cur, const Effect& e) const;
   void evaluate(const Current& cur, const Effect& e, const ScoreWork& work, std::size_t m, Candidate& c,
                 core::ParameterTable& fitted_table) const;
@@ -284,6 +290,217 @@ class Refiner {
   std::size_t n_;
   std::vector<std::string> ambiguous_;
 };
+
+void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::vector<std::size_t>& window_rows,
+                               std::optional<core::FitResult>& window_fit) const {
+  const auto [zi, oi] = core::oscillator_indices(cur.model);
+  int offset_index = -1;
+  for (std::size_t k = 0; k < base_.spec.parameters.size(); ++k) {
+    if (base_.spec.parameters[k].name == "offset") offset_index = static_cast<int>(k);
+  }
+  const auto skip = [&](const std::string& why) {
+    check.checked = false;
+    check.skipped = why;
+  };
+  if (!o_.free_decay_check) return skip("turned off (options.free_decay_check = false)");
+  if (ds_.card.refine_free_decay_check && !*ds_.card.refine_free_decay_check) {
+    return skip("turned off by the card (\"refine\": {\"free_decay_check\": false})");
+  }
+  if (zi < 0 || oi < 0 || offset_index < 0 || !base_.spec.time_series || !base_.spec.channels.empty()) {
+    return skip("not an oscillator's record (the model has no zeta, omega and offset)");
+  }
+  if (!cur.fit.converged()) return skip("the baseline fit did not converge");
+  const auto& t = ds_.data.variable(base_.spec.inputs.front().name);
+  const auto& y = ds_.data.variable(base_.spec.output.name);
+  for (std::size_t i = 1; i < n_; ++i) {
+    if (!(t[i] > t[i - 1])) return skip("the time column is not increasing (row " + std::to_string(i + 1) + ")");
+  }
+  const std::vector<double> theta = cur.fit.values();
+  const double zeta = theta[static_cast<std::size_t>(zi)], omega = theta[static_cast<std::size_t>(oi)];
+  const double half = zeta < 1.0 ? kPi / (omega * std::sqrt(1.0 - zeta * zeta))
+                                 : 1.0 / (omega * (zeta - std::sqrt(zeta * zeta - 1.0)));
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < n_; ++i) steps.push_back(t[i] - t[i - 1]);
+  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+  const double dt = steps.empty() ? 0.0 : steps[steps.size() / 2];
+  const std::size_t L = dt > 0.0 && std::isfinite(half) ? static_cast<std::size_t>(std::lround(half / dt)) : 0;
+  check.half_period_s = half;
+  check.segment_samples = L;
+  constexpr std::size_t kMinSegmentSamples = 4;
+  if (L < kMinSegmentSamples) {
+    return skip("a half period of the fit (" + fmt(half, 4) + " s) spans fewer than " +
+                std::to_string(kMinSegmentSamples) + " samples");
+  }
+  const std::size_t K = (n_ / 2) / L;
+  if (K < 1) return skip("the record is shorter than two half periods of the fit (" + fmt(half, 4) + " s)");
+  check.checked = true;
+  check.level = o_.alpha / static_cast<double>(K);
+  say("free-decay check: " + std::to_string(K) + " candidate starts, one every " + fmt(half, 4) + " s (" +
+      std::to_string(L) + " samples)");
+
+  std::unique_ptr<ceres::CostFunction> all_rows(cur.model.make_batch_cost(ds_.data));
+  std::vector<std::optional<core::FitResult>> fits(K + 1);
+  const std::size_t P = cur.table.size();
+  std::vector<double> r(n_), jac(n_ * P);
+  std::vector<std::size_t> free_cols;
+  for (std::size_t c = 0; c < P; ++c) {
+    if (!cur.table[c].fixed) free_cols.push_back(c);
+  }
+  for (std::size_t k = 1; k <= K; ++k) {
+    const std::size_t s0 = (k - 1) * L, s1 = k * L;
+    FreeDecaySegment seg;
+    seg.t_start = t[s0];
+    seg.t_end = t[s1 - 1];
+    seg.samples = L;
+    std::vector<std::size_t> rows(n_ - s1);
+    std::iota(rows.begin(), rows.end(), s1);
+    core::FitResult f = core::fit(cur.model, subset(ds_, rows), cur.table, o_.fit);
+    const std::vector<double> p = f.values();
+    const double* blocks[] = {p.data()};
+    double* jacobians[] = {jac.data()};
+    if (!f.converged() || !all_rows->Evaluate(blocks, r.data(), jacobians)) {
+      seg.fit_failed = true;
+      check.segments.push_back(seg);
+      continue;
+    }
+    for (std::size_t i = 0; i < ds_.row_sigma.size(); ++i) {
+      r[i] /= ds_.row_sigma[i];
+      for (std::size_t c = 0; c < P; ++c) jac[i * P + c] /= ds_.row_sigma[i];
+    }
+    const core::ArEstimate ar = core::estimate_ar(std::vector<double>(r.begin() + static_cast<std::ptrdiff_t>(s1), r.end()),
+                                                  core::kDefaultMaxArOrder);
+    // Backward innovations of the residual and of the free Jacobian columns, rows s0..n−1.
+    const auto rows_from = static_cast<Eigen::Index>(n_ - s0);
+    Eigen::VectorXd e(rows_from);
+    Eigen::MatrixXd G(rows_from, static_cast<Eigen::Index>(free_cols.size()));
+    for (std::size_t i = s0; i < n_; ++i) {
+      const auto row = static_cast<Eigen::Index>(i - s0);
+      e(row) = r[i];
+      for (std::size_t c = 0; c < free_cols.size(); ++c) G(row, static_cast<Eigen::Index>(c)) = jac[i * P + free_cols[c]];
+      for (std::size_t j = 1; j <= ar.ar.size() && i + j < n_; ++j) {
+        e(row) -= ar.ar[j - 1] * r[i + j];
+        for (std::size_t c = 0; c < free_cols.size(); ++c) {
+          G(row, static_cast<Eigen::Index>(c)) -= ar.ar[j - 1] * jac[(i + j) * P + free_cols[c]];
+        }
+      }
+    }
+    // Chow's predictive test: the segment's prediction errors have covariance
+    // σ_e² (I + G_s (G_wᵀ G_w)⁻¹ G_sᵀ): the noise plus the window fit's own uncertainty carried back.
+    const auto Ls = static_cast<Eigen::Index>(L);
+    const Eigen::MatrixXd Gw = G.bottomRows(rows_from - Ls), Gs = G.topRows(Ls);
+    const Eigen::MatrixXd info = Gw.transpose() * Gw;
+    Eigen::MatrixXd V = Eigen::MatrixXd::Identity(Ls, Ls);
+    if (info.rows() > 0) V += Gs * info.completeOrthogonalDecomposition().pseudoInverse() * Gs.transpose();
+    const Eigen::VectorXd es = e.head(Ls);
+    const double S = es.dot(V.ldlt().solve(es));
+    seg.statistic = ar.innovation_sigma > 0.0 ? S / (ar.innovation_sigma * ar.innovation_sigma) : kNaN;
+    seg.p_value = std::isfinite(seg.statistic) ? chi2_tail(seg.statistic, static_cast<double>(L)) : 1.0;
+    seg.failed = seg.p_value < check.level;
+    if (seg.failed && check.leading_failures == k - 1) check.leading_failures = k;
+    fits[k] = std::move(f);
+    check.segments.push_back(seg);
+  }
+  const std::size_t ks = check.leading_failures;
+  if (ks == 0) {
+    check.reason = "a free decay from the first sample: the fit from each later start predicts the half period before "
+                   "it (every segment's p >= " + fmt(check.level) + ")";
+    say("free-decay check: " + check.reason);
+    return;
+  }
+  // The envelope over the excluded segments and the window's first, about the window fit's offset.
+  const core::FitResult& wf = *fits[ks];
+  const double offset = wf.values()[static_cast<std::size_t>(offset_index)];
+  for (std::size_t k = 0; k <= ks && k < check.segments.size(); ++k) {
+    double peak = 0.0;
+    for (std::size_t i = k * L; i < std::min(n_, (k + 1) * L); ++i) peak = std::max(peak, std::fabs(y[i] - offset));
+    check.segments[k].peak = peak;
+  }
+  double growth = -std::numeric_limits<double>::infinity(), low = check.segments[0].peak;
+  const std::size_t peaks = std::min(ks + 1, check.segments.size());
+  for (std::size_t k = 1; k < peaks; ++k) {
+    growth = std::max(growth, check.segments[k].peak - low);
+    low = std::min(low, check.segments[k].peak);
+  }
+  const double sigma_m = std::sqrt(wf.metrics.ssr / static_cast<double>(std::max<std::size_t>(1, n_ - ks * L)));
+  const double z = boost::math::quantile(boost::math::normal(), 1.0 - o_.alpha / static_cast<double>(peaks));
+  check.envelope_growth = peaks > 1 ? growth : 0.0;
+  check.growth_threshold = z * std::sqrt(2.0) * sigma_m;
+  const std::string unit = cur.fit.output_unit;
+  check.grows = check.envelope_growth > check.growth_threshold;
+  {
+    // Parameter stability (Chow's second test): is the whole-record fit as good on the window as the
+    // window's own fit? D = (Σ ẽ²(whole-record fit) − Σ ẽ²(window fit)) / σ_e² over the window's
+    // backward innovations ~ χ²(free parameters) when the early rows follow the same free decay.
+    const std::vector<double> pw = wf.values();
+    const double* blocks[] = {pw.data()};
+    std::vector<double> rw(n_), rf = cur.fit.residuals;
+    if (all_rows->Evaluate(blocks, rw.data(), nullptr) && rf.size() == n_) {
+      for (std::size_t i = 0; i < ds_.row_sigma.size(); ++i) {
+        rw[i] /= ds_.row_sigma[i];
+        rf[i] /= ds_.row_sigma[i];
+      }
+      const std::size_t s1 = ks * L;
+      const core::ArEstimate ar = core::estimate_ar(std::vector<double>(rw.begin() + static_cast<std::ptrdiff_t>(s1), rw.end()),
+                                                    core::kDefaultMaxArOrder);
+      double sw = 0.0, sf = 0.0;
+      for (std::size_t i = s1; i < n_; ++i) {
+        double ew = rw[i], ef = rf[i];
+        for (std::size_t j = 1; j <= ar.ar.size() && i + j < n_; ++j) {
+          ew -= ar.ar[j - 1] * rw[i + j];
+          ef -= ar.ar[j - 1] * rf[i + j];
+        }
+        sw += ew * ew;
+        sf += ef * ef;
+      }
+      const double var = sw / static_cast<double>(std::max<std::size_t>(1, n_ - s1 - free_cols.size()));
+      check.stability_statistic = var > 0.0 ? (sf - sw) / var : kNaN;
+      check.stability_p = std::isfinite(check.stability_statistic)
+                              ? chi2_tail(check.stability_statistic, static_cast<double>(free_cols.size()))
+                              : 1.0;
+    }
+  }
+  if (!(check.stability_p < o_.alpha)) {
+    check.reason = "a free decay from the first sample as far as the fit can tell: the fit from t = " + fmt(t[ks * L], 4) +
+                   " s on does not predict the half period before it (p = " + fmt(check.segments[ks - 1].p_value) +
+                   "), but the whole-record fit is as good on that window as the window's own fit (stability p = " +
+                   fmt(check.stability_p) + " >= " + fmt(o_.alpha) + "): dropping the start would change nothing";
+    say("free-decay check: " + check.reason);
+    return;
+  }
+  check.rows_excluded = ks * L;
+  check.start_s = t[ks * L];
+  check.excluded_from_s = t[0];
+  check.excluded_to_s = t[ks * L - 1];
+  window_rows.resize(n_ - ks * L);
+  std::iota(window_rows.begin(), window_rows.end(), ks * L);
+  double before = 0.0;
+  for (std::size_t i : window_rows) before += cur.fit.residuals[i] * cur.fit.residuals[i];
+  check.rmse_window_before = std::sqrt(before / static_cast<double>(window_rows.size()));
+  check.rmse_window_after = wf.metrics.rmse;
+  window_fit = wf;
+  const std::string window_numbers = "rows " + fmt(check.excluded_from_s, 4) + " to " + fmt(check.excluded_to_s, 4) + " s (" +
+                                     std::to_string(check.rows_excluded) + " samples) are excluded; on the window the rmse falls from " +
+                                     fmt(*check.rmse_window_before, 4) + " to " + fmt(*check.rmse_window_after, 4) + " " + unit;
+  const std::string failing = "the fit from t = " + fmt(t[ks * L], 4) + " s on does not predict the half period before it (p = " +
+                              fmt(check.segments[ks - 1].p_value) + " < " + fmt(check.level) +
+                              ") and the whole-record fit is worse on that window than the window's own (stability p = " +
+                              fmt(check.stability_p) + " < " + fmt(o_.alpha) + ")";
+  if (!check.grows) {
+    check.reason = "not a free decay before t = " + fmt(check.start_s, 4) + " s: " + failing +
+                   "; the envelope does not grow there (largest growth " + fmt(check.envelope_growth, 3) + " " + unit +
+                   " <= " + fmt(check.growth_threshold, 3) + " " + unit +
+                   ", the noise's reach), so the effects are tried on the whole record first, and the window is adopted "
+                   "only if none of them carries the start: " + window_numbers;
+    say("free-decay check: " + check.reason);
+    return;
+  }
+  check.adopted = true;
+  check.reason = "not a free decay before t = " + fmt(check.start_s, 4) + " s: " + failing +
+                 ", and the envelope grows there by " + fmt(check.envelope_growth, 3) + " " + unit + " (> " +
+                 fmt(check.growth_threshold, 3) + " " + unit +
+                 ", beyond the noise's reach): energy was put in, which no passive effect can do. " + window_numbers;
+  say("free-decay check: " + check.reason);
+}
 
 ScoreWork Refiner::score(const Current& cur, const Effect& e) const {
   ScoreWork w;
@@ -713,6 +930,22 @@ RefineResult Refiner::run() {
     ds_.noise = cur.fit.noise->model;
     ds_.noise.choose_order_up_to = 0;
   }
+  std::vector<std::size_t> window_rows;
+  std::optional<core::FitResult> window_fit;
+  check_free_decay(cur, out.free_decay, window_rows, window_fit);
+  // Every step after the window's adoption works on the free decay alone.
+  const auto adopt_window = [&] {
+    out.free_decay.adopted = true;
+    ds_ = subset(ds_, window_rows);
+    n_ = ds_.size();
+    const double h = heldout_rmse(base_, ds_, table_at(table_, window_fit->values()), o_.folds, o_.fit);
+    cur = make_current({}, table_, std::move(*window_fit), h);
+    say("window fit rmse " + fmt(cur.fit.metrics.rmse, 4) + " " + cur.fit.output_unit + ", residual " + cur.diagnosis.verdict);
+  };
+  if (out.free_decay.adopted) adopt_window();
+  // A start the later free decay does not predict, without growth of the envelope: the effects of
+  // round 1 may carry it; the window is adopted only if none is accepted.
+  bool window_pending = window_fit.has_value() && !out.free_decay.adopted;
   const auto all = o_.candidates.empty() ? models::Registry::instance().effects_for(base_.spec.name) : o_.candidates;
   if (cur.fit.converged()) {
     // The noise model competes with the effects in every round until one is adopted; it does not
@@ -765,6 +998,24 @@ RefineResult Refiner::run() {
         evaluate(cur, *e, w, m, c, tables[i]);
         say("round " + std::to_string(round) + ": " + c.effect + ": " + c.reason);
         if (c.accepted && (!chosen || *c.delta_bic < *round_candidates[*chosen].first.delta_bic)) chosen = i;
+      }
+      if (window_pending) {
+        window_pending = false;
+        if (chosen) {
+          out.free_decay.reason += ". Not adopted: " + round_candidates[*chosen].first.effect +
+                                   " carries the start on the whole record";
+        } else {
+          // No effect carries the start: the record is fitted from the free decay on, and the round
+          // is run again there (a noise model, being stationary, must not absorb a start).
+          for (auto& rc : round_candidates) {
+            rc.first.reason += "; the round is run again on the free decay from t = " + fmt(out.free_decay.start_s, 4) + " s";
+            out.candidates.push_back(rc.first);
+          }
+          out.free_decay.reason += ". Adopted: no effect carries the start";
+          say("free-decay check: adopted, no effect carries the start");
+          adopt_window();
+          continue;
+        }
       }
       // The noise models' candidates (AR; ambient forcing for an oscillator): the better accepted one is
       // adopted instead of the best effect when its BIC falls further.
@@ -915,6 +1166,17 @@ RefineResult Refiner::run() {
                            "; no further known effect explains it" + (tried.empty() ? "" : ": " + tried);
     }
   }
+  if (out.free_decay.adopted) {
+    out.verdict_detail = "on the free decay from t = " + fmt(out.free_decay.start_s, 4) + " s (the " +
+                         std::to_string(out.free_decay.rows_excluded) +
+                         " samples before it are not a free decay: " +
+                         (out.free_decay.grows ? std::string("the envelope grows there")
+                                               : std::string("the later free decay does not predict them and no effect carries them")) +
+                         "; rmse on the window " +
+                         fmt(*out.free_decay.rmse_window_before, 4) + " -> " + fmt(*out.free_decay.rmse_window_after, 4) +
+                         " " + out.final_fit.output_unit + " from the whole-record fit to the window fit): " +
+                         out.verdict_detail;
+  }
   out.provenance = out.baseline.provenance;
   return out;
 }
@@ -927,6 +1189,7 @@ json RefineOptions::to_json() const {
           {"min_explained", min_explained},   {"folds", folds},
           {"score_grid_points", score_grid_points}, {"global_starts", global_starts},
           {"noise_models", noise_models},     {"max_noise_order", max_noise_order},
+          {"free_decay_check", free_decay_check},
           {"candidates", [this] {
              json names = json::array();
              for (const auto* e : candidates) names.push_back(e->spec.name);
@@ -1004,6 +1267,36 @@ RefineResult refine(const Model& model, const core::Dataset& dataset, const core
   return Refiner(model, dataset, table, options).run();
 }
 
+json FreeDecayCheck::to_json() const {
+  json segs = json::array();
+  for (const auto& g : segments) {
+    segs.push_back({{"t_start_s", g.t_start},
+                    {"t_end_s", g.t_end},
+                    {"samples", g.samples},
+                    {"statistic", number_or_null(g.statistic)},
+                    {"dof", g.samples},
+                    {"p_value", number_or_null(g.p_value)},
+                    {"failed", g.failed},
+                    {"fit_failed", g.fit_failed},
+                    {"peak", number_or_null(g.peak)}});
+  }
+  json j = {{"checked", checked}, {"adopted", adopted}, {"reason", checked ? reason : skipped}};
+  if (!checked) return j;
+  j["segment"] = {{"value", half_period_s}, {"unit", "s"}, {"samples", segment_samples}};
+  j["level"] = level;
+  j["segments"] = segs;
+  j["leading_failures"] = leading_failures;
+  j["envelope_growth"] = number_or_null(envelope_growth);
+  j["stability"] = {{"statistic", number_or_null(stability_statistic)}, {"p_value", number_or_null(stability_p)}};
+  j["growth_threshold"] = number_or_null(growth_threshold);
+  j["start"] = {{"value", start_s}, {"unit", "s"}};
+  j["excluded"] = adopted ? json{{"from", excluded_from_s}, {"to", excluded_to_s}, {"unit", "s"}, {"rows", rows_excluded}}
+                          : json(nullptr);
+  j["rmse_window_before"] = optional_number(rmse_window_before);
+  j["rmse_window_after"] = optional_number(rmse_window_after);
+  return j;
+}
+
 json RefineResult::to_json() const {
   const auto summary_json = [](const ErrorSummary& s, const std::string& unit) {
     return json{{"rmse", number_or_null(s.rmse)},
@@ -1034,6 +1327,7 @@ json RefineResult::to_json() const {
                                       {"known", final_fit.noise->innovation_sigma_known}};
   }
   j["noise_level"] = noise_level;
+  j["free_decay"] = free_decay.to_json();
   j["before"] = summary_json(before, baseline.output_unit);
   j["after"] = summary_json(after, final_fit.output_unit);
   json bias_json = json::array();
@@ -1115,6 +1409,7 @@ std::string RefineResult::report() const {
   row("Ljung-Box p", before.ljung_box_p, after.ljung_box_p, "");
   row("spectral p", before.spectral_peak_p, after.spectral_peak_p, "");
   o << "  residual before: " << before.diagnosis << "\n  residual after:  " << after.diagnosis << "\n\n";
+  o << "Free decay: " << (free_decay.checked ? free_decay.reason : "not checked: " + free_decay.skipped) << "\n\n";
   o << "Candidates (per round, best-ranked first)\n";
   for (const auto& c : candidates) {
     o << "  [" << c.round << "] " << c.effect << ": " << c.score.method;

@@ -507,6 +507,37 @@ void plot_autocorrelation(const core::Dataset& ds, const refine::RefineResult& r
   run_gnuplot(g.str(), path);
 }
 
+// Where the free decay begins: the check's outcome and, when it ran, its segment tests.
+void free_decay_section(std::ostringstream& md, const refine::RefineResult& r) {
+  const auto& f = r.free_decay;
+  md << "## Where the free decay begins\n\n";
+  if (!f.checked) {
+    md << "Not checked: " << one_line(f.skipped) << ".\n\n";
+    return;
+  }
+  md << (f.adopted ? "**Window adopted.** " : "") << one_line(f.reason) << ".\n\n";
+  const std::string& unit = r.baseline.output_unit;
+  md << "Each segment is the half period (" << num(f.half_period_s) << " s, " << f.segment_samples
+     << " samples) before a candidate start; S is the sum of its squared backward innovations under the fit from "
+        "the next segment on, over their variance, \xCF\x87\xC2\xB2(" << f.segment_samples
+     << ") if the free decay already holds there; a segment fails at p < " << num(f.level)
+     << " (alpha over the candidates). Peak: the largest |y \xE2\x88\x92 offset| in the segment";
+  if (f.leading_failures > 0) {
+    md << "; envelope growth " << num(f.envelope_growth) << " " << unit << " against the noise's reach "
+       << num(f.growth_threshold) << " " << unit;
+  }
+  md << ".\n\n| segment | from [s] | to [s] | S | p | fails | " << with_unit("peak", unit) << " |\n";
+  md << "|---:|---:|---:|---:|---:|---|---:|\n";
+  for (std::size_t k = 0; k < f.segments.size(); ++k) {
+    const auto& g = f.segments[k];
+    md << "| " << (k + 1) << " | " << num(g.t_start) << " | " << num(g.t_end) << " | "
+       << (g.fit_failed ? std::string("fit failed") : num(g.statistic)) << " | " << num(g.p_value) << " | "
+       << yes_no(g.failed) << " | " << (k <= f.leading_failures && f.leading_failures > 0 ? num(g.peak) : std::string(kDash))
+       << " |\n";
+  }
+  md << "\n";
+}
+
 // The noise model the verdict rests on, and how the noise level was judged.
 void noise_section(std::ostringstream& md, const refine::RefineResult& r) {
   md << "## Noise model\n\n";
@@ -544,6 +575,7 @@ std::string refine_markdown(const refine::RefineResult& r, const std::string& da
      << r.baseline.metrics.n << " rows; "
      << (r.baseline.metrics.weighted ? "weighted by the card's sigma" : "unweighted (sigma estimated from the residual)")
      << "; output unit " << (r.baseline.output_unit.empty() ? std::string(kDash) : r.baseline.output_unit) << ".\n\n";
+  free_decay_section(md, r);
   noise_section(md, r);
   before_after(md, r);
   effects_added(md, r);

@@ -254,7 +254,22 @@ TEST_F(CardTest, UnknownTopLevelField) {
   j["colour"] = "red";
   expect_error(j, "colour",
                "unknown field (allowed here: columns, constants, csv, data, model, noise, notes, parameters, provenance, "
-               "range, title)");
+               "range, refine, title)");
+}
+
+// The refine block: the free-decay check on by default, off with false; anything else is an error.
+TEST_F(CardTest, RefineBlockSwitchesTheFreeDecayCheck) {
+  json j = minimal_card();
+  EXPECT_FALSE(read(j).refine_free_decay_check.has_value());
+  j["refine"] = {{"free_decay_check", false}};
+  ASSERT_TRUE(read(j).refine_free_decay_check.has_value());
+  EXPECT_FALSE(*read(j).refine_free_decay_check);
+  j["refine"] = {{"free_decay_check", "no"}};
+  expect_error(j, "refine.free_decay_check", "must be true or false (got \"no\")");
+  j["refine"] = {{"free_decay", false}};
+  expect_error(j, "refine.free_decay", "unknown field (allowed here: free_decay_check)");
+  j["refine"] = 1;
+  expect_error(j, "refine", "must be a JSON object (got number)");
 }
 
 TEST_F(CardTest, UnknownColumnField) {

@@ -46,6 +46,8 @@ Refined refine_file(const std::string& stem) {
   return out;
 }
 
+constexpr std::size_t kSeedsForWindows = 100;
+
 bool covers(const core::ParameterEstimate& e, double truth) {
   return e.ci95_low && e.ci95_high && *e.ci95_low <= truth && truth <= *e.ci95_high;
 }
@@ -62,6 +64,8 @@ TEST_P(ShippedUndeclaredEffect, RefineNamesTheEffectAndRecoversTheBaseParameters
   ASSERT_FALSE(res.effects_added.empty()) << res.report();
   EXPECT_EQ(res.effects_added.front(), truth["effect"].get<std::string>()) << res.report();
   EXPECT_EQ(res.verdict, "explained") << res.verdict_detail;
+  // A free decay from its first sample: the effect, not a window, carries what the base model misses.
+  EXPECT_FALSE(res.free_decay.adopted) << res.free_decay.reason;
   const double sigma = truth["noise_sigma"]["value"].get<double>();
   EXPECT_NEAR(res.after.rmse / sigma, 1.0, 0.2) << "final rmse " << res.after.rmse << " against noise " << sigma;
   EXPECT_GT(res.before.rmse, 1.3 * sigma);
@@ -104,6 +108,7 @@ TEST(ShippedCleanControl, NothingIsAddedAndTheResidualIsWhite) {
     const Refined r = refine_file(stem);
     EXPECT_TRUE(r.result.effects_added.empty()) << stem << "\n" << r.result.report();
     EXPECT_EQ(r.result.verdict, "white") << stem << ": " << r.result.verdict_detail;
+    EXPECT_FALSE(r.result.free_decay.adopted) << stem << ": " << r.result.free_decay.reason;
   }
 }
 
@@ -116,6 +121,7 @@ TEST(ShippedHardeningSpring, IsExplainedByAmplitudeStiffnessWithItsBeta) {
   ASSERT_FALSE(r.result.effects_added.empty()) << r.result.report();
   EXPECT_EQ(r.result.effects_added.front(), "amplitude_stiffness") << r.result.report();
   EXPECT_EQ(r.result.verdict, "explained") << r.result.verdict_detail;
+  EXPECT_FALSE(r.result.free_decay.adopted) << r.result.free_decay.reason;
   const core::ParameterEstimate* e3 = nullptr;
   for (const auto& p : r.result.final_fit.parameters) {
     if (p.parameter.name == "e3") e3 = &p;
@@ -131,6 +137,7 @@ TEST(ShippedOutsideTheLibrary, PeriodicForcingEndsUnexplainedWithoutAWrongEffect
   EXPECT_TRUE(r.result.effects_added.empty()) << r.result.report();
   EXPECT_NE(r.result.verdict_detail.find("no known effect explains it"), std::string::npos) << r.result.verdict_detail;
   EXPECT_NE(r.result.verdict_detail.find("structured"), std::string::npos) << r.result.verdict_detail;
+  EXPECT_FALSE(r.result.free_decay.adopted) << r.result.free_decay.reason;
 }
 
 // Ring-downs whose noise is coloured (AR(2), narrow-band AR(3)) and carry no effect: refine adopts the
@@ -149,6 +156,7 @@ TEST(ShippedColouredNoise, ArNoiseOfTheSimulatedOrderAndNoEffect) {
     ASSERT_EQ(res.noise.kind, core::NoiseKind::kAutoregressive) << stem;
     EXPECT_EQ(res.noise.order(), truth["noise"]["order"].get<std::size_t>()) << stem;
     EXPECT_NE(res.verdict_detail.find("coloured noise: under AR("), std::string::npos) << res.verdict_detail;
+    EXPECT_FALSE(res.free_decay.adopted) << stem << ": " << res.free_decay.reason;
     ASSERT_TRUE(res.final_fit.noise.has_value());
     const auto within3 = [](const core::ParameterEstimate& e, double t) {
       return e.stderr_value && std::abs(e.parameter.value - t) <= 3 * *e.stderr_value;
@@ -174,12 +182,131 @@ TEST(ShippedAmbientForcing, AmbientForcingIsAdoptedAndItsIntensityRecovered) {
   EXPECT_EQ(res.verdict, "white") << res.verdict_detail;
   EXPECT_TRUE(res.effects_added.empty()) << res.report();
   ASSERT_EQ(res.noise.kind, core::NoiseKind::kAmbientForcing) << res.report();
+  EXPECT_FALSE(res.free_decay.adopted) << res.free_decay.reason;
   ASSERT_TRUE(res.final_fit.noise && res.final_fit.noise->q && res.final_fit.noise->q_stderr);
   const double q = truth["effect_truth"]["q"]["value"].get<double>();
   EXPECT_NEAR(*res.final_fit.noise->q, q, 1.96 * *res.final_fit.noise->q_stderr)
       << *res.final_fit.noise->q << " +- " << *res.final_fit.noise->q_stderr;
   EXPECT_NEAR(res.final_fit.noise->innovation_sigma, truth["noise_sigma"]["value"].get<double>(),
               0.1 * truth["noise_sigma"]["value"].get<double>());
+}
+
+// --- where the free decay begins ---------------------------------------------------------------
+
+double truth_number(const nlohmann::json& truth, const char* group, const char* name) {
+  return truth[group][name]["value"].get<double>();
+}
+
+// decay_110 is pushed near resonance for two drive periods and released at t_release: refine finds
+// the start within one damped period of the release, lists the excluded rows, adds no effect and
+// recovers the free decay's zeta and omega within their intervals (the whole-record fit misses both).
+TEST(ShippedForcedStart, FreeDecayFoundWithinOnePeriodOfTheRelease) {
+  const Refined r = refine_file("decay_110");
+  const auto truth = truth_of("decay_110");
+  const auto& res = r.result;
+  const auto& fd = res.free_decay;
+  ASSERT_TRUE(fd.checked) << fd.skipped;
+  ASSERT_TRUE(fd.adopted) << fd.reason;
+  EXPECT_TRUE(fd.grows) << fd.reason;
+  const double zeta = truth_number(truth, "base_truth", "zeta"), omega = truth_number(truth, "base_truth", "omega");
+  const double period = 2.0 * 3.14159265358979323846 / (omega * std::sqrt(1.0 - zeta * zeta));
+  EXPECT_LE(std::abs(fd.start_s - truth_number(truth, "effect_truth", "t_release")), period) << fd.start_s;
+  EXPECT_TRUE(res.effects_added.empty()) << res.report();
+  EXPECT_EQ(res.verdict, "white") << res.verdict_detail;
+  EXPECT_NE(res.verdict_detail.find("on the free decay from t = "), std::string::npos) << res.verdict_detail;
+  EXPECT_EQ(res.final_fit.metrics.n + fd.rows_excluded, r.dataset.size());
+  EXPECT_LT(*fd.rmse_window_after, *fd.rmse_window_before);
+  for (const char* name : {"zeta", "omega"}) {
+    const double t = truth_number(truth, "base_truth", name);
+    const auto& after = res.final_fit.parameters[name == std::string("zeta") ? 1 : 2];
+    const auto& before = res.baseline.parameters[name == std::string("zeta") ? 1 : 2];
+    ASSERT_EQ(after.parameter.name, name);
+    EXPECT_TRUE(covers(after, t)) << name << " = " << after.parameter.value << ", truth " << t;
+    EXPECT_FALSE(covers(before, t)) << name << ": the whole-record fit should be biased by the push";
+  }
+  const nlohmann::json j = res.to_json()["free_decay"];
+  EXPECT_TRUE(j["adopted"].get<bool>());
+  EXPECT_EQ(j["excluded"]["rows"].get<std::size_t>(), fd.rows_excluded);
+  EXPECT_EQ(j["excluded"]["unit"], "s");
+  EXPECT_EQ(j["segments"].size(), fd.segments.size());
+}
+
+// The overdamped and critically damped releases (decay_111, 112) and the clean ring-downs are free
+// decays from their first sample: nothing is excluded (the overdamped fast rate is poorly predicted
+// back in time, and the stability test sees that dropping the start changes nothing).
+TEST(ShippedFreeDecay, NothingIsExcludedFromFreeDecays) {
+  for (const std::string stem : {"decay_000_ipmc_water", "decay_111", "decay_112", "decay_113", "decay_114"}) {
+    const Refined r = refine_file(stem);
+    EXPECT_FALSE(r.result.free_decay.adopted) << stem << ": " << r.result.free_decay.reason;
+    EXPECT_EQ(r.result.final_fit.metrics.n, r.dataset.size()) << stem;
+  }
+}
+
+// The card can switch the check off: every row is kept and the report says why it did not run.
+TEST(ShippedForcedStart, CardSwitchesTheCheckOff) {
+  const io::Card card0 = io::read_card(datasets_dir() + "/decay_110.json", datasets_dir() + "/decay_110.csv");
+  io::Card card = card0;
+  card.refine_free_decay_check = false;
+  const models::Model& m = *models::Registry::instance().find(card.model);
+  const core::Dataset ds = core::load_dataset(card, m);
+  const auto res = refine::refine(m, ds, core::make_parameter_table(m, ds));
+  EXPECT_FALSE(res.free_decay.checked);
+  EXPECT_FALSE(res.free_decay.adopted);
+  EXPECT_EQ(res.free_decay.skipped, "turned off by the card (\"refine\": {\"free_decay_check\": false})");
+  EXPECT_EQ(res.final_fit.metrics.n, ds.size());
+  EXPECT_EQ(res.to_json()["free_decay"]["checked"], false);
+}
+
+// The two real seismometer ring-downs (../shared/realdata; skipped when absent). The issue's
+// independent analysis: the pendulum is still being pushed in the first seconds (Q4_5: the
+// half-swing amplitude grows over the first 10 s; Q2_20: a 3 Hz burst in 2.5-7 s), and fitted from
+// t >= 10.6 s (Q4_5) or t >= 7 s (Q2_20) the plain fit is at the noise with zeta = 0.115. refine
+// must find a forced start within one damped period (about 9 s, SOURCE.md) of those times, add no
+// effect, and give a free-decay zeta whose interval holds 0.115.
+class RealForcedStart : public testing::TestWithParam<std::pair<std::string, double>> {};
+
+TEST_P(RealForcedStart, FreeDecayFoundAndItsDampingReported) {
+  const auto& [name, t_free] = GetParam();
+  const std::string card_path = datasets_dir() + "/external/seismometer_" + name + ".json";
+  const io::Card card = io::read_card(card_path, "");
+  if (!std::ifstream(card.data_path)) {
+    GTEST_SKIP() << "real data absent: " << card.data_path << " (../shared/realdata is not on this machine)";
+  }
+  const models::Model& m = *models::Registry::instance().find(card.model);
+  const core::Dataset ds = core::load_dataset(card, m);
+  const auto res = refine::refine(m, ds, core::make_parameter_table(m, ds));
+  ASSERT_TRUE(res.free_decay.adopted) << res.free_decay.reason;
+  constexpr double kDampedPeriodS = 9.0;  // SOURCE.md
+  EXPECT_LE(std::abs(res.free_decay.start_s - t_free), kDampedPeriodS) << res.free_decay.start_s;
+  EXPECT_TRUE(res.effects_added.empty()) << res.report();
+  const auto& zeta = res.final_fit.parameters[1];
+  ASSERT_EQ(zeta.parameter.name, "zeta");
+  EXPECT_TRUE(covers(zeta, 0.115)) << zeta.parameter.value << " [" << zeta.ci95_low.value_or(0) << ", "
+                                   << zeta.ci95_high.value_or(0) << "]";
+}
+
+INSTANTIATE_TEST_SUITE_P(RealData, RealForcedStart,
+                         testing::Values(std::make_pair(std::string("Q4_5"), 10.6), std::make_pair(std::string("Q2_20"), 7.0)),
+                         [](const auto& info) { return info.param.first; });
+
+// Over 100 seeds of the forced start: the window is found within one damped period of the release
+// and no effect is added in at least 95 of them.
+TEST(FreeDecayStatistical, ForcedStartFoundInAtLeast95PercentOfSeeds) {
+  const sim::Scenario& s = *sim::find_scenario("decay_110");
+  const models::Model& m = *models::Registry::instance().find(s.model);
+  const double period = 2.0 * 3.14159265358979323846 / (s.ring.omega * std::sqrt(1.0 - s.ring.zeta * s.ring.zeta));
+  std::size_t right = 0, effects = 0;
+  for (std::size_t i = 0; i < kSeedsForWindows; ++i) {
+    const sim::Simulated simulated = sim::simulate(s, 9100 + 17 * i);
+    const core::Dataset ds = sim::in_memory_dataset(simulated);
+    const auto r = refine::refine(m, ds, core::make_parameter_table(m, ds));
+    if (!r.effects_added.empty()) ++effects;
+    if (r.free_decay.adopted && std::abs(r.free_decay.start_s - s.ring.force_end) <= period && r.effects_added.empty()) ++right;
+  }
+  std::cout << "[ stats    ] decay_110: forced start found within a period in " << right << "/" << kSeedsForWindows
+            << ", effects added in " << effects << "\n";
+  EXPECT_GE(right, kSeedsForWindows * 95 / 100);
+  EXPECT_LE(effects, kSeedsForWindows * 2 / 100);
 }
 
 // --- over seeds --------------------------------------------------------------------------------
@@ -199,13 +326,14 @@ TEST_P(StatisticalRefine, RightEffectFirstOrNothingForCleanData) {
   const SeedCase& c = GetParam();
   const sim::Scenario& s = *sim::find_scenario(c.stem);
   const models::Model& m = *models::Registry::instance().find(s.model);
-  std::size_t right = 0, added_any = 0;
+  std::size_t right = 0, added_any = 0, windows = 0;
   std::map<std::string, int> first;
   for (std::size_t i = 0; i < kSeeds; ++i) {
     const sim::Simulated simulated = sim::simulate(s, 7000 + 13 * i, c.points);
     core::Dataset ds = sim::in_memory_dataset(simulated);
     const core::ParameterTable table = core::make_parameter_table(m, ds);
     const auto r = refine::refine(m, ds, table);
+    if (r.free_decay.adopted) ++windows;
     if (!r.effects_added.empty()) {
       ++added_any;
       ++first[r.effects_added.front()];
@@ -221,8 +349,11 @@ TEST_P(StatisticalRefine, RightEffectFirstOrNothingForCleanData) {
     EXPECT_GE(right, kSeeds * 95 / 100) << c.stem << ": " << s.effect << " found first in " << right << " of " << kSeeds
                                         << " seeds (first effects:" << summary << ")";
   }
+  // None of these records has a forced start: a window adopted is a false attribution.
+  EXPECT_LE(windows, kSeeds * 2 / 100) << c.stem << ": a forced start claimed in " << windows << " of " << kSeeds << " seeds";
   std::cout << "[ stats    ] " << c.stem << ": " << (s.effect.empty() ? "clean" : s.effect) << ", effect added in "
-            << added_any << "/" << kSeeds << ", right first " << right << "; first:" << summary << "\n";
+            << added_any << "/" << kSeeds << ", right first " << right << ", windows " << windows << "; first:" << summary
+            << "\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, StatisticalRefine,

@@ -20,6 +20,7 @@
 //     "range": {"U": [0.01, null]},                      optional window, in the column's unit
 //     "provenance": {"kind": "synthetic", "source": "...", "generator": "fitbench synth ...", "seed": 1},
 //     "noise": {"model": "ar", "order": "bic"}           optional measurement-noise model (core/noise.h)
+//     "refine": {"free_decay_check": false}              optional: refine keeps every row (refine/refine.h)
 //   }
 //
 // The noise block (time-series models only; default: white):
@@ -100,6 +101,9 @@ struct Card {
   std::map<std::string, std::pair<std::optional<double>, std::optional<double>>> range;
   nlohmann::json provenance = nlohmann::json::object();
   std::optional<NoiseSpec> noise;
+  // "refine": {"free_decay_check": false} turns off refine's search for where a free decay begins
+  // (refine/refine.h); absent: on.
+  std::optional<bool> refine_free_decay_check;
   nlohmann::json raw;     // the card exactly as read
 };
 

@@ -67,6 +67,45 @@
 // predictable from the past, is not counted as noise — otherwise the difference-based estimate
 // (diagnostics::difference_noise_sigma); RefineResult::noise_level says which.
 //
+// Where the free decay begins (oscillator models: those with zeta and omega, decay and decay with
+// effects; once, before the first round). A record need not be a free decay from its first sample:
+// the experimenter's push may still be in its first seconds. With L the half damped period of the
+// baseline fit (for zeta >= 1 its slow time constant) in samples, K = floor(n/2 / L) candidate
+// starts s_k = k L (k = 1..K; the free decay keeps at least half of the record) are each fitted,
+// the model alone on rows s_k.. n−1, and SEGMENT k, the L rows before s_k, is tested on how well
+// that fit predicts it (a Chow-type predictive test): with r the residual of the fit from s_k
+// extrapolated back, a_j, σ_e the least-squares AR fit (order by BIC up to 8) of its residual on
+// the window, and e_i = r_i − Σ a_j r_(i+j) the BACKWARD innovations (a stationary Gaussian AR
+// process reversed in time has the same coefficients, so the segment is predicted from the window
+// and never from the rows before it),
+//     S_k = ẽ_sᵀ (I + G_s (G_wᵀ G_w)⁻¹ G_sᵀ)⁻¹ ẽ_s / σ_e²  ~ χ²(L)   if the free decay holds on segment k
+// (Chow's predictive test: ẽ_s the segment's backward innovations, G the free columns of the
+// Jacobian filtered alike, s the segment's rows and w the window's: the noise plus the window fit's
+// own uncertainty carried back). A segment fails when P(χ²(L) > S_k) < alpha / K (Bonferroni). The
+// free decay begins at s_k*, k* the length of the run of failing segments from the first (0: a free
+// decay from the first sample; a failure after a passing segment is not a start and is only
+// listed). Failing prediction alone is not enough: an effect the model lacks (quadratic damping, a
+// second mode) also makes the early rows unpredictable from the late ones, and a poorly determined
+// extrapolation (the fast rate of an overdamped release) can fail it too. A start is claimed only
+// when the whole-record fit is also worse on the window than the window's own fit: with ẽ the
+// backward innovations on the window, D = (Σ ẽ²(whole-record fit) − Σ ẽ²(window fit)) / σ_e²
+// ~ χ²(free parameters) (Chow's stability test) must have p < alpha. With P_i the largest
+// |y − offset| in each of the segments 1..k*+1 (the excluded ones and the first of the window), the
+// envelope GROWS when G = max_i (P_i − min_(j<i) P_j) exceeds z √2 σ_m, σ_m the window fit's rms
+// residual and z the standard normal quantile at 1 − alpha/(k*+1): energy was put in, which no
+// passive effect in the library can do, and the window is adopted at once. Without growth (a burst
+// at the start, say) the effects of round 1 are tried on the whole record first; the window is
+// adopted only when none of them is accepted, and round 1 then runs again on the window (a noise
+// model is stationary and is never allowed to absorb a start). An adopted window drops rows 0..s_k*−1
+// for every later step (effects, noise models, the final fit), is listed in the JSON and the
+// report (free_decay: excluded range, segment tests, envelope, rmse of the whole-record fit and of
+// the window fit on the same window), and the verdict says so. Nothing is dropped otherwise; the
+// check's outcome is reported either way. The parameters of the window fit keep t = 0 as their
+// time origin (x0 and v0 are the free decay extrapolated back to the first sample). Off with
+// options.free_decay_check = false or the card's "refine": {"free_decay_check": false}. Other
+// time-series models (tail-angle sine fits: steady oscillations) do not get the check: a growing
+// envelope is not a violation of their physics.
+//
 // Verdict: "white" (no effect added, the residual — or the innovations of the adopted noise model — is white), "explained" (effects added and
 // the final residual is white), "unexplained" (structure remains: verdict_detail says what, and what
 // the candidates could not do). An effect is never added to make structure look explained.
@@ -75,6 +114,7 @@
 // solver outcomes are statuses in the fits, never exceptions.
 #include <cstddef>
 #include <iosfwd>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -105,6 +145,8 @@ struct RefineOptions {
   // order by BIC up to max_noise_order, against white noise.
   bool noise_models = true;
   std::size_t max_noise_order = 8;
+  // Where the free decay begins (see the header comment); the card's "refine" block can turn it off.
+  bool free_decay_check = true;
   core::FitOptions fit;            // every local fit (baseline, candidates, folds)
   std::ostream* progress = nullptr;  // one line per step when set (the CLI: stderr unless -q)
   nlohmann::json to_json() const;
@@ -134,6 +176,40 @@ struct Candidate {
   std::string reason;      // why accepted, or which test it failed (with the numbers)
 };
 
+// One segment of the free-decay check: the rows [t_start, t_end] (first and last sample), tested on
+// how well the fit from the next segment on predicts them.
+struct FreeDecaySegment {
+  double t_start = 0.0, t_end = 0.0;  // s
+  std::size_t samples = 0;
+  double statistic = 0.0;             // S_k, χ²(samples) under the free decay
+  double p_value = 1.0;
+  double peak = 0.0;                  // largest |y − offset| in the segment, output unit (SI)
+  bool failed = false;                // p < alpha / K
+  bool fit_failed = false;            // the fit from the next segment on did not converge
+};
+
+struct FreeDecayCheck {
+  bool checked = false;
+  std::string skipped;                // why it was not run (when !checked)
+  double half_period_s = 0.0;         // segment length L in seconds (half damped period or slow time constant)
+  std::size_t segment_samples = 0;    // L
+  double level = 0.0;                 // alpha / K
+  std::vector<FreeDecaySegment> segments;  // segment k = 1..K, in time order
+  std::size_t leading_failures = 0;   // k*: segments 1..k* all fail (0: segment 1 passes)
+  bool grows = false;                 // the envelope grows in segments 1..k*+1 (G > threshold)
+  // Parameter stability on the window: D ~ χ²(free parameters) and its p (NaN / 1 when not computed).
+  double stability_statistic = std::numeric_limits<double>::quiet_NaN(), stability_p = 1.0;
+  double envelope_growth = 0.0, growth_threshold = 0.0;  // G and z √2 σ_m, output unit (SI)
+  bool adopted = false;
+  double start_s = 0.0;               // first sample of the free decay (adopted: of the window)
+  std::size_t rows_excluded = 0;
+  double excluded_from_s = 0.0, excluded_to_s = 0.0;  // first and last excluded sample
+  // On the window: the whole-record fit's rmse and the window fit's (output unit, SI).
+  std::optional<double> rmse_window_before, rmse_window_after;
+  std::string reason;                 // the outcome in a sentence, with its numbers
+  nlohmann::json to_json() const;
+};
+
 struct ErrorSummary {
   double rmse = 0.0, max_abs_error = 0.0, r2 = 0.0, aicc = 0.0, bic = 0.0;
   double heldout_rmse = 0.0;  // K-fold cross-validation as in the acceptance test
@@ -161,6 +237,7 @@ struct RefineResult {
   std::vector<BiasEntry> bias;             // base parameters, in model order
   core::NoiseModel noise;                  // the noise model the verdict rests on (white unless step 0 or the card chose one)
   std::string noise_level;                 // which noise level the excess test used, in words
+  FreeDecayCheck free_decay;               // where the free decay begins (oscillator models)
   std::string verdict;                     // "white", "explained" or "unexplained"
   std::string verdict_detail;              // one or two sentences
   RefineOptions options;
