@@ -28,6 +28,8 @@ using nlohmann::json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPi = 3.14159265358979323846;
+// A baseline correlation at least this close to ±1 is reported in the verdict (refine.h).
+constexpr double kNearlySingularCorrelation = 0.999;
 // Two accepted effects whose BICs differ by less than this are reported as hard to tell apart
 // (a BIC difference below 2 is "not worth more than a bare mention", Kass and Raftery 1995).
 constexpr double kIndistinguishableBic = 2.0;
@@ -212,6 +214,35 @@ double heldout_noise_error(const Model& model, const core::Dataset& ds, const co
   return std::sqrt(sum / static_cast<double>(n));
 }
 
+// "the baseline fit ends with zeta at its bound (…)", "… x0 and v0 are correlated at 0.99999 …", or
+// "" when neither: a fit that needs a bound or cannot separate two parameters is reported as such
+// before anything is traced from it.
+std::string baseline_warning(const core::FitResult& fit) {
+  std::string out;
+  for (const auto& est : fit.parameters) {
+    if (est.parameter.fixed || !est.at_bound) continue;
+    out += (out.empty() ? "" : ", ") + est.parameter.name + " at its bound (" + fmt(est.parameter.value, 4) +
+           (est.parameter.unit == "1" || est.parameter.unit.empty() ? "" : " " + est.parameter.unit) + ")";
+  }
+  if (!out.empty()) out = "the baseline fit ends with " + out;
+  double worst = 0.0;
+  std::string pair;
+  const auto& C = fit.correlation;
+  for (Eigen::Index a = 0; a < C.rows(); ++a) {
+    for (Eigen::Index b = a + 1; b < C.cols(); ++b) {
+      if (std::fabs(C(a, b)) > std::fabs(worst) && static_cast<std::size_t>(b) < fit.free_names.size()) {
+        worst = C(a, b);
+        pair = fit.free_names[static_cast<std::size_t>(a)] + " and " + fit.free_names[static_cast<std::size_t>(b)];
+      }
+    }
+  }
+  if (std::fabs(worst) >= kNearlySingularCorrelation) {
+    out += (out.empty() ? "the baseline fit's " : "; its ") + pair + " are correlated at " + fmt(worst, 6) +
+           " (the data hardly separate them)";
+  }
+  return out;
+}
+
 class Refiner {
  public:
   Refiner(const Model& base, const core::Dataset& ds, const core::ParameterTable& table, const RefineOptions& o)
@@ -296,7 +327,7 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
   const auto [zi, oi] = core::oscillator_indices(cur.model);
   int offset_index = -1;
   for (std::size_t k = 0; k < base_.spec.parameters.size(); ++k) {
-    if (base_.spec.parameters[k].name == "offset") offset_index = static_cast<int>(k);
+    if (base_.spec.parameters[k].output_level) offset_index = static_cast<int>(k);
   }
   const auto skip = [&](const std::string& why) {
     check.checked = false;
@@ -307,7 +338,7 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
     return skip("turned off by the card (\"refine\": {\"free_decay_check\": false})");
   }
   if (zi < 0 || oi < 0 || offset_index < 0 || !base_.spec.time_series || !base_.spec.channels.empty()) {
-    return skip("not an oscillator's record (the model has no zeta, omega and offset)");
+    return skip("not an oscillator's record (the model has no zeta, omega and rest level)");
   }
   if (!cur.fit.converged()) return skip("the baseline fit did not converge");
   const auto& t = ds_.data.variable(base_.spec.inputs.front().name);
@@ -342,6 +373,8 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
   std::vector<std::optional<core::FitResult>> fits(K + 1);
   const std::size_t P = cur.table.size();
   std::vector<double> r(n_), jac(n_ * P);
+  bool run_ended = false;
+  std::size_t passes_in_a_row = 0, first_failing = 0;
   std::vector<std::size_t> free_cols;
   for (std::size_t c = 0; c < P; ++c) {
     if (!cur.table[c].fixed) free_cols.push_back(c);
@@ -396,7 +429,14 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
     seg.statistic = ar.innovation_sigma > 0.0 ? S / (ar.innovation_sigma * ar.innovation_sigma) : kNaN;
     seg.p_value = std::isfinite(seg.statistic) ? chi2_tail(seg.statistic, static_cast<double>(L)) : 1.0;
     seg.failed = seg.p_value < check.level;
-    if (seg.failed && check.leading_failures == k - 1) check.leading_failures = k;
+    // The first run of failing segments, bridging single passing ones (see refine.h).
+    if (!run_ended && seg.failed) {
+      if (check.leading_failures == 0) first_failing = k;
+      check.leading_failures = k;
+      passes_in_a_row = 0;
+    } else if (!run_ended && check.leading_failures > 0 && ++passes_in_a_row >= 2) {
+      run_ended = true;
+    }
     fits[k] = std::move(f);
     check.segments.push_back(seg);
   }
@@ -404,6 +444,9 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
   if (ks == 0) {
     check.reason = "a free decay from the first sample: the fit from each later start predicts the half period before "
                    "it (every segment's p >= " + fmt(check.level) + ")";
+    for (const auto& g : check.segments) {
+      if (g.fit_failed) check.reason += "; the fit from after " + fmt(g.t_end, 4) + " s failed, so that segment is untested";
+    }
     say("free-decay check: " + check.reason);
     return;
   }
@@ -427,6 +470,14 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
   check.growth_threshold = z * std::sqrt(2.0) * sigma_m;
   const std::string unit = cur.fit.output_unit;
   check.grows = check.envelope_growth > check.growth_threshold;
+  if (first_failing > 2 && !check.grows) {
+    check.reason = "a free decay from the first sample: the first " + std::to_string(first_failing - 1) +
+                   " half periods are predicted by the later fits and the envelope does not grow over them; the "
+                   "failures from t = " + fmt(check.segments[first_failing - 1].t_start, 4) +
+                   " s on are not a start (listed; an effect or the noise model must account for them)";
+    say("free-decay check: " + check.reason);
+    return;
+  }
   {
     // Parameter stability (Chow's second test): is the whole-record fit as good on the window as the
     // window's own fit? D = (Σ ẽ²(whole-record fit) − Σ ẽ²(window fit)) / σ_e² over the window's
@@ -477,6 +528,14 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
   for (std::size_t i : window_rows) before += cur.fit.residuals[i] * cur.fit.residuals[i];
   check.rmse_window_before = std::sqrt(before / static_cast<double>(window_rows.size()));
   check.rmse_window_after = wf.metrics.rmse;
+  {
+    // Dropping the rows as a model: one free value per excluded row (each fitted exactly), so that
+    // its BIC change compares with an effect's on the whole record.
+    const double m = static_cast<double>(check.rows_excluded), n = static_cast<double>(n_);
+    const double fit_term = ds_.weighted() ? wf.metrics.chi2 - cur.fit.metrics.chi2
+                                           : n * std::log(wf.metrics.ssr / cur.fit.metrics.ssr);
+    check.window_delta_bic = fit_term + m * std::log(n);
+  }
   window_fit = wf;
   const std::string window_numbers = "rows " + fmt(check.excluded_from_s, 4) + " to " + fmt(check.excluded_to_s, 4) + " s (" +
                                      std::to_string(check.rows_excluded) + " samples) are excluded; on the window the rmse falls from " +
@@ -763,6 +822,37 @@ void Refiner::evaluate(const Current& cur, const Effect& e, const ScoreWork& wor
   if (!(p < level)) failed.push_back("LR p = " + fmt(p) + " >= " + fmt(level) + " (not significant after Bonferroni over " + std::to_string(m) + ")");
   if (!(*c.delta_aicc < 0)) failed.push_back("AICc does not fall (" + fmt(*c.delta_aicc, 4) + ")");
   if (!(*c.delta_bic < 0)) failed.push_back("BIC does not fall (" + fmt(*c.delta_bic, 4) + ")");
+  if (failed.empty()) {
+    // The attribution guards (refine.h): a fit that needs a bound, leaves the data's range, or is
+    // larger than the physics allows is not the explanation, however well it fits.
+    const std::vector<double> values = f.values();
+    const auto guard = [&](const std::string& why) {
+      if (c.guard.empty()) c.guard = why;
+      failed.push_back("guard: " + why);
+    };
+    for (std::size_t k = 0; k < f.parameters.size(); ++k) {
+      const auto& est = f.parameters[k];
+      if (est.parameter.fixed || !est.at_bound || ext.spec.parameters[k].periodic) continue;
+      guard(est.parameter.name + " ends at its bound (" + fmt(est.parameter.value, 4) +
+            (est.parameter.unit == "1" || est.parameter.unit.empty() ? "" : " " + est.parameter.unit) + ")");
+    }
+    const auto& y = ds_.data.variable(base_.spec.output.name);
+    if (!y.empty()) {
+      const auto [lo, hi] = std::minmax_element(y.begin(), y.end());
+      for (std::size_t k = 0; k < base_.spec.parameters.size(); ++k) {
+        if (!base_.spec.parameters[k].output_level) continue;
+        if (values[k] < *lo || values[k] > *hi) {
+          guard(base_.spec.parameters[k].name + " moves outside the range of the data (" + fmt(values[k], 4) + " not in [" +
+                fmt(*lo, 4) + ", " + fmt(*hi, 4) + "] " + cur.fit.output_unit + ")");
+        }
+      }
+    }
+    if (e.implausible) {
+      const std::vector<double> base_values(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(base_.num_parameters()));
+      const std::string why = e.implausible(base_values, c.parameters, ds_.data);
+      if (!why.empty()) guard(why);
+    }
+  }
 
   if (failed.empty()) {
     // Held-out error and the share of the excess: only for candidates that passed the cheaper tests.
@@ -1001,9 +1091,23 @@ RefineResult Refiner::run() {
       }
       if (window_pending) {
         window_pending = false;
+        // An effect that fits the whole record better than dropping the start does (lower BIC, no
+        // guard against it) also speaks against a start, even when it is not accepted.
+        const Candidate* better = nullptr;
+        for (const auto& rc : round_candidates) {
+          const Candidate& c = rc.first;
+          if (c.fitted && c.fit && c.fit->converged() && c.guard.empty() && c.delta_bic &&
+              *c.delta_bic < out.free_decay.window_delta_bic && (!better || *c.delta_bic < *better->delta_bic)) {
+            better = &c;
+          }
+        }
         if (chosen) {
           out.free_decay.reason += ". Not adopted: " + round_candidates[*chosen].first.effect +
                                    " carries the start on the whole record";
+        } else if (better) {
+          out.free_decay.reason += ". Not adopted: " + better->effect + " fits the whole record better than dropping the start (BIC " +
+                                   fmt(*better->delta_bic, 4) + " against " + fmt(out.free_decay.window_delta_bic, 4) +
+                                   " for the window, one parameter per excluded row), though it is not accepted";
         } else {
           // No effect carries the start: the record is fitted from the free decay on, and the round
           // is run again there (a noise model, being stationary, must not absorb a start).
@@ -1166,6 +1270,8 @@ RefineResult Refiner::run() {
                            "; no further known effect explains it" + (tried.empty() ? "" : ": " + tried);
     }
   }
+  out.baseline_warning = baseline_warning(out.baseline);
+  if (!out.baseline_warning.empty()) out.verdict_detail = out.baseline_warning + "; " + out.verdict_detail;
   if (out.free_decay.adopted) {
     out.verdict_detail = "on the free decay from t = " + fmt(out.free_decay.start_s, 4) + " s (the " +
                          std::to_string(out.free_decay.rows_excluded) +
@@ -1288,6 +1394,7 @@ json FreeDecayCheck::to_json() const {
   j["leading_failures"] = leading_failures;
   j["envelope_growth"] = number_or_null(envelope_growth);
   j["stability"] = {{"statistic", number_or_null(stability_statistic)}, {"p_value", number_or_null(stability_p)}};
+  j["window_delta_bic"] = number_or_null(window_delta_bic);
   j["growth_threshold"] = number_or_null(growth_threshold);
   j["start"] = {{"value", start_s}, {"unit", "s"}};
   j["excluded"] = adopted ? json{{"from", excluded_from_s}, {"to", excluded_to_s}, {"unit", "s"}, {"rows", rows_excluded}}
@@ -1328,6 +1435,7 @@ json RefineResult::to_json() const {
   }
   j["noise_level"] = noise_level;
   j["free_decay"] = free_decay.to_json();
+  j["baseline_warning"] = baseline_warning.empty() ? json(nullptr) : json(baseline_warning);
   j["before"] = summary_json(before, baseline.output_unit);
   j["after"] = summary_json(after, final_fit.output_unit);
   json bias_json = json::array();
@@ -1377,6 +1485,7 @@ json RefineResult::to_json() const {
                      {"heldout_rmse_current", optional_number(c.heldout_rmse_current)},
                      {"explained_fraction", optional_number(c.explained_fraction)},
                      {"accepted", c.accepted},
+                     {"guard", c.guard.empty() ? json(nullptr) : json(c.guard)},
                      {"added", c.added},
                      {"reason", c.reason}});
   }

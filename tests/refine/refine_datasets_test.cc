@@ -239,7 +239,32 @@ TEST(ShippedFreeDecay, NothingIsExcludedFromFreeDecays) {
     const Refined r = refine_file(stem);
     EXPECT_FALSE(r.result.free_decay.adopted) << stem << ": " << r.result.free_decay.reason;
     EXPECT_EQ(r.result.final_fit.metrics.n, r.dataset.size()) << stem;
+    // Adversarial: every effect of decay is offered; the linear releases get none.
+    if (stem != "decay_113" && stem != "decay_114") EXPECT_TRUE(r.result.effects_added.empty()) << stem << "\n" << r.result.report();
   }
+}
+
+// Adversarial, the issue's false attributions: decay_110's push with the free-decay check switched
+// off. Every effect is offered; none is added, and the surrogates are stopped by the attribution
+// guards (a second mode larger than the first and at its bounds; friction that needs zeta = 0).
+TEST(AttributionGuards, PushWithoutTheWindowGetsNoEffect) {
+  const io::Card card0 = io::read_card(datasets_dir() + "/decay_110.json", datasets_dir() + "/decay_110.csv");
+  const models::Model& m = *models::Registry::instance().find(card0.model);
+  core::Dataset ds = core::load_dataset(card0, m);
+  refine::RefineOptions o;
+  o.free_decay_check = false;
+  const auto res = refine::refine(m, ds, core::make_parameter_table(m, ds), o);
+  EXPECT_TRUE(res.effects_added.empty()) << res.report();
+  bool second_mode_guarded = false;
+  for (const auto& c : res.candidates) {
+    if (c.effect == "second_mode" && c.fitted && !c.guard.empty()) second_mode_guarded = true;
+    if (!c.guard.empty()) {
+      EXPECT_FALSE(c.accepted) << c.effect;
+      EXPECT_NE(c.reason.find("guard: " + c.guard), std::string::npos) << c.reason;
+      EXPECT_EQ(res.to_json()["candidates"][&c - res.candidates.data()]["guard"], c.guard);
+    }
+  }
+  EXPECT_TRUE(second_mode_guarded) << res.report();
 }
 
 // The card can switch the check off: every row is kept and the report says why it did not run.
@@ -290,10 +315,8 @@ INSTANTIATE_TEST_SUITE_P(RealData, RealForcedStart,
                          [](const auto& info) { return info.param.first; });
 
 // Over 100 seeds of the forced start: the window is found within one damped period of the release
-// and no effect is added in at least 95 of them (issue 14). DISABLED: measured 83/100 (effects added
-// in 0/100) on 2026-12-17; the requirement is not met yet and issue 14 stays open. Run it with
-// --gtest_also_run_disabled_tests --gtest_filter='*FreeDecayStatistical*'.
-TEST(FreeDecayStatistical, DISABLED_ForcedStartFoundInAtLeast95PercentOfSeeds) {
+// and no effect is added in at least 95 of them (issue 14).
+TEST(FreeDecayStatistical, ForcedStartFoundInAtLeast95PercentOfSeeds) {
   const sim::Scenario& s = *sim::find_scenario("decay_110");
   const models::Model& m = *models::Registry::instance().find(s.model);
   const double period = 2.0 * 3.14159265358979323846 / (s.ring.omega * std::sqrt(1.0 - s.ring.zeta * s.ring.zeta));
@@ -351,8 +374,8 @@ TEST_P(StatisticalRefine, RightEffectFirstOrNothingForCleanData) {
     EXPECT_GE(right, kSeeds * 95 / 100) << c.stem << ": " << s.effect << " found first in " << right << " of " << kSeeds
                                         << " seeds (first effects:" << summary << ")";
   }
-  // None of these records has a forced start: a window adopted would be a false attribution. The
-  // count is printed; asserting it (at most 2%) waits until it has been measured over these seeds.
+  // None of these records has a forced start: a window adopted is a false attribution.
+  EXPECT_LE(windows, kSeeds * 2 / 100) << c.stem << ": a forced start claimed in " << windows << " of " << kSeeds << " seeds";
   std::cout << "[ stats    ] " << c.stem << ": " << (s.effect.empty() ? "clean" : s.effect) << ", effect added in "
             << added_any << "/" << kSeeds << ", right first " << right << ", windows " << windows << "; first:" << summary
             << "\n";

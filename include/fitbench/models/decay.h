@@ -161,6 +161,7 @@ struct Decay {
                    {"mu_v", "kg/m", false, "virtual mass per length (beam + added fluid)"}};
     // 000 §IV-B: IPMC in water, ω1 = 54 rad/s, ζ1 = 0.14; a tap of about 1 mm at the tip: the damped
     // cosine of amplitude 1 mm and phase 0 at t = 0, i.e. x0 = 1 mm, v0 = −ζω x0 = −7.56 mm/s.
+    s.parameters[4].output_level = true;  // the rest level lies within the record
     s.example.parameters = {1.0e-3, 0.14, 54.0, -0.14 * 54.0 * 1.0e-3, 0.0};
     s.example.input_min = 0.0;
     s.example.input_max = 0.6;

@@ -12,6 +12,11 @@
 //         // model's parameters (its spec order), `effect` the effect's
 // and optionally
 //     static void canonicalize(std::vector<double>& effect);  // e.g. wrap a phase of the effect
+//     static std::string implausible(const std::vector<double>& base, const std::vector<double>& effect,
+//                                    const Observations& data);
+//         // empty when the fitted effect's size is physically possible given the data, else the
+//         // reason in a sentence with its numbers (a Coulomb dead band as wide as the whole swing, a
+//         // second mode larger than the first): refine then does not add it (refine.h, guards)
 //     template <typename T>
 //     static bool residuals(const std::vector<Base>& rows, const T* base, const T* effect, T* r);
 //         // all rows at once, replacing `residual`: for effects whose prediction at one row depends
@@ -78,6 +83,10 @@ struct Effect {
   std::function<std::unique_ptr<EffectRows>(const Observations&)> make_rows;
   // Maps the effect's parameters to their canonical representative; empty when there is none.
   std::function<void(std::vector<double>&)> canonicalize;
+  // Why a fitted size is physically impossible given the data ("" when it is possible); empty
+  // function when the effect states no such limit beyond its bounds.
+  std::function<std::string(const std::vector<double>& base, const std::vector<double>& effect, const Observations& data)>
+      implausible;
   std::size_t num_parameters() const { return spec.parameters.size(); }
   std::vector<double> null_values() const;
 };
@@ -87,6 +96,14 @@ template <typename E, typename = void>
 struct effect_has_canonicalize : std::false_type {};
 template <typename E>
 struct effect_has_canonicalize<E, std::void_t<decltype(E::canonicalize(std::declval<std::vector<double>&>()))>>
+    : std::true_type {};
+
+template <typename E, typename = void>
+struct effect_has_implausible : std::false_type {};
+template <typename E>
+struct effect_has_implausible<E, std::void_t<decltype(E::implausible(std::declval<const std::vector<double>&>(),
+                                                                      std::declval<const std::vector<double>&>(),
+                                                                      std::declval<const Observations&>()))>>
     : std::true_type {};
 
 template <typename E, typename = void>
@@ -132,6 +149,11 @@ Effect make_effect() {
   };
   if constexpr (detail::effect_has_canonicalize<E>::value) {
     effect.canonicalize = [](std::vector<double>& p) { E::canonicalize(p); };
+  }
+  if constexpr (detail::effect_has_implausible<E>::value) {
+    effect.implausible = [](const std::vector<double>& base, const std::vector<double>& e, const Observations& data) {
+      return E::implausible(base, e, data);
+    };
   }
   return effect;
 }

@@ -67,6 +67,12 @@ struct ParameterSpec {
   // "<model>.<parameter>", e.g. "decay.omega": `fitbench fit --from FIT.json` with a fit of that
   // model copies that parameter's value here and holds it fixed (core/take_from.h). Empty: none.
   std::string from_fit{};
+  // A level of the output itself (a sensor offset, a rest level): `fitbench refine` does not add an
+  // effect that moves it outside the range of the data (refine.h, guards).
+  bool output_level = false;
+  // An angle whose bounds are one turn, not a physical limit (the effect's canonicalize wraps it):
+  // ending at such a bound is not a reason to reject a fit.
+  bool periodic = false;
 };
 
 // A known constant the equation needs, given in the card (`constants`), converted to SI.

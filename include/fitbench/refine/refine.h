@@ -35,6 +35,15 @@
 //         (SSR_current − (n − k) σ_n²), σ_n the card's sigma or the noise level estimated below
 //         (white noise only; see "Noise models"). An effect that is significant but leaves most of the
 //         structure is a surrogate for something else, not the explanation (notes/models.md §7).
+//       - no ATTRIBUTION GUARD stops it (checked once the tests above pass; each is a `guard: ...` in
+//         its reason, the first in Candidate::guard): no free parameter of the extended fit ends at
+//         a bound (angles whose bounds are one turn, ParameterSpec::periodic, excepted); no base
+//         parameter that is a level of the output (ParameterSpec::output_level: decay's offset)
+//         leaves the range of the data; and the effect's own physical limit holds (Effect::
+//         implausible: a Coulomb dead band smaller than the response amplitude; a second mode no
+//         larger than the first and not decaying within two of its own periods). A change of
+//         window (see "Where the free decay begins") or of noise model that explains the same
+//         excess competes as described there and under "Noise models".
 //     Of the accepted candidates, the one with the lowest BIC is added. The round ends the loop when
 //     none is accepted, or when the residual is white afterwards.
 //  Candidates are screened even when the residual already looks white: the score tests are targeted
@@ -82,9 +91,14 @@
 // (Chow's predictive test: ẽ_s the segment's backward innovations, G the free columns of the
 // Jacobian filtered alike, s the segment's rows and w the window's: the noise plus the window fit's
 // own uncertainty carried back). A segment fails when P(χ²(L) > S_k) < alpha / K (Bonferroni). The
-// free decay begins at s_k*, k* the length of the run of failing segments from the first (0: a free
-// decay from the first sample; a failure after a passing segment is not a start and is only
-// listed). Failing prediction alone is not enough: an effect the model lacks (quadratic damping, a
+// free decay begins at s_k*, k* the last segment of the FIRST run of failing segments, a run that
+// bridges single passing segments and ends at two passing segments in a row (0: no segment fails, a
+// free decay from the first sample; a failure after the run is not a start and is only listed).
+// Only the test of the last driven segment uses a fit of the free decay alone: a push from rest is
+// small in its first half periods, and the fits from inside the push predict them well enough, so
+// the run need not begin at segment 1; but a run that begins after two or more passing segments is
+// a start only when the envelope grows (below), otherwise the record is a free decay from its first
+// sample whose later failures are left to the effects and noise models. Failing prediction alone is not enough: an effect the model lacks (quadratic damping, a
 // second mode) also makes the early rows unpredictable from the late ones, and a poorly determined
 // extrapolation (the fast rate of an overdamped release) can fail it too. A start is claimed only
 // when the whole-record fit is also worse on the window than the window's own fit: with ẽ the
@@ -95,8 +109,11 @@
 // residual and z the standard normal quantile at 1 − alpha/(k*+1): energy was put in, which no
 // passive effect in the library can do, and the window is adopted at once. Without growth (a burst
 // at the start, say) the effects of round 1 are tried on the whole record first; the window is
-// adopted only when none of them is accepted, and round 1 then runs again on the window (a noise
-// model is stationary and is never allowed to absorb a start). An adopted window drops rows 0..s_k*−1
+// adopted only when none of them is accepted and none fits the whole record better than dropping
+// the start does: dropping is scored as one free value per excluded row, ΔBIC = n ln(SSR_window /
+// SSR_whole) + m ln n (χ² difference with a known sigma), against each fitted effect's ΔBIC (no
+// guard against it). Round 1 then runs again on the window (a noise model is stationary and is
+// never allowed to absorb a start). An adopted window drops rows 0..s_k*−1
 // for every later step (effects, noise models, the final fit), is listed in the JSON and the
 // report (free_decay: excluded range, segment tests, envelope, rmse of the whole-record fit and of
 // the window fit on the same window), and the verdict says so. Nothing is dropped otherwise; the
@@ -105,6 +122,9 @@
 // options.free_decay_check = false or the card's "refine": {"free_decay_check": false}. Other
 // time-series models (tail-angle sine fits: steady oscillations) do not get the check: a growing
 // envelope is not a violation of their physics.
+//
+// A baseline fit that ends at a bound, or with two parameters correlated at |r| >= 0.999, is said
+// first in the verdict's detail (RefineResult::baseline_warning), whatever follows.
 //
 // Verdict: "white" (no effect added, the residual — or the innovations of the adopted noise model — is white), "explained" (effects added and
 // the final residual is white), "unexplained" (structure remains: verdict_detail says what, and what
@@ -174,6 +194,7 @@ struct Candidate {
   bool accepted = false;   // passed every test of the round
   bool added = false;      // accepted and chosen (lowest BIC) in its round
   std::string reason;      // why accepted, or which test it failed (with the numbers)
+  std::string guard;       // the first attribution guard that stopped it ("" when none did)
 };
 
 // One segment of the free-decay check: the rows [t_start, t_end] (first and last sample), tested on
@@ -195,10 +216,12 @@ struct FreeDecayCheck {
   std::size_t segment_samples = 0;    // L
   double level = 0.0;                 // alpha / K
   std::vector<FreeDecaySegment> segments;  // segment k = 1..K, in time order
-  std::size_t leading_failures = 0;   // k*: segments 1..k* all fail (0: segment 1 passes)
+  std::size_t leading_failures = 0;   // k*: the last failing segment of the first run of failures (0: none)
   bool grows = false;                 // the envelope grows in segments 1..k*+1 (G > threshold)
   // Parameter stability on the window: D ~ χ²(free parameters) and its p (NaN / 1 when not computed).
   double stability_statistic = std::numeric_limits<double>::quiet_NaN(), stability_p = 1.0;
+  // BIC change of dropping the start, one free value per excluded row, against the whole-record fit.
+  double window_delta_bic = std::numeric_limits<double>::quiet_NaN();
   double envelope_growth = 0.0, growth_threshold = 0.0;  // G and z √2 σ_m, output unit (SI)
   bool adopted = false;
   double start_s = 0.0;               // first sample of the free decay (adopted: of the window)
@@ -238,6 +261,9 @@ struct RefineResult {
   core::NoiseModel noise;                  // the noise model the verdict rests on (white unless step 0 or the card chose one)
   std::string noise_level;                 // which noise level the excess test used, in words
   FreeDecayCheck free_decay;               // where the free decay begins (oscillator models)
+  // The baseline fit ends at a bound or has a correlation of |r| >= 0.999 between two parameters
+  // (in words; "" when neither). It also opens verdict_detail.
+  std::string baseline_warning;
   std::string verdict;                     // "white", "explained" or "unexplained"
   std::string verdict_detail;              // one or two sentences
   RefineOptions options;

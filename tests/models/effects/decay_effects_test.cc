@@ -940,3 +940,41 @@ TEST(DecayEffectRegistry, AllThreeAreRegisteredAfterDrift) {
 
 }  // namespace
 }  // namespace fitbench::models
+
+namespace fitbench::models {
+namespace {
+
+Observations swing_of(const std::vector<double>& y) {
+  Observations d;
+  d.variables["t"] = std::vector<double>(y.size(), 0.0);
+  d.variables["y"] = y;
+  return d;
+}
+
+// The physical limits refine's guards apply (refine.h): a dead band as wide as the whole swing, a
+// second mode larger than the first or decaying within two of its own periods.
+TEST(DecayEffectCoulombFriction, ADeadBandAsWideAsTheSwingIsImplausible) {
+  const Observations d = swing_of({0.5e-3, -0.8e-3, 1.0e-3, 0.2e-3});  // largest |y - offset| 1.1 mm about offset -0.1 mm
+  const std::vector<double> base = {1e-3, 0.1, 54.0, 0.0, -0.1e-3};
+  EXPECT_EQ(DecayCoulombFriction::implausible(base, {1.0e-3}, d), "");
+  EXPECT_EQ(DecayCoulombFriction::implausible(base, {1.2e-3}, d),
+            "its dead band (Delta = 0.0012) is not smaller than the response amplitude (0.0011, the largest |y - offset|)");
+  ASSERT_TRUE(Registry::instance().find_effect("decay", "coulomb_friction")->implausible);
+}
+
+TEST(DecayEffectSecondMode, LargerThanTheFirstOrATransientIsImplausible) {
+  const Observations d = swing_of({0.0});
+  // First mode: x0 = 1 mm, v0 = -zeta omega x0: amplitude 1 mm at t = 0.
+  const std::vector<double> base = {1e-3, 0.14, 54.0, -0.14 * 54.0 * 1e-3, 0.0};
+  EXPECT_EQ(DecaySecondMode::implausible(base, {1e-4, 0.05, 6.3, 0.0}, d), "");
+  EXPECT_EQ(DecaySecondMode::implausible(base, {2e-3, 0.05, 6.3, 0.0}, d),
+            "its amplitude (A2 = 0.002) is larger than the first mode's at t = 0 (0.001)");
+  EXPECT_EQ(DecaySecondMode::implausible(base, {1e-4, 0.48, 3.9, 0.0}, d),
+            "it decays to 1/e within two of its own periods (zeta2 = 0.48 >= 0.079): a transient, not a mode");
+  EXPECT_EQ(DecaySecondMode::implausible(base, {1e-4, 0.078, 6.3, 0.0}, d), "");
+  EXPECT_TRUE(DecaySecondMode::spec().parameters[3].periodic);
+  EXPECT_TRUE(Decay::spec().parameters[4].output_level);
+}
+
+}  // namespace
+}  // namespace fitbench::models

@@ -57,8 +57,11 @@
 // Why the bounds: dry friction always opposes the motion and its magnitude is ≥ 0; a negative Δ
 // would feed energy in.
 // Reference: ../shared/notes/models.md §2 (Coulomb/clamp friction) and §7.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <string>
 
 #include <ceres/jet.h>
 
@@ -183,6 +186,20 @@ struct DecayCoulombFriction {
     // 2 % of y0: the excursion loses 0.04 mm per half cycle and the beam sticks at about 0.34 s.
     s.example = {2e-5};
     return s;
+  }
+
+  // A dead band at least as wide as the largest excursion from the rest level, max |y − offset|,
+  // would hold the beam still from the start: it cannot be what a swinging record shows.
+  static std::string implausible(const std::vector<double>& base, const std::vector<double>& effect,
+                                 const Observations& data) {
+    const auto& y = data.variable("y");
+    double swing = 0.0;
+    for (double v : y) swing = std::max(swing, std::abs(v - base[4]));
+    if (effect[0] < swing) return "";
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "its dead band (Delta = %.4g) is not smaller than the response amplitude (%.4g, the largest |y - offset|)",
+                  effect[0], swing);
+    return buf;
   }
 
   // |B_j| = |B_1| r^{j−1} − 2Δ (1 − r^{j−1})/(1 − r) with r = e^{−q}.

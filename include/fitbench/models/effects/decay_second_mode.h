@@ -22,6 +22,8 @@
 // zeta2, ratio and phi2). The cost has a minimum per candidate frequency: spec().multimodal = true.
 // Reference: 000 eq. 18 (C1 = 1.8751, C2 = 4.6941), ../shared/notes/models.md §2 and §7.
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "fitbench/models/decay.h"
@@ -66,8 +68,31 @@ struct DecaySecondMode {
                     {"phi2", "rad", 0.0, -kPi, kPi, "second-mode phase at t = 0"}};
     // 10 % of the example's 1 mm amplitude, decaying with 1/(ζ2 ω2) = 0.05 s.
     s.example = {1e-4, 0.07, 5.5, 0.6};
+    s.parameters[3].periodic = true;
     s.multimodal = true;
     return s;
+  }
+  // A second mode larger than the first at t = 0, or one that decays to 1/e within two of its own
+  // periods (ζ2/√(1−ζ2²) ≥ 1/(4π), ζ2 ≥ 0.079), is a stand-in for a transient (a push, a start-up),
+  // not a mode of the beam ringing down with the first.
+  static std::string implausible(const std::vector<double>& base, const std::vector<double>& effect,
+                                 const Observations&) {
+    constexpr double kPi = 3.14159265358979323846;
+    const double x0 = base[0], zeta = base[1], omega = base[2], v0 = base[3];
+    const double first = zeta < 1.0 ? std::hypot(x0, (v0 + zeta * omega * x0) / (omega * std::sqrt(1.0 - zeta * zeta)))
+                                    : std::abs(x0) + std::abs(v0) / omega;
+    char buf[160];
+    if (effect[0] > first) {
+      std::snprintf(buf, sizeof buf, "its amplitude (A2 = %.4g) is larger than the first mode's at t = 0 (%.4g)", effect[0], first);
+      return buf;
+    }
+    const double zeta2 = effect[1];
+    if (zeta2 / std::sqrt(1.0 - zeta2 * zeta2) >= 1.0 / (4.0 * kPi)) {
+      std::snprintf(buf, sizeof buf, "it decays to 1/e within two of its own periods (zeta2 = %.3g >= 0.079): a transient, not a mode",
+                    zeta2);
+      return buf;
+    }
+    return "";
   }
 
   // Wraps φ2 into (−π, π] (inside its bounds); the prediction is unchanged.
