@@ -381,10 +381,40 @@ TEST_P(StatisticalRefine, RightEffectFirstOrNothingForCleanData) {
             << "\n";
 }
 
+// The over- and critically damped releases over 100 seeds (the first 300 samples): refine adds no
+// effect and claims no forced start (each in at most 2 seeds), and the final zeta's 95% interval
+// covers the truth in at least 90 seeds (a 95% interval misses in 5 on average; 90 is the lower
+// edge of what 100 seeds of a calibrated interval give, P(fewer) ~ 3%); the overdamped fit also
+// says zeta > 1 in at least 95.
+TEST(ReleaseStatistical, OverAndCriticallyDampedReleasesGetNoEffectAndTheirZeta) {
+  for (const char* stem : {"decay_111", "decay_112"}) {
+    const sim::Scenario& s = *sim::find_scenario(stem);
+    const models::Model& m = *models::Registry::instance().find(s.model);
+    std::size_t effects = 0, windows = 0, covered = 0, above_one = 0;
+    for (std::size_t i = 0; i < kSeeds; ++i) {
+      core::Dataset ds = sim::in_memory_dataset(sim::simulate(s, 8300 + 11 * i, 300));
+      const auto r = refine::refine(m, ds, core::make_parameter_table(m, ds));
+      if (!r.effects_added.empty()) ++effects;
+      if (r.free_decay.adopted) ++windows;
+      const auto& zeta = r.final_fit.parameters[1];
+      EXPECT_EQ(zeta.parameter.name, "zeta");
+      if (covers(zeta, s.ring.zeta)) ++covered;
+      if (zeta.parameter.value > 1.0) ++above_one;
+    }
+    std::cout << "[ stats    ] " << stem << " (zeta " << s.ring.zeta << "): effects " << effects << ", windows " << windows
+              << ", zeta covered " << covered << ", zeta > 1 " << above_one << " of " << kSeeds << "\n";
+    EXPECT_LE(effects, kSeeds * 2 / 100) << stem;
+    EXPECT_LE(windows, kSeeds * 2 / 100) << stem;
+    EXPECT_GE(covered, kSeeds * 90 / 100) << stem;
+    if (s.ring.zeta > 1.0) EXPECT_GE(above_one, kSeeds * 95 / 100) << stem;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Scenarios, StatisticalRefine,
                          testing::Values(SeedCase{"drag_100", 0}, SeedCase{"drag_101", 0}, SeedCase{"drag_102", 0},
                                          SeedCase{"decay_100", 300}, SeedCase{"decay_101", 300},
                                          SeedCase{"decay_102", 300}, SeedCase{"decay_103", 300},
+                                         SeedCase{"decay_113", 300}, SeedCase{"decay_114", 300},
                                          SeedCase{"tail_100", 0}, SeedCase{"tail_101", 0}, SeedCase{"tail_102", 0},
                                          SeedCase{"links_100", 0}, SeedCase{"links_101", 0},
                                          SeedCase{"ipmc_100", 0}, SeedCase{"ipmc_101", 0}, SeedCase{"ipmc_102", 0}),
