@@ -253,6 +253,7 @@ TEST(AttributionGuards, PushWithoutTheWindowGetsNoEffect) {
   core::Dataset ds = core::load_dataset(card0, m);
   refine::RefineOptions o;
   o.free_decay_check = false;
+  o.noise_models = false;  // the guards act on the effects of round 1; the noise models are the slow part
   const auto res = refine::refine(m, ds, core::make_parameter_table(m, ds), o);
   EXPECT_TRUE(res.effects_added.empty()) << res.report();
   bool second_mode_guarded = false;
@@ -274,7 +275,9 @@ TEST(ShippedForcedStart, CardSwitchesTheCheckOff) {
   card.refine_free_decay_check = false;
   const models::Model& m = *models::Registry::instance().find(card.model);
   core::Dataset ds = core::load_dataset(card, m);
-  const auto res = refine::refine(m, ds, core::make_parameter_table(m, ds));
+  refine::RefineOptions o;
+  o.noise_models = false;  // not what this test is about, and the slowest part of a refine
+  const auto res = refine::refine(m, ds, core::make_parameter_table(m, ds), o);
   EXPECT_FALSE(res.free_decay.checked);
   EXPECT_FALSE(res.free_decay.adopted);
   EXPECT_EQ(res.free_decay.skipped, "turned off by the card (\"refine\": {\"free_decay_check\": false})");
