@@ -17,8 +17,10 @@ cmake --build build-sanitize -j"$jobs"
 # coverage of every model over seeds, Coverage.NinetyFivePercent*; the simulated scenarios' fits over
 # seeds, SimScenarioFit.*Seeds / *WellAboveTheNoise) run in the optimised build only: they repeat
 # code paths the single-dataset tests already run under the sanitizers, and would take most of the
-# CI budget there.
+# CI budget there. So does ShippedAmbientForcing (a refine of a 2000-sample record under the
+# ambient-forcing likelihood: 25 s optimised, over 15 min instrumented), whose Kalman-filter code
+# the ambient unit tests (tests/core/ambient_test.cc) run under the sanitizers.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize --output-on-failure -j"$jobs" \
-  -E 'Statistical|Coverage\.NinetyFivePercent|SimScenarioFit\.(CleanControlIntervalsCoverTheBaseTruthAbout95PercentOfSeeds|EffectDatasetsLeaveTheBaseModelWellAboveTheNoise)'
+  -E 'Statistical|ShippedAmbientForcing|Coverage\.NinetyFivePercent|SimScenarioFit\.(CleanControlIntervalsCoverTheBaseTruthAbout95PercentOfSeeds|EffectDatasetsLeaveTheBaseModelWellAboveTheNoise)'
 echo "fitbench: all tests passed (optimised and sanitized builds)"
