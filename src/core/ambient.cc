@@ -1,8 +1,6 @@
 // Ambient forcing of a linear oscillator: Kalman-filter innovations as a Ceres cost (see ambient.h).
 #include "fitbench/core/ambient.h"
 
-#include "fitbench/models/ipmc_physics.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -14,6 +12,8 @@
 
 #include <ceres/cost_function.h>
 #include <ceres/jet.h>
+
+#include "fitbench/models/ipmc_physics.h"
 
 namespace fitbench::core {
 namespace {
@@ -27,14 +27,14 @@ inline bool finite(double x) { return std::isfinite(x); }
 inline bool finite(const Jet3& x) { return ceres::isfinite(x); }
 
 // Gauss–Legendre nodes and weights on [0, 1]: the project's n-point rule on [−1, 1]
-// (models::ipmc::detail::build_gauss_legendre_rule, also used for the IPMC's generalised force), mapped once.
+// (models::ipmc::gauss_legendre_rule, also used for the IPMC's generalised force), mapped once.
 constexpr int kGaussNodes = 12;
 struct GaussRule {
   std::array<double, kGaussNodes> x{}, w{};
 };
 const GaussRule& gauss_rule() {
   static const GaussRule rule = [] {
-    const models::ipmc::GaussLegendreRule r = models::ipmc::detail::build_gauss_legendre_rule(kGaussNodes);
+    const models::ipmc::GaussLegendreRule& r = models::ipmc::gauss_legendre_rule(kGaussNodes);
     GaussRule g;
     for (int k = 0; k < kGaussNodes; ++k) {
       g.x[static_cast<std::size_t>(k)] = 0.5 * (1.0 + r.x[static_cast<std::size_t>(k)]);

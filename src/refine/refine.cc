@@ -214,6 +214,24 @@ double heldout_noise_error(const Model& model, const core::Dataset& ds, const co
   return std::sqrt(sum / static_cast<double>(n));
 }
 
+// "0.5" for a dimensionless value, "3.2e-06 m" otherwise: a number with its unit for a sentence.
+std::string with_unit(double value, const std::string& unit) {
+  return fmt(value, 4) + (unit == "1" || unit.empty() ? "" : " " + unit);
+}
+
+// The backward innovations e_i = x_i − Σ_j a_j x_(i+j) (lags past the end left out) of rows
+// from..n−1 of x, in that order: the residual of a stationary AR process predicted from its future.
+std::vector<double> backward_innovations(const std::vector<double>& x, const std::vector<double>& a, std::size_t from) {
+  std::vector<double> e;
+  e.reserve(x.size() - from);
+  for (std::size_t i = from; i < x.size(); ++i) {
+    double v = x[i];
+    for (std::size_t j = 1; j <= a.size() && i + j < x.size(); ++j) v -= a[j - 1] * x[i + j];
+    e.push_back(v);
+  }
+  return e;
+}
+
 // "the baseline fit ends with zeta at its bound (…)", "… x0 and v0 are correlated at 0.99999 …", or
 // "" when neither: a fit that needs a bound or cannot separate two parameters is reported as such
 // before anything is traced from it.
@@ -221,8 +239,7 @@ std::string baseline_warning(const core::FitResult& fit) {
   std::string out;
   for (const auto& est : fit.parameters) {
     if (est.parameter.fixed || !est.at_bound) continue;
-    out += (out.empty() ? "" : ", ") + est.parameter.name + " at its bound (" + fmt(est.parameter.value, 4) +
-           (est.parameter.unit == "1" || est.parameter.unit.empty() ? "" : " " + est.parameter.unit) + ")";
+    out += (out.empty() ? "" : ", ") + est.parameter.name + " at its bound (" + with_unit(est.parameter.value, est.parameter.unit) + ")";
   }
   if (!out.empty()) out = "the baseline fit ends with " + out;
   double worst = 0.0;
@@ -370,9 +387,13 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
       std::to_string(L) + " samples)");
 
   std::unique_ptr<ceres::CostFunction> all_rows(cur.model.make_batch_cost(ds_.data));
+  // Per candidate start k: its fit, its residual over every row and the AR model of that residual on
+  // the window (the stability test below reuses the chosen start's).
   std::vector<std::optional<core::FitResult>> fits(K + 1);
+  std::vector<std::vector<double>> residuals(K + 1);
+  std::vector<core::ArEstimate> ars(K + 1);
   const std::size_t P = cur.table.size();
-  std::vector<double> r(n_), jac(n_ * P);
+  std::vector<double> r(n_), jac(n_ * P), column(n_);
   bool run_ended = false;
   std::size_t passes_in_a_row = 0, first_failing = 0;
   std::vector<std::size_t> free_cols;
@@ -404,18 +425,13 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
                                                   core::kDefaultMaxArOrder);
     // Backward innovations of the residual and of the free Jacobian columns, rows s0..n−1.
     const auto rows_from = static_cast<Eigen::Index>(n_ - s0);
-    Eigen::VectorXd e(rows_from);
+    std::vector<double> innovations = backward_innovations(r, ar.ar, s0);
+    const Eigen::VectorXd e = Eigen::Map<Eigen::VectorXd>(innovations.data(), rows_from);
     Eigen::MatrixXd G(rows_from, static_cast<Eigen::Index>(free_cols.size()));
-    for (std::size_t i = s0; i < n_; ++i) {
-      const auto row = static_cast<Eigen::Index>(i - s0);
-      e(row) = r[i];
-      for (std::size_t c = 0; c < free_cols.size(); ++c) G(row, static_cast<Eigen::Index>(c)) = jac[i * P + free_cols[c]];
-      for (std::size_t j = 1; j <= ar.ar.size() && i + j < n_; ++j) {
-        e(row) -= ar.ar[j - 1] * r[i + j];
-        for (std::size_t c = 0; c < free_cols.size(); ++c) {
-          G(row, static_cast<Eigen::Index>(c)) -= ar.ar[j - 1] * jac[(i + j) * P + free_cols[c]];
-        }
-      }
+    for (std::size_t c = 0; c < free_cols.size(); ++c) {
+      for (std::size_t i = 0; i < n_; ++i) column[i] = jac[i * P + free_cols[c]];
+      innovations = backward_innovations(column, ar.ar, s0);
+      G.col(static_cast<Eigen::Index>(c)) = Eigen::Map<Eigen::VectorXd>(innovations.data(), rows_from);
     }
     // Chow's predictive test: the segment's prediction errors have covariance
     // σ_e² (I + G_s (G_wᵀ G_w)⁻¹ G_sᵀ): the noise plus the window fit's own uncertainty carried back.
@@ -438,6 +454,8 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
       run_ended = true;
     }
     fits[k] = std::move(f);
+    residuals[k] = r;
+    ars[k] = ar;
     check.segments.push_back(seg);
   }
   const std::size_t ks = check.leading_failures;
@@ -464,7 +482,7 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
     growth = std::max(growth, check.segments[k].peak - low);
     low = std::min(low, check.segments[k].peak);
   }
-  const double sigma_m = std::sqrt(wf.metrics.ssr / static_cast<double>(std::max<std::size_t>(1, n_ - ks * L)));
+  const double sigma_m = wf.metrics.rmse;
   const double z = boost::math::quantile(boost::math::normal(), 1.0 - o_.alpha / static_cast<double>(peaks));
   check.envelope_growth = peaks > 1 ? growth : 0.0;
   check.growth_threshold = z * std::sqrt(2.0) * sigma_m;
@@ -482,27 +500,13 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
     // Parameter stability (Chow's second test): is the whole-record fit as good on the window as the
     // window's own fit? D = (Σ ẽ²(whole-record fit) − Σ ẽ²(window fit)) / σ_e² over the window's
     // backward innovations ~ χ²(free parameters) when the early rows follow the same free decay.
-    const std::vector<double> pw = wf.values();
-    const double* blocks[] = {pw.data()};
-    std::vector<double> rw(n_), rf = cur.fit.residuals;
-    if (all_rows->Evaluate(blocks, rw.data(), nullptr) && rf.size() == n_) {
-      for (std::size_t i = 0; i < ds_.row_sigma.size(); ++i) {
-        rw[i] /= ds_.row_sigma[i];
-        rf[i] /= ds_.row_sigma[i];
-      }
+    std::vector<double> rf = cur.fit.residuals;
+    if (rf.size() == n_) {
+      for (std::size_t i = 0; i < ds_.row_sigma.size(); ++i) rf[i] /= ds_.row_sigma[i];
       const std::size_t s1 = ks * L;
-      const core::ArEstimate ar = core::estimate_ar(std::vector<double>(rw.begin() + static_cast<std::ptrdiff_t>(s1), rw.end()),
-                                                    core::kDefaultMaxArOrder);
       double sw = 0.0, sf = 0.0;
-      for (std::size_t i = s1; i < n_; ++i) {
-        double ew = rw[i], ef = rf[i];
-        for (std::size_t j = 1; j <= ar.ar.size() && i + j < n_; ++j) {
-          ew -= ar.ar[j - 1] * rw[i + j];
-          ef -= ar.ar[j - 1] * rf[i + j];
-        }
-        sw += ew * ew;
-        sf += ef * ef;
-      }
+      for (double v : backward_innovations(residuals[ks], ars[ks].ar, s1)) sw += v * v;
+      for (double v : backward_innovations(rf, ars[ks].ar, s1)) sf += v * v;
       const double var = sw / static_cast<double>(std::max<std::size_t>(1, n_ - s1 - free_cols.size()));
       check.stability_statistic = var > 0.0 ? (sf - sw) / var : kNaN;
       check.stability_p = std::isfinite(check.stability_statistic)
@@ -833,8 +837,7 @@ void Refiner::evaluate(const Current& cur, const Effect& e, const ScoreWork& wor
     for (std::size_t k = 0; k < f.parameters.size(); ++k) {
       const auto& est = f.parameters[k];
       if (est.parameter.fixed || !est.at_bound || ext.spec.parameters[k].periodic) continue;
-      guard(est.parameter.name + " ends at its bound (" + fmt(est.parameter.value, 4) +
-            (est.parameter.unit == "1" || est.parameter.unit.empty() ? "" : " " + est.parameter.unit) + ")");
+      guard(est.parameter.name + " ends at its bound (" + with_unit(est.parameter.value, est.parameter.unit) + ")");
     }
     const auto& y = ds_.data.variable(base_.spec.output.name);
     if (!y.empty()) {
