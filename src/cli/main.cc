@@ -21,6 +21,7 @@
 #include "fitbench/core/take_from.h"
 #include "fitbench/core/global.h"
 #include "fitbench/core/nist_run.h"
+#include "fitbench/core/noise.h"
 #include "fitbench/core/synth.h"
 #include "fitbench/errors.h"
 #include "fitbench/io/card.h"
@@ -602,10 +603,12 @@ int cmd_models(bool as_json) {
     for (const auto& p : s.parameters) {
       const std::string unit = p.unit == "{" + s.output.name + "}" ? "unit of " + s.output.name : p.unit;
       o << "    " << p.name << " [" << unit << "] " << p.description << ", bounds [" << fmt(p.lower) << ", "
-        << fmt(p.upper) << "]\n";
+        << fmt(p.upper) << "]" << (p.output_level ? ", a rest level (refine keeps it within the data's range)" : "")
+        << "\n";
       mj["parameters"].push_back({{"name", p.name}, {"unit", unit}, {"description", p.description},
                                   {"min", std::isfinite(p.lower) ? nlohmann::json(p.lower) : nlohmann::json(nullptr)},
-                                  {"max", std::isfinite(p.upper) ? nlohmann::json(p.upper) : nlohmann::json(nullptr)}});
+                                  {"max", std::isfinite(p.upper) ? nlohmann::json(p.upper) : nlohmann::json(nullptr)},
+                                  {"output_level", p.output_level}});
     }
     if (!s.constants.empty()) {
       o << "  constants:\n";
@@ -621,28 +624,38 @@ int cmd_models(bool as_json) {
     for (const auto* e : effects) {
       const auto& es = e->spec;
       o << "    " << es.name << ": " << es.title << "   " << es.equation << "\n";
+      const bool limit = static_cast<bool>(e->implausible);
       nlohmann::json ej = {{"name", es.name}, {"title", es.title}, {"equation", es.equation}, {"physics", es.physics},
-                           {"multimodal", es.multimodal}, {"parameters", nlohmann::json::array()}};
+                           {"multimodal", es.multimodal}, {"physical_limit", limit}, {"parameters", nlohmann::json::array()}};
+      if (limit) o << "      (refine also checks the fitted size against the data: a physical limit beyond the bounds)\n";
       for (const auto& p : es.parameters) {
         const std::string& unit = p.unit;
         o << "      " << p.name << " [" << unit << "] " << p.description << ", null " << fmt(p.default_initial)
-          << ", bounds [" << fmt(p.lower) << ", " << fmt(p.upper) << "]\n";
+          << ", bounds [" << fmt(p.lower) << ", " << fmt(p.upper) << "]" << (p.periodic ? " (one turn: periodic)" : "") << "\n";
         ej["parameters"].push_back({{"name", p.name}, {"unit", unit}, {"description", p.description},
                                     {"null", p.default_initial},
                                     {"min", std::isfinite(p.lower) ? nlohmann::json(p.lower) : nlohmann::json(nullptr)},
-                                    {"max", std::isfinite(p.upper) ? nlohmann::json(p.upper) : nlohmann::json(nullptr)}});
+                                    {"max", std::isfinite(p.upper) ? nlohmann::json(p.upper) : nlohmann::json(nullptr)},
+                                    {"periodic", p.periodic}});
       }
       mj["effects"].push_back(ej);
     }
     // Noise models (core/noise.h): the card's "noise" block; AR noise needs a sampled record.
     const bool ar_possible = s.time_series && s.channels.empty();
-    mj["noise_models"] = ar_possible ? nlohmann::json{"white", "ar"} : nlohmann::json{"white"};
+    const bool oscillator = ar_possible && fitbench::core::oscillator_indices(m).first >= 0;
+    mj["noise_models"] = oscillator    ? nlohmann::json{"white", "ar", "ambient_forcing"}
+                         : ar_possible ? nlohmann::json{"white", "ar"}
+                                       : nlohmann::json{"white"};
     if (ar_possible) {
-      o << "  noise models (card \"noise\"; refine tries AR when the card has none):\n"
+      o << "  noise models (card \"noise\"; refine tries them when the card has none):\n"
         << "    white: independent errors (default)\n"
         << "    ar: n_t = sum_j a_j n_(t-j) + e_t; {\"model\": \"ar\", \"order\": p | \"bic\", \"max_order\": 8} fitted with the\n"
         << "        model, {\"model\": \"ar\", \"rest\": [t0, t1]} estimated from the record at rest (time column's unit),\n"
         << "        {\"model\": \"ar\", \"coefficients\": [a1, ...], \"sigma\": s} fixed (sigma: innovation std. dev.)\n";
+    }
+    if (oscillator) {
+      o << "    ambient_forcing: the oscillator shaken by white force noise plus white measurement noise;\n"
+        << "        {\"model\": \"ambient_forcing\", \"lambda\": 1} (intensity fitted from lambda)\n";
     }
     o << "\n";
     j.push_back(mj);

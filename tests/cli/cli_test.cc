@@ -320,7 +320,11 @@ TEST_F(CliTest, ModelsListsDragAndDecayWithParametersAndUnits) {
   EXPECT_CONTAINS(r.out, "    zeta [1] damping ratio, bounds [0, 50]\n");
   EXPECT_CONTAINS(r.out, "    omega [rad/s] undamped natural angular frequency, bounds [0, inf]\n");
   EXPECT_CONTAINS(r.out, "    v0 [{y}/s] velocity dy/dt at t = 0, bounds [-inf, inf]\n");
-  EXPECT_CONTAINS(r.out, "    offset [unit of y] sensor offset (rest level), bounds [-inf, inf]\n");
+  EXPECT_CONTAINS(r.out, "    offset [unit of y] sensor offset (rest level), bounds [-inf, inf], a rest level (refine keeps it "
+                         "within the data's range)\n");
+  EXPECT_CONTAINS(r.out, "      phi2 [rad] second-mode phase at t = 0, null 0, bounds [-3.1416, 3.1416] (one turn: periodic)\n");
+  EXPECT_CONTAINS(r.out, "    second_mode: Second bending mode");
+  EXPECT_CONTAINS(r.out, "    ambient_forcing: the oscillator shaken by white force noise plus white measurement noise;\n");
   // Every registered effect, under its model, with its parameters' units, null values and bounds.
   EXPECT_CONTAINS(r.out, "  effects (fitbench refine; {F} is the unit of F):\n    offset: Force-gauge zero offset   F = f + F0\n");
   EXPECT_CONTAINS(r.out, "      F0 [N] gauge zero offset, null 0, bounds [-inf, inf]\n");
@@ -356,6 +360,17 @@ TEST_F(CliTest, ModelsJsonIsValidAndDescribesTheModels) {
   EXPECT_EQ(decay->at("effects")[3].at("multimodal"), true);
   EXPECT_EQ(decay->at("effects")[4].at("name"), "amplitude_stiffness");
   EXPECT_EQ(decay->at("effects")[4].at("multimodal"), false);
+  // refine's attribution guards: the rest level, the periodic phase, the effects with a physical limit.
+  EXPECT_EQ(decay->at("parameters")[4].at("name"), "offset");
+  EXPECT_EQ(decay->at("parameters")[4].at("output_level"), true);
+  EXPECT_EQ(decay->at("parameters")[1].at("output_level"), false);
+  EXPECT_EQ(decay->at("effects")[3].at("parameters")[3].at("periodic"), true);
+  EXPECT_EQ(decay->at("effects")[3].at("physical_limit"), true);
+  EXPECT_EQ(decay->at("effects")[2].at("name"), "coulomb_friction");
+  EXPECT_EQ(decay->at("effects")[2].at("physical_limit"), true);
+  EXPECT_EQ(decay->at("effects")[0].at("physical_limit"), false);
+  EXPECT_EQ(decay->at("noise_models"), json({"white", "ar", "ambient_forcing"}));
+  EXPECT_EQ(drag->at("noise_models"), json({"white"}));
 
   ASSERT_EQ(drag->at("parameters").size(), 1u);
   const json& cd = drag->at("parameters")[0];
