@@ -255,8 +255,9 @@ bool run_filter(const double* r, const Plan& plan, const std::vector<Disc<T>>& d
 
 // The same linear filter (gain given) applied to column `col` of a row-major n×stride matrix u;
 // writes into column `col` of out (same layout).
+template <typename T>
 void filter_column(const double* u, std::size_t stride, std::size_t col, const Plan& plan,
-                   const std::vector<Disc<Jet3>>& d, const double* k1, const double* k2, double* out) {
+                   const std::vector<Disc<T>>& d, const double* k1, const double* k2, double* out) {
   double z1 = 0.0, z2 = 0.0;
   const std::size_t n = plan.step_class.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -265,9 +266,9 @@ void filter_column(const double* u, std::size_t stride, std::size_t col, const P
       z1 = 0.0;
       z2 = 0.0;
     } else {
-      const Disc<Jet3>& D = d[c];
-      const double n1 = D.p[0].a * z1 + D.p[1].a * z2;
-      const double n2 = D.p[2].a * z1 + D.p[3].a * z2;
+      const Disc<T>& D = d[c];
+      const double n1 = value_of(D.p[0]) * z1 + value_of(D.p[1]) * z2;
+      const double n2 = value_of(D.p[2]) * z1 + value_of(D.p[3]) * z2;
       z1 = n1;
       z2 = n2;
     }
@@ -445,6 +446,42 @@ AmbientInnovations ambient_filter(const std::vector<double>& r, const std::vecto
                                   double omega_rad_s, double lambda) {
   if (r.size() != t_s.size()) throw std::invalid_argument("ambient_filter: r and t_s differ in length");
   return filter_with_plan(r, make_plan(t_s), zeta, omega_rad_s, lambda);
+}
+
+struct AmbientLinearFilter::Impl {
+  Plan plan;
+  std::vector<Disc<double>> d;
+  std::vector<double> k1, k2, scale;
+};
+
+AmbientLinearFilter::AmbientLinearFilter(const std::vector<double>& t_s, double zeta, double omega_rad_s, double lambda) {
+  if (!std::isfinite(zeta) || !std::isfinite(omega_rad_s) || !std::isfinite(lambda) || omega_rad_s < 0.0) {
+    throw std::invalid_argument("AmbientLinearFilter: zeta, omega, lambda must be finite and omega >= 0");
+  }
+  auto impl = std::make_shared<Impl>();
+  impl->plan = make_plan(t_s);
+  const std::size_t n = t_s.size();
+  std::vector<double> zero(n, 0.0), e(n), s(n);
+  impl->k1.resize(n);
+  impl->k2.resize(n);
+  if (!discretize_all(impl->plan, zeta, omega_rad_s, lambda, impl->d) ||
+      !run_filter(zero.data(), impl->plan, impl->d, e.data(), s.data(), impl->k1.data(), impl->k2.data())) {
+    throw std::invalid_argument("AmbientLinearFilter: the filter broke down (a variance factor <= 0 or a non-finite value)");
+  }
+  double sum_ln = 0.0;
+  for (double x : s) sum_ln += std::log(x);
+  const double g = n > 0 ? std::exp(sum_ln / (2.0 * static_cast<double>(n))) : 1.0;
+  impl->scale.resize(n);
+  for (std::size_t i = 0; i < n; ++i) impl->scale[i] = g / std::sqrt(s[i]);
+  impl_ = std::move(impl);
+}
+
+void AmbientLinearFilter::apply(std::vector<double>& x) const {
+  const Impl& m = *impl_;
+  if (x.size() != m.scale.size()) throw std::invalid_argument("AmbientLinearFilter::apply: the series has the wrong length");
+  std::vector<double> e(x.size());
+  filter_column(x.data(), 1, 0, m.plan, m.d, m.k1.data(), m.k2.data(), e.data());
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = e[i] * m.scale[i];
 }
 
 AmbientInnovations ambient_innovations(const ceres::CostFunction& cost, const double* parameters) {

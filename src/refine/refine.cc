@@ -7,14 +7,17 @@
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
 
 #include <Eigen/Dense>
 #include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/distributions/normal.hpp>
 #include <ceres/cost_function.h>
 
+#include "fitbench/core/ambient.h"
 #include "fitbench/core/noise.h"
 #include "fitbench/diagnostics/residuals.h"
 #include "fitbench/models/registry.h"
@@ -676,8 +679,21 @@ ScoreWork Refiner::score(const Current& cur, const Effect& e) const {
   std::vector<models::DiffJet> base_jets(base_.num_parameters());
   for (std::size_t k = 0; k < base_jets.size(); ++k) base_jets[k] = models::DiffJet(theta_c[k]);
   std::vector<models::DiffJet> effect_jets(q), out(n_);
-  // (Under ambient forcing the innovations filter depends on zeta and omega: the full linearisation.)
-  const bool one_pass = w.identified.size() <= static_cast<std::size_t>(models::kCompositeStride) && !ds_.noise.ambient();
+  // The innovations filter is linear in the residual and, at the current fit, does not depend on the
+  // effect's parameters: the effect columns are the filtered columns of the effect's own rows (under
+  // ambient forcing the filter at the current zeta, omega and lambda, its gains computed once).
+  const bool one_pass = w.identified.size() <= static_cast<std::size_t>(models::kCompositeStride);
+  std::optional<core::AmbientLinearFilter> ambient_filter;
+  if (one_pass && ds_.noise.ambient()) {
+    const auto [zi, oi] = core::oscillator_indices(cur.model);
+    assert(zi >= 0 && oi >= 0 && "ambient forcing on a model without zeta and omega");
+    try {
+      ambient_filter.emplace(ds_.data.variable(base_.spec.inputs.front().name), theta_c[static_cast<std::size_t>(zi)],
+                             theta_c[static_cast<std::size_t>(oi)], ds_.noise.lambda);
+    } catch (const std::invalid_argument&) {
+      // the current fit's filter breaks down: no finite score anywhere (handled as a fallback below)
+    }
+  }
   const auto columns_at = [&](const std::vector<double>& values, Linearization& l) {
     if (!one_pass) {
       std::vector<double> th = theta_c;
@@ -694,13 +710,18 @@ ScoreWork Refiner::score(const Current& cur, const Effect& e) const {
         l.J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(Pc + w.identified[j])) = out[i].v[static_cast<Eigen::Index>(j)];
       }
     }
+    if (l.finite && ds_.noise.ambient() && !ambient_filter) l.finite = false;
     if (l.finite && !ds_.noise.white()) {  // the columns of the innovations, as linearize gives them
       const auto& t = ds_.data.variable(base_.spec.inputs.front().name);
       std::vector<double> column(n_);
       for (std::size_t j = 0; j < w.identified.size(); ++j) {
         const auto c = static_cast<Eigen::Index>(Pc + w.identified[j]);
         for (std::size_t i = 0; i < n_; ++i) column[i] = l.J(static_cast<Eigen::Index>(i), c);
-        core::apply_innovations_filter(ds_.noise, t, column);
+        if (ambient_filter) {
+          ambient_filter->apply(column);
+        } else {
+          core::apply_innovations_filter(ds_.noise, t, column);
+        }
         for (std::size_t i = 0; i < n_; ++i) l.J(static_cast<Eigen::Index>(i), c) = column[i];
       }
     }
@@ -804,12 +825,16 @@ void Refiner::evaluate(const Current& cur, const Effect& e, const ScoreWork& wor
   const double lr = ds_.weighted() ? fc.chi2 - f.metrics.chi2
                                      : static_cast<double>(n_) * std::log(fc.ssr / f.metrics.ssr);
   const std::size_t dof = std::max<std::size_t>(1, work.identified.empty() ? e.num_parameters() : work.identified.size());
-  double p = chi2_tail(lr, static_cast<double>(dof));
-  if (dof == 1 && !work.identified.empty()) {
-    const auto& ps = e.spec.parameters[work.identified[0]];
-    if (ps.default_initial <= ps.lower || ps.default_initial >= ps.upper) p *= 0.5;
-  }
-  p = std::min(1.0, p * static_cast<double>(work.grid_size));
+  // χ²(dof) tail, halved for a one-sided single parameter, times the grid size of a sup-score.
+  const auto lr_p_value = [&](double statistic) {
+    double pv = chi2_tail(statistic, static_cast<double>(dof));
+    if (dof == 1 && !work.identified.empty()) {
+      const auto& ps = e.spec.parameters[work.identified[0]];
+      if (ps.default_initial <= ps.lower || ps.default_initial >= ps.upper) pv *= 0.5;
+    }
+    return std::min(1.0, pv * static_cast<double>(work.grid_size));
+  };
+  const double p = lr_p_value(lr);
   c.lr_statistic = lr;
   c.lr_p_value = p;
   c.delta_aicc = f.metrics.aicc - fc.aicc;
@@ -826,6 +851,23 @@ void Refiner::evaluate(const Current& cur, const Effect& e, const ScoreWork& wor
   if (!(p < level)) failed.push_back("LR p = " + fmt(p) + " >= " + fmt(level) + " (not significant after Bonferroni over " + std::to_string(m) + ")");
   if (!(*c.delta_aicc < 0)) failed.push_back("AICc does not fall (" + fmt(*c.delta_aicc, 4) + ")");
   if (!(*c.delta_bic < 0)) failed.push_back("BIC does not fall (" + fmt(*c.delta_bic, 4) + ")");
+  if (failed.empty()) {
+    // A better optimum of the current model (refine.h): the current model alone, refitted from this
+    // fit's values of its parameters. The LR test is repeated against it when it lowers the cost.
+    const std::vector<double> values = f.values();
+    core::FitResult g = core::fit(cur.model, ds_, table_at(cur.table, std::vector<double>(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(Pc))), o_.fit);
+    const double gain = ds_.weighted() ? fc.chi2 - g.metrics.chi2 : static_cast<double>(n_) * std::log(fc.ssr / g.metrics.ssr);
+    if (g.converged() && gain > kBetterOptimumGain) {
+      const double lr_g = ds_.weighted() ? g.metrics.chi2 - f.metrics.chi2
+                                         : static_cast<double>(n_) * std::log(g.metrics.ssr / f.metrics.ssr);
+      const double p_g = lr_p_value(std::max(0.0, lr_g));
+      if (!(p_g < level)) {
+        failed.push_back("the current model alone, refitted from this fit's values, lowers its own -2 ln L by " + fmt(gain, 4) +
+                         " (a better optimum of the current model), and against that LR p = " + fmt(p_g) + " >= " + fmt(level));
+      }
+      c.current_refit = std::move(g);
+    }
+  }
   if (failed.empty()) {
     // The attribution guards (refine.h): a fit that needs a bound, leaves the data's range, or is
     // larger than the physics allows is not the explanation, however well it fits.
@@ -1039,6 +1081,7 @@ RefineResult Refiner::run() {
   // A start the later free decay does not predict, without growth of the envelope: the effects of
   // round 1 may carry it; the window is adopted only if none is accepted.
   bool window_pending = window_fit.has_value() && !out.free_decay.adopted;
+  std::size_t optimum_restarts = 0;
   const auto all = o_.candidates.empty() ? models::Registry::instance().effects_for(base_.spec.name) : o_.candidates;
   if (cur.fit.converged()) {
     // The noise model competes with the effects in every round until one is adopted; it does not
@@ -1091,6 +1134,35 @@ RefineResult Refiner::run() {
         evaluate(cur, *e, w, m, c, tables[i]);
         say("round " + std::to_string(round) + ": " + c.effect + ": " + c.reason);
         if (c.accepted && (!chosen || *c.delta_bic < *round_candidates[*chosen].first.delta_bic)) chosen = i;
+      }
+      // A better optimum of the current model (refine.h): the round is run again from the lowest.
+      const Candidate* refit_from = nullptr;
+      for (const auto& rc : round_candidates) {
+        const Candidate& c = rc.first;
+        if (c.current_refit && (!refit_from || c.current_refit->metrics.chi2 < refit_from->current_refit->metrics.chi2)) {
+          refit_from = &c;
+        }
+      }
+      if (refit_from && optimum_restarts < kMaxOptimumRestarts) {
+        ++optimum_restarts;
+        core::FitResult better = *refit_from->current_refit;
+        const std::string from = refit_from->effect;
+        for (auto& rc : round_candidates) {
+          rc.first.reason += "; the round is run again from a better optimum of the current model (found from " + from + "'s fit)";
+          out.candidates.push_back(rc.first);
+        }
+        const double h = heldout_rmse(cur.model, ds_, table_at(cur.table, better.values()), o_.folds, o_.fit);
+        cur = make_current(cur.effects, cur.table, std::move(better), h);
+        if (cur.fit.noise) ds_.noise.ar = cur.fit.noise->model.ar;
+        say("a better optimum of the current model, found from " + from + "'s fit: rmse " + fmt(cur.fit.metrics.rmse, 4) + " " +
+            cur.fit.output_unit + ", residual " + cur.diagnosis.verdict + "; the round is run again");
+        const bool noise_added = std::any_of(out.candidates.begin(), out.candidates.end(),
+                                             [](const Candidate& c) { return c.noise_model && c.added; });
+        if (cur.effects.empty() && !out.free_decay.adopted && !noise_added) {
+          out.baseline = cur.fit;  // still the base model on every row: its better fit is the baseline
+          out.before = summary(cur);
+        }
+        continue;
       }
       if (window_pending) {
         window_pending = false;
@@ -1334,7 +1406,8 @@ std::vector<std::size_t> cv_folds(const Model& model, const models::Observations
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
   std::vector<std::size_t> fold_of(n);
-  for (std::size_t j = 0; j < n; ++j) fold_of[order[j]] = model.spec.time_series ? (j * K) / n : j % K;
+  const std::size_t blocks = std::max(K, std::min(K * kCvBlocksPerFold, n / kCvMinBlockSamples));
+  for (std::size_t j = 0; j < n; ++j) fold_of[order[j]] = model.spec.time_series ? ((j * blocks) / n) % K : j % K;
   return fold_of;
 }
 

@@ -315,6 +315,43 @@ TEST(AmbientCost, AtTheNullTheResidualsAndJacobianAreTheInnerOnesExactly) {
   EXPECT_GT(lambda_column, 0.0);  // the score direction of the forcing exists at the null
 }
 
+// The filter as a linear map (AmbientLinearFilter): applied to the inner residuals it gives the
+// cost's residuals, and applied to a column of the inner Jacobian of a parameter the filter does
+// not depend on (A, phi, c of the toy ring: not zeta, omega) the cost's column, on irregular times
+// with a gap, a repeated stamp and a new segment, under strong forcing.
+TEST(AmbientLinearFilter, MapsResidualsAndEffectColumnsAsTheCostDoes) {
+  const std::vector<double> t = irregular_times();
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> normal;
+  std::vector<double> y(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) y[i] = 1e-3 * std::exp(-7.0 * t[i]) * std::cos(54 * t[i]) + 1e-5 * normal(rng);
+  std::unique_ptr<ceres::CostFunction> inner(toy_cost(t, y));
+  std::unique_ptr<ceres::CostFunction> cost(core::make_ambient_forcing_cost(toy_cost(t, y), t, 1, 2));
+  const std::vector<double> theta = {1.1e-3, 0.13, 53.0, 0.2, 1e-6};
+  std::vector<double> p = theta;
+  p.push_back(40.0);
+  std::vector<double> ji, ja;
+  std::vector<double> r = evaluate(*inner, theta, &ji);
+  const std::vector<double> rho = evaluate(*cost, p, &ja);
+  const core::AmbientLinearFilter filter(t, theta[1], theta[2], p[5]);
+  filter.apply(r);
+  const std::size_t n = t.size();
+  double scale = 0.0;
+  for (double x : rho) scale = std::max(scale, std::abs(x));
+  for (std::size_t i = 0; i < n; ++i) EXPECT_NEAR(r[i], rho[i], 1e-12 * scale) << i;
+  for (std::size_t j : {0u, 3u, 4u}) {
+    std::vector<double> column(n);
+    for (std::size_t i = 0; i < n; ++i) column[i] = ji[i * 5 + j];
+    filter.apply(column);
+    double cs = 0.0;
+    for (std::size_t i = 0; i < n; ++i) cs = std::max(cs, std::abs(ja[i * 6 + j]));
+    for (std::size_t i = 0; i < n; ++i) EXPECT_NEAR(column[i], ja[i * 6 + j], 1e-12 * cs) << "column " << j << ", row " << i;
+  }
+  std::vector<double> wrong(n + 1, 0.0);
+  EXPECT_THROW(filter.apply(wrong), std::invalid_argument);
+  EXPECT_THROW(core::AmbientLinearFilter(t, 0.1, -1.0, 1.0), std::invalid_argument);
+}
+
 void expect_jacobian_matches_central_differences(double zeta) {
   SCOPED_TRACE(testing::Message() << "zeta " << zeta);
   const std::vector<double> t = irregular_times();

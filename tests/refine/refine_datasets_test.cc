@@ -173,6 +173,38 @@ TEST(ShippedColouredNoise, ArNoiseOfTheSimulatedOrderAndNoEffect) {
   }
 }
 
+// Ring-downs with coloured noise that DO carry an effect (issue 13: a noise model must never hide a
+// deterministic effect): decay_107, Coulomb friction under AR(2) noise; decay_108, a fast-decaying
+// second mode (zeta2 0.05 at 6.3 times the frequency: gone after the first fifth of the record) under
+// narrow-band AR(3). refine adds that effect and no other, adopts AR noise, ends `explained`, and
+// every base and effect parameter lies within 3 standard errors of the truth (as above). decay_107
+// used to gain a spurious drift, which only moved the friction's round-1 dead band into a better
+// optimum (refine.h: "A better optimum of the current model"); decay_108's second mode failed the
+// held-out test while the folds were contiguous blocks, the first of them holding all of the mode.
+TEST(ShippedColouredNoise, EffectUnderArNoiseIsFoundAndNothingElse) {
+  for (const std::string stem : {"decay_107", "decay_108"}) {
+    const Refined r = refine_file(stem);
+    const auto truth = truth_of(stem);
+    const auto& res = r.result;
+    ASSERT_EQ(res.effects_added.size(), 1u) << stem << "\n" << res.report();
+    EXPECT_EQ(res.effects_added.front(), truth["effect"].get<std::string>()) << stem;
+    EXPECT_EQ(res.verdict, "explained") << stem << ": " << res.verdict_detail;
+    EXPECT_EQ(res.noise.kind, core::NoiseKind::kAutoregressive) << stem << "\n" << res.report();
+    EXPECT_FALSE(res.free_decay.adopted) << stem << ": " << res.free_decay.reason;
+    const auto within3 = [](const core::ParameterEstimate& e, double t) {
+      return e.stderr_value && std::abs(e.parameter.value - t) <= 3 * *e.stderr_value;
+    };
+    for (const auto& p : res.final_fit.parameters) {
+      const std::string& name = p.parameter.name;
+      const auto& group = truth["base_truth"].contains(name) ? truth["base_truth"] : truth["effect_truth"];
+      ASSERT_TRUE(group.contains(name)) << stem << " " << name;
+      EXPECT_TRUE(within3(p, group[name]["value"].get<double>()))
+          << stem << " " << name << " = " << p.parameter.value << " +- " << p.stderr_value.value_or(0) << ", truth "
+          << group[name]["value"];
+    }
+  }
+}
+
 // A ring-down shaken by random ambient forcing: refine adopts the ambient-forcing noise model (no
 // deterministic effect) and recovers its intensity q within the reported interval.
 TEST(ShippedAmbientForcing, AmbientForcingIsAdoptedAndItsIntensityRecovered) {

@@ -52,14 +52,33 @@ TEST(RefineTest, ExtendTableAppendsTheEffectAtItsNullWithItsBoundsAndSiUnit) {
   for (std::size_t k = 0; k < table.size(); ++k) EXPECT_EQ(t[k].name, table[k].name);
 }
 
-TEST(RefineTest, FoldsAreContiguousBlocksForTimeSeriesAndRoundRobinOtherwise) {
+// Time series: blocks of at least kCvMinBlockSamples consecutive samples dealt round-robin, so every
+// fold has rows near the start of the record and near its end (600 samples, 5 folds: 600/32 = 18
+// blocks of 33 or 34 samples, folds 0, 1, 2 holding four of them and folds 3, 4 three).
+TEST(RefineTest, FoldsAreRoundRobinBlocksForTimeSeriesAndRoundRobinRowsOtherwise) {
   const auto decay = testing_support::example_dataset(testing_support::model("decay"), 0.0, 1, false).data;
   const auto f = refine::cv_folds(testing_support::model("decay"), decay, 5);
-  ASSERT_EQ(f.size(), 600u);
-  for (std::size_t i = 1; i < f.size(); ++i) EXPECT_LE(f[i - 1], f[i]) << "row " << i;  // t increasing: blocks
+  ASSERT_EQ(f.size(), 600u);  // t increasing
+  std::vector<std::size_t> block_lengths{1};
+  for (std::size_t i = 1; i < f.size(); ++i) {
+    if (f[i] == f[i - 1]) {
+      ++block_lengths.back();
+    } else {
+      EXPECT_EQ(f[i], (f[i - 1] + 1) % 5) << "row " << i;  // dealt round-robin
+      block_lengths.push_back(1);
+    }
+  }
+  EXPECT_EQ(block_lengths.size(), 18u);
+  for (std::size_t len : block_lengths) EXPECT_GE(len, refine::kCvMinBlockSamples);
   EXPECT_EQ(f.front(), 0u);
-  EXPECT_EQ(f.back(), 4u);
-  EXPECT_EQ(std::count(f.begin(), f.end(), 2u), 120);
+  for (std::size_t fold = 0; fold < 5; ++fold) {
+    EXPECT_NE(std::find(f.begin(), f.begin() + 200, fold), f.begin() + 200) << "fold " << fold << " in the first third";
+    EXPECT_NE(std::find(f.end() - 200, f.end(), fold), f.end()) << "fold " << fold << " in the last third";
+  }
+  for (std::size_t fold = 0; fold < 5; ++fold) {
+    const auto rows = std::count(f.begin(), f.end(), fold);
+    EXPECT_EQ(rows, fold < 3 ? 133 + (fold == 0) : 100) << "fold " << fold;
+  }
   const auto d = testing_support::example_dataset(drag(), 0.0, 1, false).data;
   const auto g = refine::cv_folds(drag(), d, 5);
   for (std::size_t i = 0; i < g.size(); ++i) EXPECT_EQ(g[i], i % 5) << "row " << i;  // U increasing

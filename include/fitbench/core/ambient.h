@@ -82,6 +82,7 @@
 // entry is not finite. Evaluate is const and allocates its own buffers: safe for concurrent calls.
 #include <array>
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -142,6 +143,22 @@ AmbientInnovations ambient_filter(const std::vector<double>& r, const std::vecto
 // block `parameters` (θ then λ, P + 1 values): evaluates the inner residuals and filters them.
 // Throws std::invalid_argument when `cost` is not an ambient-forcing cost or the inner cost fails.
 AmbientInnovations ambient_innovations(const ceres::CostFunction& cost, const double* parameters);
+
+// The filter at fixed (ζ, ω, λ) as the linear map it is: x ↦ ρ(x), ρ_i = (e_i(x)/√s_i) (Π_k s_k)^{1/(2n)},
+// exactly the residuals an ambient-forcing cost returns for inner residuals x at those parameters.
+// Being linear, it also maps a column ∂r/∂β of the inner Jacobian, for any β the filter does not
+// depend on (an effect's parameters), to the cost's column ∂ρ/∂β: what a score test needs, the
+// gains computed once for any number of columns. Construction throws std::invalid_argument as
+// ambient_filter does; apply() when x does not have one value per time.
+class AmbientLinearFilter {
+ public:
+  AmbientLinearFilter(const std::vector<double>& t_s, double zeta, double omega_rad_s, double lambda);
+  void apply(std::vector<double>& x) const;  // in place
+
+ private:
+  struct Impl;  // the interval plan, discretisations, gains and scale factors (ambient.cc)
+  std::shared_ptr<const Impl> impl_;
+};
 
 // e_i / √s_i [{y}]: the standardised innovations, white with variance σ² when the model is right;
 // what whiteness tests (runs, Ljung–Box, spectrum) should look at instead of the raw residual.

@@ -28,9 +28,9 @@
 //         has p < alpha / m, m the number of candidates tried in the round (Bonferroni); p from χ²(q),
 //         one-sided halved as above, and for nuisance effects multiplied by the grid size as above;
 //       - AICc and BIC both fall;
-//       - the held-out RMSE falls: K-fold cross-validation (K = min(folds, n)), contiguous blocks of
-//         time for time series (neighbouring samples do not leak), rows dealt round-robin in input order
-//         otherwise; every fold fit starts from the full-data fit;
+//       - the held-out RMSE falls: K-fold cross-validation (K = min(folds, n)), for time series
+//         blocks of consecutive samples dealt round-robin to the folds (cv_folds), rows dealt
+//         round-robin in input order otherwise; every fold fit starts from the full-data fit;
 //       - it explains at least min_explained of the EXCESS residual, (SSR_current − SSR_extended) /
 //         (SSR_current − (n − k) σ_n²), σ_n the card's sigma or the noise level estimated below
 //         (white noise only; see "Noise models"). An effect that is significant but leaves most of the
@@ -44,6 +44,16 @@
 //         larger than the first and not decaying within two of its own periods). A change of
 //         window (see "Where the free decay begins") or of noise model that explains the same
 //         excess competes as described there and under "Noise models".
+//     A BETTER OPTIMUM OF THE CURRENT MODEL. The LR, AICc and BIC compare the extended fit with the
+//     current fit, which is only a local optimum: an extended fit that moves the current model's own
+//     parameters into a lower basin (a Coulomb dead band that the round before fitted too narrow)
+//     gains from the move, not from the effect. So a candidate that passes those three tests also
+//     has the current model refitted alone, started from the extended fit's values of its
+//     parameters; when that lowers the current cost (−2 ln L: χ² with a known sigma, n ln SSR
+//     otherwise) by more than kBetterOptimumGain, the LR test is repeated against it, the candidate
+//     fails when it no longer passes, and once the round's candidates are fitted the round is run
+//     again from the lowest such optimum (every candidate listed, its reason saying so; at most
+//     kMaxOptimumRestarts times in a refine, each restart lowering the cost).
 //     Of the accepted candidates, the one with the lowest BIC is added. The round ends the loop when
 //     none is accepted, or when the residual is white afterwards.
 //  Candidates are screened even when the residual already looks white: the score tests are targeted
@@ -150,6 +160,12 @@
 
 namespace fitbench::refine {
 
+// A refit of the current model that lowers its −2 ln L by more than this has found another optimum
+// (the same optimum reached twice agrees to far better; a change this small moves no test's p).
+inline constexpr double kBetterOptimumGain = 1e-3;
+// Restarts of a round from a better optimum of the current model, at most, in one refine.
+inline constexpr std::size_t kMaxOptimumRestarts = 3;
+
 struct RefineOptions {
   // The candidate effects; empty: every registered effect of the model (models::Registry).
   std::vector<const models::Effect*> candidates;
@@ -195,6 +211,10 @@ struct Candidate {
   bool added = false;      // accepted and chosen (lowest BIC) in its round
   std::string reason;      // why accepted, or which test it failed (with the numbers)
   std::string guard;       // the first attribution guard that stopped it ("" when none did)
+  // The current model alone refitted from this fit's values, when that lowers the current model's
+  // own cost by more than kBetterOptimumGain: the current fit was a local optimum (see "A better
+  // optimum of the current model" above). Not in the JSON; the reason says so.
+  std::optional<core::FitResult> current_refit;
 };
 
 // One segment of the free-decay check: the rows [t_start, t_end] (first and last sample), tested on
@@ -281,8 +301,16 @@ RefineResult refine(const models::Model& model, const core::Dataset& dataset, co
                     const RefineOptions& options = {});
 
 // The fold (0..K−1) of every row for K-fold cross-validation, K = min(max(folds, 2), n): for time
-// series contiguous blocks of time (rows ordered by the input, K nearly equal blocks), otherwise rows
-// dealt round-robin in input order, so every fold spans the whole input range.
+// series B = max(K, min(K kCvBlocksPerFold, n / kCvMinBlockSamples)) blocks of consecutive samples
+// (rows ordered by the input, B nearly equal blocks) dealt round-robin to the folds, otherwise rows
+// dealt round-robin in input order. Every fold then spans the whole input range, so an effect
+// confined to part of a record (a second mode that has died out after the first tenth of a
+// ring-down) is in every fold's training rows; a time series' held-out rows still come in blocks, not
+// single samples between training neighbours. Blocks of at least kCvMinBlockSamples = 4 × the
+// largest AR order tried (core::kDefaultMaxArOrder): an AR filter restarts at every gap a removed
+// fold leaves (core::record_segments), and its truncated start is then at most a quarter of a block.
+inline constexpr std::size_t kCvBlocksPerFold = 10;
+inline constexpr std::size_t kCvMinBlockSamples = 4 * core::kDefaultMaxArOrder;
 std::vector<std::size_t> cv_folds(const models::Model& model, const models::Observations& data, std::size_t folds);
 
 // K-fold held-out RMSE of `model` on `dataset` (the cross-validation of the acceptance test):
