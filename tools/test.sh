@@ -19,8 +19,13 @@ cmake --build build-sanitize -j"$jobs"
 # code paths the single-dataset tests already run under the sanitizers, and would take most of the
 # CI budget there. So does ShippedAmbientForcing (a refine of a 2000-sample record under the
 # ambient-forcing likelihood: 25 s optimised, over 15 min instrumented), whose Kalman-filter code
-# the ambient unit tests (tests/core/ambient_test.cc) run under the sanitizers.
+# the ambient unit tests (tests/core/ambient_test.cc) run under the sanitizers. So do the refines of
+# the full-length shipped ring-downs (600-2000 samples: 1-4 minutes each instrumented; names below,
+# AdversarialRefine among them):
+# ShortRecordRefine runs the same paths of the loop (score tests, multistarts, ODE effects, guards,
+# noise candidates, optimum restarts, the free-decay check) on 300-sample records under the
+# sanitizers, and ShippedForcedStart.FreeDecayFoundWithinOnePeriodOfTheRelease the window adoption.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize --output-on-failure -j"$jobs" \
-  -E 'Statistical|ShippedAmbientForcing|Coverage\.NinetyFivePercent|SimScenarioFit\.(CleanControlIntervalsCoverTheBaseTruthAbout95PercentOfSeeds|EffectDatasetsLeaveTheBaseModelWellAboveTheNoise)'
+  -E 'Statistical|ShippedAmbientForcing|Coverage\.NinetyFivePercent|SimScenarioFit\.(CleanControlIntervalsCoverTheBaseTruthAbout95PercentOfSeeds|EffectDatasetsLeaveTheBaseModelWellAboveTheNoise)|ShippedUndeclaredEffect\..*decay_|ShippedFreeDecay|ShippedOutsideTheLibrary|ShippedColouredNoise|ShippedHardeningSpring|AttributionGuards|ShippedForcedStart\.CardSwitchesTheCheckOff|EffectsUnderTheNoiseModel|AdversarialRefine'
 echo "fitbench: all tests passed (optimised and sanitized builds)"

@@ -330,6 +330,9 @@ class Refiner {
   void check_free_decay(const Current& cur, FreeDecayCheck& check, std::vector<std::size_t>& window_rows,
                         std::optional<core::FitResult>& window_fit) const;
   ScoreWork score(const Current& cur, const Effect& e) const;
+  // Effects a noise model explains (refine.h): after a noise model is adopted in `round`, removes
+  // the effects added before it that no longer pass under it; updates cur and out.
+  void prune_effects(Current& cur, RefineResult& out, std::size_t round);
   void evaluate(const Current& cur, const Effect& e, const ScoreWork& work, std::size_t m, Candidate& c,
                 core::ParameterTable& fitted_table) const;
   ErrorSummary summary(const Current& cur) const;
@@ -673,18 +676,17 @@ ScoreWork Refiner::score(const Current& cur, const Effect& e) const {
 
   // Sup-score over a grid of the nuisance parameters (the identified ones stay at their null). Only
   // the candidate's own term depends on its parameters, so the identified columns come from its rows
-  // alone, with forward-mode Jets seeded on those parameters (one pass: at most kCompositeStride).
+  // alone, one column at a time with forward-mode Jets seeded on that parameter (models::ColumnJet).
   const std::unique_ptr<models::EffectRows> effect_rows = e.make_rows(ds_.data);
   const std::vector<double> theta_c = cur.fit.values();
-  std::vector<models::DiffJet> base_jets(base_.num_parameters());
-  for (std::size_t k = 0; k < base_jets.size(); ++k) base_jets[k] = models::DiffJet(theta_c[k]);
-  std::vector<models::DiffJet> effect_jets(q), out(n_);
+  std::vector<models::ColumnJet> base_jets(base_.num_parameters());
+  for (std::size_t k = 0; k < base_jets.size(); ++k) base_jets[k] = models::ColumnJet(theta_c[k]);
+  std::vector<models::ColumnJet> effect_jets(q), out(n_);
   // The innovations filter is linear in the residual and, at the current fit, does not depend on the
   // effect's parameters: the effect columns are the filtered columns of the effect's own rows (under
   // ambient forcing the filter at the current zeta, omega and lambda, its gains computed once).
-  const bool one_pass = w.identified.size() <= static_cast<std::size_t>(models::kCompositeStride);
   std::optional<core::AmbientLinearFilter> ambient_filter;
-  if (one_pass && ds_.noise.ambient()) {
+  if (ds_.noise.ambient()) {
     const auto [zi, oi] = core::oscillator_indices(cur.model);
     assert(zi >= 0 && oi >= 0 && "ambient forcing on a model without zeta and omega");
     try {
@@ -695,19 +697,14 @@ ScoreWork Refiner::score(const Current& cur, const Effect& e) const {
     }
   }
   const auto columns_at = [&](const std::vector<double>& values, Linearization& l) {
-    if (!one_pass) {
-      std::vector<double> th = theta_c;
-      th.insert(th.end(), values.begin(), values.end());
-      l = linearize(ext, ds_, th);
-      return;
-    }
-    for (std::size_t k = 0; k < q; ++k) effect_jets[k] = models::DiffJet(values[k]);
-    for (std::size_t j = 0; j < w.identified.size(); ++j) effect_jets[w.identified[j]].v[static_cast<Eigen::Index>(j)] = 1.0;
-    l.finite = effect_rows->evaluate(base_jets.data(), effect_jets.data(), out.data());
     l.J.setZero(static_cast<Eigen::Index>(n_), static_cast<Eigen::Index>(Pc + q));
-    for (std::size_t i = 0; i < n_ && l.finite; ++i) {
-      for (std::size_t j = 0; j < w.identified.size(); ++j) {
-        l.J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(Pc + w.identified[j])) = out[i].v[static_cast<Eigen::Index>(j)];
+    l.finite = true;
+    for (std::size_t j = 0; j < w.identified.size() && l.finite; ++j) {
+      for (std::size_t k = 0; k < q; ++k) effect_jets[k] = models::ColumnJet(values[k]);
+      effect_jets[w.identified[j]].v[0] = 1.0;
+      l.finite = effect_rows->evaluate(base_jets.data(), effect_jets.data(), out.data());
+      for (std::size_t i = 0; i < n_ && l.finite; ++i) {
+        l.J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(Pc + w.identified[j])) = out[i].v[0];
       }
     }
     if (l.finite && ds_.noise.ambient() && !ambient_filter) l.finite = false;
@@ -1046,6 +1043,69 @@ ErrorSummary Refiner::summary(const Current& cur) const {
   return s;
 }
 
+void Refiner::prune_effects(Current& cur, RefineResult& out, std::size_t round) {
+  while (!cur.effects.empty()) {
+    const std::size_t m = cur.effects.size();
+    const double level = o_.alpha / static_cast<double>(m);
+    // The current model without each effect in turn, refitted under the adopted noise model.
+    struct Trial {
+      std::size_t index = 0;
+      double p = 1.0, delta_bic = 0.0;
+      core::FitResult fit;
+      core::ParameterTable table;
+    };
+    std::optional<Trial> weakest;
+    std::size_t offset = base_.num_parameters();
+    for (std::size_t j = 0; j < m; ++j) {
+      const Effect& e = *cur.effects[j];
+      const std::size_t q = e.num_parameters();
+      std::vector<const Effect*> kept = cur.effects;
+      kept.erase(kept.begin() + static_cast<std::ptrdiff_t>(j));
+      core::ParameterTable t = cur.table;
+      t.rows().erase(t.rows().begin() + static_cast<std::ptrdiff_t>(offset),
+                     t.rows().begin() + static_cast<std::ptrdiff_t>(offset + q));
+      offset += q;
+      const Model reduced = kept.empty() ? base_ : models::compose(base_, kept);
+      core::FitResult g = core::fit(reduced, ds_, t, o_.fit);
+      if (!g.converged()) continue;  // no fit without it: it stays
+      const auto& fc = cur.fit.metrics;
+      const double lr = ds_.weighted() ? g.metrics.chi2 - fc.chi2 : static_cast<double>(n_) * std::log(g.metrics.ssr / fc.ssr);
+      // χ²(q), halved for one parameter whose null is at its bound (as when it was added).
+      double p = std::min(1.0, chi2_tail(std::max(0.0, lr), static_cast<double>(q)));
+      if (q == 1 && (e.spec.parameters[0].default_initial <= e.spec.parameters[0].lower ||
+                     e.spec.parameters[0].default_initial >= e.spec.parameters[0].upper)) {
+        p *= 0.5;
+      }
+      const double delta_bic = fc.bic - g.metrics.bic;  // the BIC change of keeping it
+      if (p < level && delta_bic < 0) {  // still needed
+        say("kept " + e.spec.name + " under " + noise_phrase() + ": LR p = " + fmt(p) + " < " + fmt(level) +
+            " against the model without it, BIC change of keeping it " + fmt(delta_bic, 4));
+        continue;
+      }
+      if (!weakest || p > weakest->p) weakest = Trial{j, p, delta_bic, std::move(g), t};
+    }
+    if (!weakest) return;
+    const std::string name = cur.effects[weakest->index]->spec.name;
+    for (auto it = out.candidates.rbegin(); it != out.candidates.rend(); ++it) {
+      if (it->effect == name && it->added && !it->removed_in_round) {
+        it->removed_in_round = round;
+        it->reason += "; removed in round " + std::to_string(round) + ": under " + noise_phrase() +
+                      " it is no longer needed (LR p = " + fmt(weakest->p) + " against the model without it, level " +
+                      fmt(level) + "; BIC change of keeping it " + fmt(weakest->delta_bic, 4) + ")";
+        break;
+      }
+    }
+    out.effects_added.erase(std::find(out.effects_added.begin(), out.effects_added.end(), name));
+    std::vector<const Effect*> kept = cur.effects;
+    kept.erase(kept.begin() + static_cast<std::ptrdiff_t>(weakest->index));
+    const Model reduced = kept.empty() ? base_ : models::compose(base_, kept);
+    const double h = heldout_rmse(reduced, ds_, table_at(weakest->table, weakest->fit.values()), o_.folds, o_.fit);
+    cur = make_current(kept, weakest->table, std::move(weakest->fit), h);
+    if (cur.fit.noise) ds_.noise.ar = cur.fit.noise->model.ar;
+    say("removed " + name + ": under " + noise_phrase() + " it is no longer needed (LR p = " + fmt(weakest->p) + ")");
+  }
+}
+
 RefineResult Refiner::run() {
   RefineResult out;
   out.model = base_.spec.name;
@@ -1237,6 +1297,7 @@ RefineResult Refiner::run() {
         out.candidates.push_back(std::move(noise));
         for (auto& o : other_noise) out.candidates.push_back(std::move(o));
         say("adopted " + noise_phrase() + ": innovations " + cur.diagnosis.verdict);
+        prune_effects(cur, out, round);
         if (cur.diagnosis.white && remaining.empty()) break;
         continue;
       }
@@ -1563,6 +1624,7 @@ json RefineResult::to_json() const {
                      {"accepted", c.accepted},
                      {"guard", c.guard.empty() ? json(nullptr) : json(c.guard)},
                      {"added", c.added},
+                     {"removed_in_round", c.removed_in_round ? json(*c.removed_in_round) : json(nullptr)},
                      {"reason", c.reason}});
   }
   j["candidates"] = cands;
@@ -1599,7 +1661,8 @@ std::string RefineResult::report() const {
   for (const auto& c : candidates) {
     o << "  [" << c.round << "] " << c.effect << ": " << c.score.method;
     if (c.score.method.rfind("fallback", 0) != 0) o << ", statistic " << fmt(c.score.statistic, 4) << ", p " << fmt(c.score.p_value);
-    o << "\n      " << (c.added ? "ADDED, " : "") << c.reason << "\n";
+    o << "\n      " << (c.added ? (c.removed_in_round ? "ADDED (removed in round " + std::to_string(*c.removed_in_round) + "), " : std::string("ADDED, ")) : "")
+      << c.reason << "\n";
   }
   o << "\nBase parameters before -> after (95% intervals)\n";
   for (const auto& b : bias) {

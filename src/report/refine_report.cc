@@ -181,7 +181,7 @@ void before_after(std::ostringstream& md, const refine::RefineResult& r) {
 
 const refine::Candidate* added_candidate(const refine::RefineResult& r, const std::string& effect) {
   for (const auto& c : r.candidates) {
-    if (c.added && c.effect == effect) return &c;
+    if (c.added && !c.removed_in_round && c.effect == effect) return &c;
   }
   return nullptr;
 }
@@ -295,7 +295,10 @@ void candidates_table(std::ostringstream& md, const refine::RefineResult& r) {
     if (c.heldout_rmse || c.heldout_rmse_current) {
       heldout = num(c.heldout_rmse_current) + " \xE2\x86\x92 " + num(c.heldout_rmse);
     }
-    const std::string outcome = c.added ? "**added**" : c.accepted ? "accepted" : c.fitted ? "rejected" : "not fitted";
+    const std::string outcome = c.added ? (c.removed_in_round ? "**added**, removed in round " + std::to_string(*c.removed_in_round) : "**added**")
+                                : c.accepted ? "accepted"
+                                : c.fitted   ? "rejected"
+                                             : "not fitted";
     md << "| " << c.round << " | " << code(c.effect) << " | " << num(c.score.statistic) << " (" << c.score.dof << ") | "
        << pval(c.score.p_value) << " | " << cell(c.score.method) << " | " << yes_no(c.fitted) << " | "
        << pval(c.lr_p_value) << " | " << fixed(c.delta_aicc, 1, true) << " | " << fixed(c.delta_bic, 1, true) << " | "

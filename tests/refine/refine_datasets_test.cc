@@ -3,14 +3,17 @@
 //
 // Statistical tests (names contain "Statistical"): 100 seeded datasets per scenario at the shipped
 // strength, on small, fast records (drag: the shipped 12 speeds; ring-downs: the first 300 samples
-// of the 1 kHz record, where the effects are largest; tails, links and Bode sweeps: the shipped records). Required: clean controls get an effect in at
-// most 2% of seeds; each effect is found first in at least 95% of seeds. The sanitizer build skips
-// them (tools/test.sh): they exercise no code the shipped-dataset tests do not.
+// of the 1 kHz record, where the effects are largest; tails, links and Bode sweeps: the shipped
+// records). Required: clean controls get an effect in at most 2% of seeds; each effect is found
+// first in at least 95% of seeds, and a second effect is added in at most 2%. The sanitizer build
+// skips them (tools/test.sh): they exercise no code the shipped-dataset tests do not.
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -273,6 +276,16 @@ TEST(ShippedFreeDecay, NothingIsExcludedFromFreeDecays) {
     EXPECT_EQ(r.result.final_fit.metrics.n, r.dataset.size()) << stem;
     // Adversarial: every effect of decay is offered; the linear releases get none.
     if (stem != "decay_113" && stem != "decay_114") EXPECT_TRUE(r.result.effects_added.empty()) << stem << "\n" << r.result.report();
+    // Damped past and at critical: zeta (>= 1 for decay_111) and omega recovered within their intervals.
+    if (stem == "decay_111" || stem == "decay_112") {
+      const auto truth = truth_of(stem);
+      for (std::size_t k : {1u, 2u}) {
+        const auto& p = r.result.final_fit.parameters[k];
+        EXPECT_TRUE(covers(p, truth_number(truth, "base_truth", p.parameter.name.c_str())))
+            << stem << " " << p.parameter.name << " = " << p.parameter.value;
+      }
+      if (stem == "decay_111") EXPECT_GT(*r.result.final_fit.parameters[1].ci95_low, 1.0) << "overdamped: zeta > 1";
+    }
   }
 }
 
@@ -369,6 +382,81 @@ TEST(FreeDecayStatistical, ForcedStartFoundInAtLeast95PercentOfSeeds) {
   EXPECT_LE(effects, kSeedsForWindows * 2 / 100);
 }
 
+// --- adversarial: each effect offered alone to each record shape of issue 14 ---------------------
+
+// The forced start, the over- and critically damped releases and the softening and hardening
+// springs (decay_110..114, shipped files), with ONE candidate effect at a time: an effect is added
+// only where the record carries it (amplitude_stiffness on the springs), never as a surrogate for a
+// push, a damping past critical or a frequency drift. Full-length records: optimised build only.
+class AdversarialRefine : public testing::TestWithParam<std::tuple<std::string, std::string>> {};
+
+TEST_P(AdversarialRefine, AnEffectOfferedAloneIsAddedOnlyWhereItIs) {
+  const auto& [stem, effect] = GetParam();
+  const io::Card card = io::read_card(datasets_dir() + "/" + stem + ".json", datasets_dir() + "/" + stem + ".csv");
+  const models::Model& m = *models::Registry::instance().find(card.model);
+  core::Dataset ds = core::load_dataset(card, m);
+  refine::RefineOptions o;
+  for (const models::Effect* e : models::Registry::instance().effects_for("decay")) {
+    if (e->spec.name == effect) o.candidates.push_back(e);
+  }
+  ASSERT_EQ(o.candidates.size(), 1u) << effect;
+  const auto r = refine::refine(m, ds, core::make_parameter_table(m, ds), o);
+  const nlohmann::json te = truth_of(stem)["effect"];
+  const std::string there = te.is_string() ? te.get<std::string>() : "";
+  if (there == effect) {
+    EXPECT_EQ(r.effects_added, std::vector<std::string>{effect}) << r.report();
+  } else {
+    EXPECT_TRUE(r.effects_added.empty()) << stem << " (" << there << ") got " << effect << "\n" << r.report();
+  }
+  // The window: found on the forced start, never on the linear releases. (On the springs with the
+  // stiffness effect NOT offered, the no-growth start is adopted as a window: the model cannot carry
+  // their early, faster swings, and nothing else can; not asserted, see the issue's note.)
+  if (stem == "decay_110" || stem == "decay_111" || stem == "decay_112") {
+    EXPECT_EQ(r.free_decay.adopted, stem == "decay_110") << r.report();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, AdversarialRefine,
+                         testing::Combine(testing::Values("decay_110", "decay_111", "decay_112", "decay_113", "decay_114"),
+                                          testing::Values("drift", "quadratic_damping", "coulomb_friction", "second_mode",
+                                                          "amplitude_stiffness")),
+                         [](const auto& info) { return std::get<0>(info.param) + "_" + std::get<1>(info.param); });
+
+// --- short records: every path of the loop, fast enough for the sanitizer build ----------------
+
+// The first 300 samples of each decay scenario at the first seed of the statistical tests below (7000;
+// at the shipped seed, decay_108's 300 samples get a spurious amplitude_stiffness after the second
+// mode and AR(3) noise, LR p = 0.0006: one of the rare extra effects the statistical test counts):
+// refine names the scenario's effect and no other (nothing for the clean AR-noise
+// control), under AR noise where the scenario's noise is AR. Together these run the score tests, the
+// multistart global stage, the ODE effects, the guards, the noise candidates, the optimum restart and
+// the free-decay check on records short enough for the instrumented build, where tools/test.sh skips
+// the full-length shipped-file refines above (they take minutes each there).
+class ShortRecordRefine : public testing::TestWithParam<std::string> {};
+
+TEST_P(ShortRecordRefine, TheScenariosEffectAndNoOther) {
+  const sim::Scenario& s = *sim::find_scenario(GetParam());
+  const models::Model& m = *models::Registry::instance().find(s.model);
+  core::Dataset ds = sim::in_memory_dataset(sim::simulate(s, 7000, 300));
+  const auto r = refine::refine(m, ds, core::make_parameter_table(m, ds));
+  if (s.effect.empty()) {
+    EXPECT_TRUE(r.effects_added.empty()) << r.report();
+    EXPECT_EQ(r.verdict, "white") << r.verdict_detail;
+  } else {
+    ASSERT_EQ(r.effects_added.size(), 1u) << r.report();
+    EXPECT_EQ(r.effects_added.front(), s.effect) << r.report();
+    EXPECT_EQ(r.verdict, "explained") << r.verdict_detail;
+  }
+  EXPECT_EQ(r.noise.kind, s.ar.coefficients.empty() ? core::NoiseKind::kWhite : core::NoiseKind::kAutoregressive)
+      << r.report();
+  EXPECT_FALSE(r.free_decay.adopted) << r.free_decay.reason;
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, ShortRecordRefine,
+                         testing::Values("decay_101", "decay_102", "decay_103", "decay_113", "decay_105", "decay_107",
+                                         "decay_108"),
+                         [](const testing::TestParamInfo<std::string>& info) { return info.param; });
+
 // --- over seeds --------------------------------------------------------------------------------
 
 struct SeedCase {
@@ -386,7 +474,7 @@ TEST_P(StatisticalRefine, RightEffectFirstOrNothingForCleanData) {
   const SeedCase& c = GetParam();
   const sim::Scenario& s = *sim::find_scenario(c.stem);
   const models::Model& m = *models::Registry::instance().find(s.model);
-  std::size_t right = 0, added_any = 0, windows = 0;
+  std::size_t right = 0, added_any = 0, windows = 0, extra = 0;
   std::map<std::string, int> first;
   for (std::size_t i = 0; i < kSeeds; ++i) {
     const sim::Simulated simulated = sim::simulate(s, 7000 + 13 * i, c.points);
@@ -398,6 +486,7 @@ TEST_P(StatisticalRefine, RightEffectFirstOrNothingForCleanData) {
       ++added_any;
       ++first[r.effects_added.front()];
       if (r.effects_added.front() == s.effect) ++right;
+      if (r.effects_added.size() > 1) ++extra;  // a second effect where the record carries one at most
     }
   }
   std::string summary;
@@ -409,11 +498,67 @@ TEST_P(StatisticalRefine, RightEffectFirstOrNothingForCleanData) {
     EXPECT_GE(right, kSeeds * 95 / 100) << c.stem << ": " << s.effect << " found first in " << right << " of " << kSeeds
                                         << " seeds (first effects:" << summary << ")";
   }
+  // Every record carries one effect at most: a second one is a false attribution.
+  EXPECT_LE(extra, kSeeds * 2 / 100) << c.stem << ": a second effect added in " << extra << " of " << kSeeds << " seeds";
   // None of these records has a forced start: a window adopted is a false attribution.
   EXPECT_LE(windows, kSeeds * 2 / 100) << c.stem << ": a forced start claimed in " << windows << " of " << kSeeds << " seeds";
   std::cout << "[ stats    ] " << c.stem << ": " << (s.effect.empty() ? "clean" : s.effect) << ", effect added in "
-            << added_any << "/" << kSeeds << ", right first " << right << ", windows " << windows << "; first:" << summary
+            << added_any << "/" << kSeeds << ", right first " << right << ", a second effect " << extra << ", windows "
+            << windows << "; first:" << summary
             << "\n";
+}
+
+// A ring-down shaken by ambient forcing over 100 seeds (decay_109's strength, the first 1000 samples):
+// refine adopts the ambient-forcing noise model and adds no effect in at least 95 of them, and adds
+// an effect in at most 2. (On the first 500 samples an effect that follows the random swings is kept
+// under ambient forcing in about 1 seed of 20: quadratic_damping at LR p = 0.001 on seed 7000.)
+TEST(AmbientRefineStatistical, AmbientForcingFoundAndNoEffectInAtLeast95PercentOfSeeds) {
+  const sim::Scenario& s = *sim::find_scenario("decay_109");
+  const models::Model& m = *models::Registry::instance().find(s.model);
+  std::size_t right = 0, effects = 0;
+  std::map<std::string, int> noise;
+  for (std::size_t i = 0; i < kSeeds; ++i) {
+    core::Dataset ds = sim::in_memory_dataset(sim::simulate(s, 7000 + 13 * i, 1000));
+    const auto r = refine::refine(m, ds, core::make_parameter_table(m, ds));
+    if (!r.effects_added.empty()) ++effects;
+    ++noise[r.noise.name()];
+    if (r.noise.kind == core::NoiseKind::kAmbientForcing && r.effects_added.empty()) ++right;
+  }
+  std::string summary;
+  for (const auto& [name, k] : noise) summary += " " + name + ":" + std::to_string(k);
+  std::cout << "[ stats    ] decay_109 (1000 samples): ambient forcing and no effect in " << right << "/" << kSeeds
+            << ", effects added in " << effects << "; noise models:" << summary << "\n";
+  EXPECT_GE(right, kSeeds * 95 / 100) << summary;
+  EXPECT_LE(effects, kSeeds * 2 / 100);
+}
+
+// Effects a noise model explains (refine.h): on the first 500 samples of decay_109 with seed 7013,
+// amplitude_stiffness beats both noise models in round 1 (a surrogate for the random swings) and
+// ambient forcing is adopted in round 2; under it the stiffness is no longer needed and is removed,
+// so nothing is named. The JSON says when it was removed.
+TEST(EffectsUnderTheNoiseModel, AnEffectTheAdoptedNoiseModelExplainsIsRemoved) {
+  const sim::Scenario& s = *sim::find_scenario("decay_109");
+  const models::Model& m = *models::Registry::instance().find(s.model);
+  core::Dataset ds = sim::in_memory_dataset(sim::simulate(s, 7013, 500));
+  const auto r = refine::refine(m, ds, core::make_parameter_table(m, ds));
+  EXPECT_TRUE(r.effects_added.empty()) << r.report();
+  EXPECT_EQ(r.noise.kind, core::NoiseKind::kAmbientForcing) << r.report();
+  const nlohmann::json j = r.to_json();
+  std::size_t removed = 0;
+  for (std::size_t k = 0; k < r.candidates.size(); ++k) {
+    const auto& c = r.candidates[k];
+    if (!c.removed_in_round) {
+      EXPECT_TRUE(j["candidates"][k]["removed_in_round"].is_null());
+      continue;
+    }
+    ++removed;
+    EXPECT_TRUE(c.added) << c.effect;
+    EXPECT_GT(*c.removed_in_round, c.round) << c.effect;
+    EXPECT_NE(c.reason.find("removed in round " + std::to_string(*c.removed_in_round) + ": under ambient forcing"),
+              std::string::npos) << c.reason;
+    EXPECT_EQ(j["candidates"][k]["removed_in_round"], *c.removed_in_round);
+  }
+  EXPECT_GE(removed, 1u) << r.report();
 }
 
 // The over- and critically damped releases over 100 seeds (the first 300 samples): refine adds no
@@ -450,6 +595,8 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, StatisticalRefine,
                                          SeedCase{"decay_100", 300}, SeedCase{"decay_101", 300},
                                          SeedCase{"decay_102", 300}, SeedCase{"decay_103", 300},
                                          SeedCase{"decay_113", 300}, SeedCase{"decay_114", 300},
+                                         SeedCase{"decay_105", 300}, SeedCase{"decay_106", 300},
+                                         SeedCase{"decay_107", 300}, SeedCase{"decay_108", 300},
                                          SeedCase{"tail_100", 0}, SeedCase{"tail_101", 0}, SeedCase{"tail_102", 0},
                                          SeedCase{"links_100", 0}, SeedCase{"links_101", 0},
                                          SeedCase{"ipmc_100", 0}, SeedCase{"ipmc_101", 0}, SeedCase{"ipmc_102", 0}),

@@ -69,12 +69,17 @@ struct EffectSpec {
   bool multimodal = false;
 };
 
-// An effect's extended residuals over the rows of one dataset (values and DiffJets).
+// One directional derivative: a single column of a Jacobian (refine's score tests take the columns
+// of an effect's parameters one at a time, at a fraction of the cost of the DiffJet's eight).
+using ColumnJet = ceres::Jet<double, 1>;
+
+// An effect's extended residuals over the rows of one dataset (values, DiffJets and ColumnJets).
 class EffectRows {
  public:
   virtual ~EffectRows() = default;
   virtual bool evaluate(const double* base, const double* effect, double* r) const = 0;
   virtual bool evaluate(const DiffJet* base, const DiffJet* effect, DiffJet* r) const = 0;
+  virtual bool evaluate(const ColumnJet* base, const ColumnJet* effect, ColumnJet* r) const = 0;
 };
 
 // The type-erased effect the registry holds. Built from an effect struct by make_effect<E>().
@@ -122,6 +127,7 @@ class EffectRowsOf final : public EffectRows {
   }
   bool evaluate(const double* b, const double* e, double* r) const override { return run(b, e, r); }
   bool evaluate(const DiffJet* b, const DiffJet* e, DiffJet* r) const override { return run(b, e, r); }
+  bool evaluate(const ColumnJet* b, const ColumnJet* e, ColumnJet* r) const override { return run(b, e, r); }
 
  private:
   template <typename T>

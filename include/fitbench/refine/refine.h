@@ -81,6 +81,14 @@
 //   parameters refitted. The excess-share test (min_explained) then does not apply: the innovations
 //   are already at the noise, and the effect has been compared with the noise model directly.
 //   A card's `noise` block fixes the noise model instead (an order chosen by BIC stays that order).
+//   EFFECTS A NOISE MODEL EXPLAINS. An effect can beat a noise model in its round (a quadratic damping
+//   that follows the random swings of an oscillator shaken by its surroundings, on a short record) and
+//   the noise model be adopted a round later. So when a noise model is adopted, every effect added
+//   before it is tested again under it: the current model without the effect is refitted (under the
+//   adopted noise model, from the current values) and the effect is kept only when it still passes
+//   the tests that added it, LR p < alpha / (effects tested) and a BIC that falls with it. The
+//   weakest failing effect is removed, the rest tested again, until every remaining one passes; a
+//   removed effect is listed with removed_in_round and may be added again by a later round.
 // Noise level for the excess test without a card sigma: for a sampled record the innovation variance
 // of a least-squares AR fit (order by BIC up to 8) of the residual — narrow-band structure, being
 // predictable from the past, is not counted as noise — otherwise the difference-based estimate
@@ -215,6 +223,9 @@ struct Candidate {
   // own cost by more than kBetterOptimumGain: the current fit was a local optimum (see "A better
   // optimum of the current model" above). Not in the JSON; the reason says so.
   std::optional<core::FitResult> current_refit;
+  // An effect added in its round and removed in a later one, when a noise model adopted then
+  // explains what it carried (see "Effects a noise model explains"); JSON removed_in_round.
+  std::optional<std::size_t> removed_in_round;
 };
 
 // One segment of the free-decay check: the rows [t_start, t_end] (first and last sample), tested on
