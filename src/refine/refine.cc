@@ -310,6 +310,11 @@ class Refiner {
   // model. Fills `c`; `adopted` is the dataset under the fitted noise model.
   void noise_candidate(const Current& cur, std::size_t round, core::NoiseKind kind, Candidate& c,
                        core::Dataset& adopted) const;
+  // −2 ln L(from) − (−2 ln L(to)) on the current rows: the χ² difference with a known sigma, n ln(SSR
+  // ratio) with the variance estimated. The LR statistic of `to` against `from`.
+  double deviance_drop(const core::FitMetrics& from, const core::FitMetrics& to) const {
+    return ds_.weighted() ? from.chi2 - to.chi2 : static_cast<double>(n_) * std::log(from.ssr / to.ssr);
+  }
   bool noise_applicable() const {
     return o_.noise_models && !ds_.card.noise && ds_.noise.white() && base_.spec.time_series &&
            base_.spec.channels.empty() && ds_.row_sigma.empty();
@@ -542,9 +547,7 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
     // Dropping the rows as a model: one free value per excluded row (each fitted exactly), so that
     // its BIC change compares with an effect's on the whole record.
     const double m = static_cast<double>(check.rows_excluded), n = static_cast<double>(n_);
-    const double fit_term = ds_.weighted() ? wf.metrics.chi2 - cur.fit.metrics.chi2
-                                           : n * std::log(wf.metrics.ssr / cur.fit.metrics.ssr);
-    check.window_delta_bic = fit_term + m * std::log(n);
+    check.window_delta_bic = deviance_drop(wf.metrics, cur.fit.metrics) + m * std::log(n);
   }
   window_fit = wf;
   const std::string window_numbers = "rows " + fmt(check.excluded_from_s, 4) + " to " + fmt(check.excluded_to_s, 4) + " s (" +
@@ -819,8 +822,7 @@ void Refiner::evaluate(const Current& cur, const Effect& e, const ScoreWork& wor
   fitted_table = table_at(best_table, f.values());
 
   const auto& fc = cur.fit.metrics;
-  const double lr = ds_.weighted() ? fc.chi2 - f.metrics.chi2
-                                     : static_cast<double>(n_) * std::log(fc.ssr / f.metrics.ssr);
+  const double lr = deviance_drop(fc, f.metrics);
   const std::size_t dof = std::max<std::size_t>(1, work.identified.empty() ? e.num_parameters() : work.identified.size());
   // χ²(dof) tail, halved for a one-sided single parameter, times the grid size of a sup-score.
   const auto lr_p_value = [&](double statistic) {
@@ -853,10 +855,9 @@ void Refiner::evaluate(const Current& cur, const Effect& e, const ScoreWork& wor
     // fit's values of its parameters. The LR test is repeated against it when it lowers the cost.
     const std::vector<double> values = f.values();
     core::FitResult g = core::fit(cur.model, ds_, table_at(cur.table, std::vector<double>(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(Pc))), o_.fit);
-    const double gain = ds_.weighted() ? fc.chi2 - g.metrics.chi2 : static_cast<double>(n_) * std::log(fc.ssr / g.metrics.ssr);
+    const double gain = deviance_drop(fc, g.metrics);
     if (g.converged() && gain > kBetterOptimumGain) {
-      const double lr_g = ds_.weighted() ? g.metrics.chi2 - f.metrics.chi2
-                                         : static_cast<double>(n_) * std::log(g.metrics.ssr / f.metrics.ssr);
+      const double lr_g = deviance_drop(g.metrics, f.metrics);
       const double p_g = lr_p_value(std::max(0.0, lr_g));
       if (!(p_g < level)) {
         failed.push_back("the current model alone, refitted from this fit's values, lowers its own -2 ln L by " + fmt(gain, 4) +
@@ -1069,7 +1070,7 @@ void Refiner::prune_effects(Current& cur, RefineResult& out, std::size_t round) 
       core::FitResult g = core::fit(reduced, ds_, t, o_.fit);
       if (!g.converged()) continue;  // no fit without it: it stays
       const auto& fc = cur.fit.metrics;
-      const double lr = ds_.weighted() ? g.metrics.chi2 - fc.chi2 : static_cast<double>(n_) * std::log(g.metrics.ssr / fc.ssr);
+      const double lr = deviance_drop(g.metrics, fc);
       // χ²(q), halved for one parameter whose null is at its bound (as when it was added).
       double p = std::min(1.0, chi2_tail(std::max(0.0, lr), static_cast<double>(q)));
       if (q == 1 && (e.spec.parameters[0].default_initial <= e.spec.parameters[0].lower ||
