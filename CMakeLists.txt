@@ -59,6 +59,14 @@ target_compile_options(fitbench PRIVATE -Wall -Wextra)
 enable_testing()
 file(GLOB_RECURSE FITBENCH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cc)
 add_executable(fitbench_tests ${FITBENCH_TEST_SOURCES})
+# The tests compile as unity batches of eight files at -O1: the time goes into parsing the same
+# headers (Ceres' Jets, Eigen, nlohmann-json, GoogleTest) and optimising test bodies that run once;
+# the library they call keeps the build type's optimisation. Measured on 2 cores (Release): the test
+# objects took 404 s of CPU time as unity batches at -O3 and 234 s at -O1 (the README gives the whole
+# build before and after). Test files therefore share one translation unit per batch: helpers used by
+# several live once in tests/support (common.h: pi, contains).
+set_target_properties(fitbench_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+target_compile_options(fitbench_tests PRIVATE -O1)
 target_link_libraries(fitbench_tests PRIVATE fitbench::core GTest::gtest GTest::gtest_main)
 target_compile_definitions(fitbench_tests PRIVATE
   FITBENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

@@ -21,6 +21,7 @@
 #include "fitbench/models/registry.h"
 
 #include "../support/example_data.h"
+#include "../support/common.h"
 
 namespace {
 
@@ -41,13 +42,7 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
-bool contains(const std::string& haystack, const std::string& needle) {
-  return haystack.find(needle) != std::string::npos;
-}
-
-#define EXPECT_CONTAINS(haystack, needle)                                                   \
-  EXPECT_TRUE(contains((haystack), (needle))) << "expected to find\n  [" << (needle)         \
-                                              << "]\nin\n  [" << (haystack) << "]"
+using fitbench::testing_support::contains;
 
 struct RunResult {
   int exit_code = -1;
@@ -767,8 +762,6 @@ TEST_F(CliTest, FitThatDoesNotConvergeExitsOne) {
   EXPECT_EQ(j.at("parameters").at("zeta").at("initial_source"), "data");
 }
 
-}  // namespace
-
 // ---------------------------------------------------------------------------------------------
 // Plots and the run summary's truth column.
 
@@ -924,3 +917,4 @@ TEST_F(CliTest, FitReportShowsTheResidualDiagnostics) {
   EXPECT_LT(j["diagnostics"]["tests"]["ljung_box"]["p_value"].get<double>(), 1e-6);
 }
 
+}  // namespace

@@ -18,6 +18,7 @@
 #include "fitbench/models/ipmc.h"
 #include "fitbench/models/ipmc_fin.h"
 #include "fitbench/sim/forward.h"
+#include "../support/common.h"
 
 namespace fitbench {
 namespace {
@@ -27,7 +28,7 @@ using nlohmann::json;
 using testing_support::CliOutcome;
 using testing_support::read_bytes;
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+using testing_support::contains;
 
 using testing_support::example_fit_json;
 

@@ -15,13 +15,14 @@
 #include "fitbench/models/registry.h"
 
 #include "../support/example_data.h"
+#include "../support/common.h"
 
 namespace fitbench::core {
 namespace {
 
 using nlohmann::json;
 
-const models::Model& model(const std::string& name) { return *models::Registry::instance().find(name); }
+using testing_support::model;
 
 // The model's example grid with seeded noise (tests/support/example_data.h).
 Dataset noisy_example(const models::Model& m, double sigma, std::uint64_t seed, bool tell_sigma) {
@@ -60,13 +61,8 @@ std::string printf_g(double v, int digits) {
   return buf;
 }
 
-bool contains(const std::string& haystack, const std::string& needle) {
-  return haystack.find(needle) != std::string::npos;
-}
+using testing_support::contains;
 
-#define EXPECT_CONTAINS(haystack, needle)                                                   \
-  EXPECT_TRUE(contains((haystack), (needle))) << "expected to find\n  [" << (needle)         \
-                                              << "]\nin\n  [" << (haystack) << "]"
 #define EXPECT_NOT_CONTAINS(haystack, needle)                                                 \
   EXPECT_FALSE(contains((haystack), (needle))) << "did not expect\n  [" << (needle)           \
                                                << "]\nin\n  [" << (haystack) << "]"

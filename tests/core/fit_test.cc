@@ -13,7 +13,7 @@
 namespace fitbench::core {
 namespace {
 
-const models::Model& model(const std::string& name) { return *models::Registry::instance().find(name); }
+using testing_support::model;
 
 // The model's example grid with seeded noise (tests/support/example_data.h).
 Dataset noisy_example(const models::Model& m, double sigma, std::uint64_t seed, bool tell_sigma,

@@ -23,6 +23,7 @@
 
 #include "../support/example_data.h"
 #include "../support/run_fitbench.h"
+#include "../support/common.h"
 
 namespace fitbench::core {
 namespace {
@@ -32,7 +33,7 @@ using nlohmann::json;
 using testing_support::write_bytes;
 
 constexpr double kNoise_m = 5e-6;
-constexpr double kPi = 3.14159265358979323846;
+using testing_support::kPi;
 
 // The `decay` model with the tap's initial displacement x0 and velocity v0 per experiment: two taps of
 // one beam share its damping ratio, frequency and the sensor offset.

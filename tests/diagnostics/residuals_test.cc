@@ -10,11 +10,12 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include "../support/common.h"
 
 namespace fitbench::diagnostics {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using testing_support::kPi;
 
 // Standard normal deviates: Box–Muller on std::mt19937_64 (no library distribution, so the same
 // numbers on every platform).
@@ -67,7 +68,7 @@ std::vector<double> white_noise(std::size_t n, double sigma, Gaussian& random) {
   return e;
 }
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+using testing_support::contains;
 
 // Relative tolerance for the reference values.
 void expect_relative(double actual, double expected, double tolerance = 1e-9) {

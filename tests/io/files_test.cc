@@ -27,7 +27,6 @@ using fitbench::testing_support::write_bytes;
 
 using fitbench::testing_support::entries;
 
-
 class FilesTest : public fitbench::testing_support::ScratchFolderTest {
  protected:
 };

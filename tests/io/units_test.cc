@@ -9,11 +9,12 @@
 #include <vector>
 
 #include "fitbench/errors.h"
+#include "../support/common.h"
 
 namespace fitbench::io {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using testing_support::kPi;
 const char* const kSyntaxHint = " (udunits2 syntax: m, mm, m/s, m.s-1, kg/m^3, cm2, degC)";
 
 const Units& units() { return Units::instance(); }

@@ -23,6 +23,7 @@
 
 #include "../support/example_data.h"
 #include "../support/run_fitbench.h"
+#include "../support/common.h"
 
 namespace fitbench::models::hydrodynamics {
 namespace {
@@ -30,7 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 using Complex = std::complex<double>;
 
-constexpr double kPi = 3.14159265358979323846;
+using testing_support::kPi;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct Pair {
@@ -137,7 +138,7 @@ const OffRayPoint kOffRay[] = {
 
 double relative_error(Complex computed, Complex expected) { return std::abs(computed - expected) / std::abs(expected); }
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+using testing_support::contains;
 
 // ---- K0, K1 -------------------------------------------------------------------------------------
 

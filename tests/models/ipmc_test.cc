@@ -15,11 +15,12 @@
 #include "fitbench/errors.h"
 #include "fitbench/io/card.h"
 #include "fitbench/models/ipmc_fin.h"
+#include "../support/common.h"
 
 namespace fitbench {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using testing_support::kPi;
 constexpr double kNepersPerDecibel = 0.11512925464970229;  // ln(10)/20, independent of the loader's copy
 
 const std::vector<double>& table_parameters() {

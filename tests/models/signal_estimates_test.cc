@@ -9,11 +9,12 @@
 #include <gtest/gtest.h>
 
 #include "fitbench/core/synth.h"
+#include "../support/common.h"
 
 namespace fitbench::models {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using testing_support::kPi;
 
 // Difference of two angles, wrapped into [−π, π].
 double angle_difference(double a, double b) { return std::remainder(a - b, 2 * kPi); }

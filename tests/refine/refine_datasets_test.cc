@@ -23,6 +23,7 @@
 #include "fitbench/models/registry.h"
 #include "fitbench/refine/refine.h"
 #include "fitbench/sim/scenarios.h"
+#include "../support/shipped_fit.h"
 
 namespace fitbench {
 namespace {
@@ -51,9 +52,7 @@ Refined refine_file(const std::string& stem) {
 
 constexpr std::size_t kSeedsForWindows = 100;
 
-bool covers(const core::ParameterEstimate& e, double truth) {
-  return e.ci95_low && e.ci95_high && *e.ci95_low <= truth && truth <= *e.ci95_high;
-}
+using testing_support::covers;
 
 class ShippedUndeclaredEffect : public testing::TestWithParam<std::string> {};
 
@@ -104,7 +103,8 @@ TEST_P(ShippedUndeclaredEffect, RefineNamesTheEffectAndRecoversTheBaseParameters
 
 INSTANTIATE_TEST_SUITE_P(Datasets, ShippedUndeclaredEffect,
                          testing::Values("drag_101", "drag_102", "decay_101", "decay_102", "decay_103", "tail_101",
-                                         "tail_102", "links_101", "ipmc_101", "ipmc_102"));
+                                         "tail_102", "links_101", "ipmc_101", "ipmc_102"),
+                         [](const testing::TestParamInfo<std::string>& info) { return info.param; });
 
 TEST(ShippedCleanControl, NothingIsAddedAndTheResidualIsWhite) {
   for (const std::string stem : {"drag_100", "decay_100", "tail_100", "links_100", "ipmc_100"}) {

@@ -20,25 +20,20 @@
 
 #include "../support/example_data.h"
 #include "../support/shipped_fit.h"
+#include "../support/common.h"
 
 namespace fitbench::report {
 namespace {
 
 namespace fs = std::filesystem;
 
-const models::Model& model(const std::string& name) { return *models::Registry::instance().find(name); }
+using testing_support::model;
 
 using fitbench::testing_support::read_bytes;
 
 using fitbench::testing_support::entries;
 
-
-bool contains(const std::string& haystack, const std::string& needle) {
-  return haystack.find(needle) != std::string::npos;
-}
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_TRUE(contains((haystack), (needle))) << "expected to find [" << (needle) << "] in the SVG"
+using testing_support::contains;
 
 // The model's example grid with seeded noise, fitted.
 struct Fitted {

@@ -19,6 +19,7 @@
 #include "fitbench/report/plot.h"
 
 #include "../support/example_data.h"
+#include "../support/common.h"
 
 namespace fitbench::report {
 namespace {
@@ -28,12 +29,7 @@ using testing_support::read_bytes;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-bool contains(const std::string& haystack, const std::string& needle) {
-  return haystack.find(needle) != std::string::npos;
-}
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_TRUE(contains((haystack), (needle))) << "expected to find [" << (needle) << "] in\n" << (haystack)
+using testing_support::contains;
 
 // The line of `text` that starts with `prefix` (empty if none).
 std::string line_starting(const std::string& text, const std::string& prefix) {

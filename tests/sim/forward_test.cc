@@ -21,12 +21,13 @@
 #include "fitbench/models/bode.h"
 #include "fitbench/models/ipmc.h"
 #include "fitbench/models/ipmc_fin.h"
+#include "../support/common.h"
 
 namespace fitbench::sim::forward {
 namespace {
 
 using nlohmann::json;
-constexpr double kPi = 3.14159265358979323846;
+using testing_support::kPi;
 
 using testing_support::example_fit_json;
 
@@ -45,7 +46,7 @@ std::string error_of(const json& j, bool allow_unconverged = false) {
   return "(no error)";
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+using testing_support::contains;
 
 // ---- speed: 000 eqs. 51, 52 -----------------------------------------------------------------------
 

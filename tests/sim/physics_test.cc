@@ -15,11 +15,12 @@
 
 #include "fitbench/errors.h"
 #include "fitbench/models/kinematics.h"
+#include "../support/common.h"
 
 namespace fitbench::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using testing_support::kPi;
 
 std::vector<double> sample_times(std::size_t n, double dt) {
   std::vector<double> t(n);

@@ -21,6 +21,7 @@
 
 #include "../support/example_data.h"
 #include "../support/run_fitbench.h"
+#include "../support/common.h"
 
 namespace fitbench::tables {
 namespace {
@@ -46,7 +47,7 @@ const TableEntry& entry(const std::string& id) {
   return none;
 }
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+using testing_support::contains;
 
 // `value` agrees with `checked` to the checked value's printed digits: |value − checked| ≤ half a unit.
 void expect_to_printed_digits(const std::string& id, double checked, double half_unit) {

@@ -26,12 +26,13 @@
 #include "fitbench/models/ipmc.h"
 #include "fitbench/models/ipmc_physics.h"
 #include "fitbench/models/registry.h"
+#include "../../support/common.h"
 
 namespace fitbench::models {
 namespace {
 
 using Cd = std::complex<double>;
-constexpr double kPi = 3.14159265358979323846;
+using testing_support::kPi;
 
 const Model& registered(const std::string& name) { return *Registry::instance().find(name); }
 

@@ -20,11 +20,12 @@
 #include "fitbench/models/effects/decay_quadratic_damping.h"
 #include "fitbench/models/effects/decay_second_mode.h"
 #include "fitbench/models/registry.h"
+#include "../../support/common.h"
 
 namespace fitbench::models {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using testing_support::kPi;
 
 // The extended model's prediction at time t (base: x0, zeta, omega, v0, offset).
 template <typename E>
@@ -329,6 +330,33 @@ TEST(DecayEffectQuadraticDamping, StepDependsOnlyOnTheParameters) {
   const double kappa = 1.0;
   EXPECT_FALSE(DecayQuadraticDamping::residuals(rows_at({0.1}), std::vector<double>{1e-3, 0.1, 0.0, 0.0, 0.0}.data(),
                                                 &kappa, &r));
+}
+
+// The range (decay_quadratic_damping.h): an evaluation with κ A above 100 fails, one just below it
+// succeeds, in doubles and in Jets; A is the initial state's amplitude √(x0² + (v0/ω)²), so the same κ
+// passes or fails with the state alone.
+TEST(DecayEffectQuadraticDamping, EvaluationsBeyondAHundredTimesTheSpringForceFail) {
+  EXPECT_EQ(DecayQuadraticDamping::kMaxDragToSpring, 100.0);
+  const auto rows = rows_at(grid(0.0, 1e-3, 50));
+  std::vector<double> r(rows.size());
+  const std::vector<double> base = quadratic_release(1e-3, 0.14, 54.0);
+  for (const double kappa : {0.0, 150.0, 9.9e4}) {
+    EXPECT_TRUE(DecayQuadraticDamping::residuals(rows, base.data(), &kappa, r.data())) << kappa;
+  }
+  const double too_strong = 1.01e5;  // κ A = 101
+  EXPECT_FALSE(DecayQuadraticDamping::residuals(rows, base.data(), &too_strong, r.data()));
+  // One κ, two states: κ A = 71 from rest at 1 mm, 101 with v0 = ω × 1 mm (A = √(x0² + (v0/ω)²) = √2 mm).
+  const double kappa = 1.01e5 / std::sqrt(2.0);
+  const std::vector<double> moving = {1e-3, 0.14, 54.0, 54.0 * 1e-3, 0.0};
+  EXPECT_TRUE(DecayQuadraticDamping::residuals(rows, base.data(), &kappa, r.data()));
+  EXPECT_FALSE(DecayQuadraticDamping::residuals(rows, moving.data(), &kappa, r.data()));
+  using J = ceres::Jet<double, 6>;
+  std::vector<J> b(5), rj(rows.size());
+  for (int k = 0; k < 5; ++k) b[k] = J(base[k], k);
+  J kj(too_strong, 5);
+  EXPECT_FALSE(DecayQuadraticDamping::residuals(rows, b.data(), &kj, rj.data()));
+  kj = J(9.9e4, 5);
+  EXPECT_TRUE(DecayQuadraticDamping::residuals(rows, b.data(), &kj, rj.data()));
 }
 
 TEST(DecayEffectQuadraticDamping, SpecBoundsAndNull) {

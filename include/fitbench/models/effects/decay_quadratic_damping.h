@@ -25,6 +25,17 @@
 // 2ζ factor the fast real rate ≈ 2ζω of a heavily overdamped base. No step lands on the velocity
 // zeros, where |x'|x' is not smooth (x''' has a kink); the measured accuracy below includes that.
 //
+// Range: κ A ≤ kMaxDragToSpring = 100, the peak drag κ(Aω)² at most 100 times the peak spring force
+// ω²A at the start; an evaluation beyond it returns false (the solver then rejects the step). κ A is
+// that force ratio, and past a few units the first half-swing takes the amplitude down to about
+// 3/(4κ) (the loss per half-swing is (4/3) κ A²) whatever A was: the rest of the record no longer
+// depends on the initial state, so x0 and v0 run off along a flat valley while the step (∝ 1/(κA))
+// makes each evaluation κA times dearer. That happened on forced-start records, where the fit's
+// state at t = 0 is extrapolated back through the excluded rows: fits wandered to κA ≈ 2000 and took
+// minutes (decay_110 at seed 10018: 221 s for one candidate fit; with the range, see the commit).
+// 100 is ten times the strongest drag whose accuracy is checked (κ y0 = 10 below) and admits strong
+// physical drag (a plate with κ of hundreds per metre swinging a decimetre).
+//
 // Accuracy (tests/models/effects/decay_effects_test.cc), decay example ω = 54 rad/s, ζ = 0.14,
 // y0 = 1 mm, rows every 1 ms over 0.6 s, h = 2^-10 s ≈ T/119, κ = 150 /m (the decay_101 strength;
 // the effect x_κ − x_0 reaches 1.0e-4 m):
@@ -77,13 +88,16 @@ struct DecayQuadraticDamping {
     return decay_ode::step(omega, std::max({1.0, std::abs(kappa * amplitude), 2.0 * zeta}));
   }
 
+  // The largest κ A an evaluation accepts (see Range above).
+  static constexpr double kMaxDragToSpring = 100.0;
+
   template <typename T>
   static bool residuals(const std::vector<Decay>& rows, const T* base, const T* effect, T* r) {
     const double omega = Decay::scalar(base[2]);
-    return residuals_with_step(
-        rows, base, effect, r,
-        step(decay_ode::amplitude(Decay::scalar(base[0]), omega, Decay::scalar(base[3])), Decay::scalar(base[1]),
-             omega, Decay::scalar(effect[0])));
+    const double amplitude = decay_ode::amplitude(Decay::scalar(base[0]), omega, Decay::scalar(base[3]));
+    const double kappa = Decay::scalar(effect[0]);
+    if (!(std::abs(kappa * amplitude) <= kMaxDragToSpring)) return false;
+    return residuals_with_step(rows, base, effect, r, step(amplitude, Decay::scalar(base[1]), omega, kappa));
   }
 
   // As residuals() with a given step h > 0 (tests use it to measure the discretisation error).
