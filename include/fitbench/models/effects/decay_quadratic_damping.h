@@ -32,9 +32,10 @@
 // depends on the initial state, so x0 and v0 run off along a flat valley while the step (∝ 1/(κA))
 // makes each evaluation κA times dearer. That happened on forced-start records, where the fit's
 // state at t = 0 is extrapolated back through the excluded rows: fits wandered to κA ≈ 2000 and took
-// minutes (decay_110 at seed 10018: 221 s for one candidate fit; with the range, see the commit).
-// 100 is ten times the strongest drag whose accuracy is checked (κ y0 = 10 below) and admits strong
-// physical drag (a plate with κ of hundreds per metre swinging a decimetre).
+// minutes (decay_110 at seed 10018: 221 s for one candidate fit; with the range the whole refine takes
+// 4.7 s and ends with the same result). 100 is ten times the strongest drag whose accuracy was checked
+// by hand (κ y0 = 10 below) and admits strong physical drag (a plate with κ of hundreds per metre
+// swinging a decimetre).
 //
 // Accuracy (tests/models/effects/decay_effects_test.cc), decay example ω = 54 rad/s, ζ = 0.14,
 // y0 = 1 mm, rows every 1 ms over 0.6 s, h = 2^-10 s ≈ T/119, κ = 150 /m (the decay_101 strength;
@@ -124,7 +125,8 @@ struct DecayQuadraticDamping {
         "model's position and velocity at t = 0; y = f + (x_kappa - x_0), x_0 the same integration at kappa = 0";
     s.physics =
         "form drag of the fluid on the vibrating beam, proportional to |v| v, so the damping grows with the "
-        "amplitude; kappa >= 0 because drag dissipates energy";
+        "amplitude; kappa >= 0 because drag dissipates energy, and kappa A <= 100 (A the initial amplitude: peak "
+        "drag at most 100 times the peak spring force; beyond it the record no longer depends on the initial state)";
     s.parameters = {{"kappa", "1/{y}", 0.0, 0.0, kInf, "quadratic damping coefficient per unit displacement"}};
     // κ y0 = 0.1 on the example: the amplitude falls to about 0.90 of the linear one after 0.1 s.
     s.example = {100.0};
