@@ -177,6 +177,7 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
   so.max_num_consecutive_invalid_steps = 20;  // see fit.h: lets the radius shrink to Ceres' minimum
+  so.line_search_interpolation_type = ceres::QUADRATIC;  // see fit.h: no gradient at the line search's trial steps
 
   // The runs (fit.h, "Restarts"): each starts with a fresh trust region from `start`.
   const std::vector<double> initial = p;

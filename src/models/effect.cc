@@ -32,9 +32,20 @@ class CompositeResidual {
     const T* p = parameters[0];
     if (!base_->evaluate(p, residuals)) return false;
     if (effects_.empty()) return true;
-    const std::vector<T> base(residuals, residuals + n_);
+    std::vector<T> base;  // the base residuals, kept for effects without a change of their own
+    for (const auto& effect : effects_) {
+      if (!effect->has_change()) {
+        base.assign(residuals, residuals + n_);
+        break;
+      }
+    }
     std::vector<T> extended(n_);
     for (std::size_t e = 0; e < effects_.size(); ++e) {
+      if (effects_[e]->has_change()) {
+        if (!effects_[e]->change(p, p + offsets_[e], extended.data())) return false;
+        for (std::size_t i = 0; i < n_; ++i) residuals[i] += extended[i];
+        continue;
+      }
       if (!effects_[e]->evaluate(p, p + offsets_[e], extended.data())) return false;
       for (std::size_t i = 0; i < n_; ++i) residuals[i] += extended[i] - base[i];
     }

@@ -679,7 +679,9 @@ ScoreWork Refiner::score(const Current& cur, const Effect& e) const {
 
   // Sup-score over a grid of the nuisance parameters (the identified ones stay at their null). Only
   // the candidate's own term depends on its parameters, so the identified columns come from its rows
-  // alone, one column at a time with forward-mode Jets seeded on that parameter (models::ColumnJet).
+  // alone, one column at a time with forward-mode Jets seeded on that parameter (models::ColumnJet);
+  // for an additive effect from its change alone (models::EffectRows::change: the base model's
+  // residual, constant in the effect's parameters, adds nothing to the columns and is not evaluated).
   const std::unique_ptr<models::EffectRows> effect_rows = e.make_rows(ds_.data);
   const std::vector<double> theta_c = cur.fit.values();
   std::vector<models::ColumnJet> base_jets(base_.num_parameters());
@@ -705,7 +707,8 @@ ScoreWork Refiner::score(const Current& cur, const Effect& e) const {
     for (std::size_t j = 0; j < w.identified.size() && l.finite; ++j) {
       for (std::size_t k = 0; k < q; ++k) effect_jets[k] = models::ColumnJet(values[k]);
       effect_jets[w.identified[j]].v[0] = 1.0;
-      l.finite = effect_rows->evaluate(base_jets.data(), effect_jets.data(), out.data());
+      l.finite = effect_rows->has_change() ? effect_rows->change(base_jets.data(), effect_jets.data(), out.data())
+                                           : effect_rows->evaluate(base_jets.data(), effect_jets.data(), out.data());
       for (std::size_t i = 0; i < n_ && l.finite; ++i) {
         l.J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(Pc + w.identified[j])) = out[i].v[0];
       }

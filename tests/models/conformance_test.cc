@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include <ceres/cost_function.h>
 #include <gtest/gtest.h>
@@ -283,6 +284,45 @@ TEST_P(EffectConformance, ExampleStrengthIsVisible) {
     largest = std::max(largest, std::abs(extended.predict(d, i, extended.spec.example.parameters) - extended.predict(d, i, null_p)));
   }
   EXPECT_GT(largest, 0.01 * (*hi - *lo));
+}
+
+// An additive effect's change (effect.h) is its extended residual minus the base model's, to
+// rounding in values and exactly in the derivatives with respect to its own parameters (the base
+// does not depend on them); an effect without one says so and writes nothing.
+TEST_P(EffectConformance, ChangeIsTheExtendedResidualMinusTheBaseResidual) {
+  const Model& b = base();
+  const auto d = example_data(b);
+  const auto rows = effect().make_rows(d);
+  const std::vector<double>& pb = b.spec.example.parameters;
+  const std::vector<double>& pe = effect().spec.example;
+  std::vector<double> dr(d.size(), 7.0);
+  if (!rows->has_change()) {
+    EXPECT_FALSE(rows->change(pb.data(), pe.data(), dr.data()));
+    EXPECT_EQ(dr, std::vector<double>(d.size(), 7.0));
+    return;
+  }
+  std::vector<double> rb(d.size()), re(d.size());
+  ASSERT_TRUE(b.make_rows(d)->evaluate(pb.data(), rb.data()));
+  ASSERT_TRUE(rows->evaluate(pb.data(), pe.data(), re.data()));
+  ASSERT_TRUE(rows->change(pb.data(), pe.data(), dr.data()));
+  double scale = 0.0;
+  for (double v : re) scale = std::max(scale, std::abs(v));
+  double largest_change = 0.0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    EXPECT_NEAR(re[i], rb[i] + dr[i], 1e-14 * scale) << "row " << i;
+    largest_change = std::max(largest_change, std::abs(dr[i]));
+  }
+  EXPECT_GT(largest_change, 0.0) << "the example changes nothing";
+  using models::ColumnJet;
+  for (std::size_t k = 0; k < pe.size(); ++k) {
+    std::vector<ColumnJet> jb(pb.begin(), pb.end()), je(pe.begin(), pe.end()), out_e(d.size()), out_c(d.size());
+    je[k].v[0] = 1.0;
+    ASSERT_TRUE(rows->evaluate(jb.data(), je.data(), out_e.data()));
+    ASSERT_TRUE(rows->change(jb.data(), je.data(), out_c.data()));
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      EXPECT_EQ(out_e[i].v[0], out_c[i].v[0]) << effect().spec.parameters[k].name << ", row " << i;
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryRegisteredEffect, EffectConformance, testing::ValuesIn(effect_names()), test_name);

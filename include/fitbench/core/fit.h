@@ -15,6 +15,14 @@
 //   decrease at all (the start is already the minimum to rounding, as a linear fit from its exact
 //   guess is), each invalid step shrinks the trust region, and 20 let it shrink until the parameter
 //   tolerance declares convergence instead of Ceres giving up with a failure.
+//   Bounds: Ceres keeps a bounded fit feasible by a projected Armijo line search along each step.
+//   Its step-size interpolation is QUADRATIC (from the cost and slope at the start and the cost at
+//   the trial step), not Ceres' default CUBIC, which also takes the gradient at every trial step: a
+//   full Jacobian evaluation the trust-region iteration then repeats at the accepted point. A step
+//   that passes the Armijo test at full length (most steps) is the same under both; the others are
+//   shortened by a different factor. Measured on the refine of every shipped decay and IPMC dataset:
+//   Jacobian evaluations about halved, the same decisions (BENCHMARKS.md, "refine of the shipped
+//   datasets").
 //   Restarts (at most max_restarts = 2 extra Ceres runs, each with a fresh trust region):
 //     - a run that ends at its iteration budget, or fails with a finite cost (e.g. too many
 //       consecutive non-finite steps), is continued from its last iterate (NIST MGH17 from start 1

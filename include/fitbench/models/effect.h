@@ -22,6 +22,13 @@
 //         // all rows at once, replacing `residual`: for effects whose prediction at one row depends
 //         // on the others' times (an equation of motion integrated through the record); `residual`
 //         // is then not used and may be omitted
+//     template <typename T>
+//     static bool change(const Base& row, const T* base, const T* effect, T* dr);
+//         // for an ADDITIVE effect (a drift, a second mode): dr = extended − base residual of the
+//         // row, computed without evaluating the base model; `residual` must then be the base
+//         // model's residual plus exactly this change (additive_residual<E> below). The composite model adds the change to the
+//         // base residual (one evaluation of the base model per row instead of two), and refine's
+//         // score test takes the effect's columns from it alone (EffectRows::change)
 // One line in src/models/registry.cc registers it (`registry.add_effect<DragOffset>()`); the
 // conformance test then covers it (nesting, Jacobian, recovery) with no further code.
 //
@@ -37,7 +44,8 @@
 //     f(θ_b, θ_1..θ_k) = f_b(θ_b) + Σ_e [ f_e(θ_b, θ_e) − f_b(θ_b) ]
 // which is exact for additive effects (an offset, a drift, a second mode) and first order in the
 // effects for effects that interact (two corrections of the same envelope). compose() builds that
-// model; its parameters are the base model's followed by each effect's, in order.
+// model; its parameters are the base model's followed by each effect's, in order. An effect with a
+// `change` contributes f_b + dr_e directly (the same value to rounding, without the subtraction).
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -80,6 +88,13 @@ class EffectRows {
   virtual bool evaluate(const double* base, const double* effect, double* r) const = 0;
   virtual bool evaluate(const DiffJet* base, const DiffJet* effect, DiffJet* r) const = 0;
   virtual bool evaluate(const ColumnJet* base, const ColumnJet* effect, ColumnJet* r) const = 0;
+  // Additive effects (the struct's `change`, see above): dr = extended − base residuals of every row,
+  // computed without the base model. has_change() is false for the others, whose change() returns
+  // false and writes nothing.
+  virtual bool has_change() const { return false; }
+  virtual bool change(const double*, const double*, double*) const { return false; }
+  virtual bool change(const DiffJet*, const DiffJet*, DiffJet*) const { return false; }
+  virtual bool change(const ColumnJet*, const ColumnJet*, ColumnJet*) const { return false; }
 };
 
 // The type-erased effect the registry holds. Built from an effect struct by make_effect<E>().
@@ -118,6 +133,13 @@ struct effect_has_batch<E, std::void_t<decltype(E::residuals(std::declval<const 
                                                              std::declval<const double*>(), std::declval<const double*>(),
                                                              std::declval<double*>()))>> : std::true_type {};
 
+template <typename E, typename = void>
+struct effect_has_change : std::false_type {};
+template <typename E>
+struct effect_has_change<E, std::void_t<decltype(E::change(std::declval<const typename E::Base&>(),
+                                                           std::declval<const double*>(), std::declval<const double*>(),
+                                                           std::declval<double*>()))>> : std::true_type {};
+
 template <typename E>
 class EffectRowsOf final : public EffectRows {
  public:
@@ -128,8 +150,23 @@ class EffectRowsOf final : public EffectRows {
   bool evaluate(const double* b, const double* e, double* r) const override { return run(b, e, r); }
   bool evaluate(const DiffJet* b, const DiffJet* e, DiffJet* r) const override { return run(b, e, r); }
   bool evaluate(const ColumnJet* b, const ColumnJet* e, ColumnJet* r) const override { return run(b, e, r); }
+  bool has_change() const override { return effect_has_change<E>::value; }
+  bool change(const double* b, const double* e, double* dr) const override { return run_change(b, e, dr); }
+  bool change(const DiffJet* b, const DiffJet* e, DiffJet* dr) const override { return run_change(b, e, dr); }
+  bool change(const ColumnJet* b, const ColumnJet* e, ColumnJet* dr) const override { return run_change(b, e, dr); }
 
  private:
+  template <typename T>
+  bool run_change(const T* b, const T* e, T* dr) const {
+    if constexpr (effect_has_change<E>::value) {
+      for (std::size_t i = 0; i < rows_.size(); ++i) {
+        if (!E::change(rows_[i], b, e, &dr[i])) return false;
+      }
+      return true;
+    } else {
+      return false;
+    }
+  }
   template <typename T>
   bool run(const T* b, const T* e, T* r) const {
     if constexpr (effect_has_batch<E>::value) {
@@ -144,6 +181,16 @@ class EffectRowsOf final : public EffectRows {
   std::vector<typename E::Base> rows_;
 };
 }  // namespace detail
+
+// The residual of one row of an additive effect E (one with a `change`): the base model's residual
+// plus E's change; E::residual returns this.
+template <typename E, typename T>
+bool additive_residual(const typename E::Base& row, const T* base, const T* effect, T* r) {
+  T dr;
+  if (!row(base, r) || !E::change(row, base, effect, &dr)) return false;
+  r[0] += dr;
+  return true;
+}
 
 // E must declare kNumParameters equal to spec().parameters.size() (asserted at registration).
 template <typename E>

@@ -2,6 +2,7 @@
 // a numerical integration (RK4, small step) of its equation of motion; the generic checks
 // (nesting, Jacobian, recovery) are in tests/models/conformance_test.cc.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -357,6 +358,36 @@ TEST(DecayEffectQuadraticDamping, EvaluationsBeyondAHundredTimesTheSpringForceFa
   EXPECT_FALSE(DecayQuadraticDamping::residuals(rows, b.data(), &kj, rj.data()));
   kj = J(9.9e4, 5);
   EXPECT_TRUE(DecayQuadraticDamping::residuals(rows, b.data(), &kj, rj.data()));
+}
+
+TEST(DecayEffectAmplitudeStiffness, EvaluationsBeyondAHundredTimesTheLinearStiffnessFail) {
+  EXPECT_EQ(DecayAmplitudeStiffness::kMaxStiffnessRatio, 100.0);
+  const auto rows = rows_at(grid(0.0, 1e-3, 50));
+  std::vector<double> r(rows.size());
+  const std::vector<double> base = quadratic_release(1e-3, 0.14, 54.0);  // A = 1 mm
+  // k_A = 1 + 2|e1| A + 3|e3| A²: 1, 97 (cubic), 99 (|x|x), 63 (both) pass; 103, 101 fail.
+  const std::vector<std::array<double, 2>> inside = {{0.0, 0.0}, {0.0, 3.2e7}, {4.9e4, 0.0}, {1e3, 2e7}};
+  for (const auto& e : inside) {
+    EXPECT_TRUE(DecayAmplitudeStiffness::residuals(rows, base.data(), e.data(), r.data())) << e[0] << " " << e[1];
+  }
+  for (const std::array<double, 2> e : {std::array<double, 2>{0.0, 3.4e7}, std::array<double, 2>{5e4, 0.0}}) {
+    EXPECT_FALSE(DecayAmplitudeStiffness::residuals(rows, base.data(), e.data(), r.data())) << e[0] << " " << e[1];
+  }
+  // Softening counts by its magnitude: e1 = -5e4 gives k_A = 101 (and no restoring spring).
+  const std::array<double, 2> softening = {-5e4, 0.0};
+  EXPECT_FALSE(DecayAmplitudeStiffness::residuals(rows, base.data(), softening.data(), r.data()));
+  // One e3, two states: k_A = 61 from rest at 1 mm, 121 with v0 = ω × 1 mm (A = √2 mm).
+  const std::array<double, 2> cubic = {0.0, 2e7};
+  const std::vector<double> moving = {1e-3, 0.14, 54.0, 54.0 * 1e-3, 0.0};
+  EXPECT_TRUE(DecayAmplitudeStiffness::residuals(rows, base.data(), cubic.data(), r.data()));
+  EXPECT_FALSE(DecayAmplitudeStiffness::residuals(rows, moving.data(), cubic.data(), r.data()));
+  using J = ceres::Jet<double, 7>;
+  std::vector<J> b(5), rj(rows.size());
+  for (int k = 0; k < 5; ++k) b[k] = J(base[k], k);
+  std::array<J, 2> ej = {J(0.0, 5), J(3.4e7, 6)};
+  EXPECT_FALSE(DecayAmplitudeStiffness::residuals(rows, b.data(), ej.data(), rj.data()));
+  ej[1] = J(3.2e7, 6);
+  EXPECT_TRUE(DecayAmplitudeStiffness::residuals(rows, b.data(), ej.data(), rj.data()));
 }
 
 TEST(DecayEffectQuadraticDamping, SpecBoundsAndNull) {
@@ -868,7 +899,7 @@ TEST(DecayEffectAmplitudeStiffness, TheSpringMustStayPositiveOverTheResponse) {
   EXPECT_TRUE(ok);
   as_predict(times, base, {0.0, -3.2e5}, &ok);  // k(A) = 0.04
   EXPECT_FALSE(ok);
-  as_predict(times, base, {0.0, 5e7}, &ok);  // hardening: no limit
+  as_predict(times, base, {0.0, 3e7}, &ok);  // hardening: no lower limit; k_A = 91, inside the range (100)
   EXPECT_TRUE(ok);
   // The vertex of k at |x| = −e1/(3 e3) = 0.5 mm inside the response: k* = 1 − e1²/(3 e3) = 0.05,
   // although k(A) = 1 at the largest swing.

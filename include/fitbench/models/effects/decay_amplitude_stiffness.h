@@ -36,6 +36,16 @@
 // data show, so it cannot be a constant box on e1, e3 in the spec: the spec's bounds are (−∞, ∞).
 // Hardening has no physical limit (a stiffening spring stays a spring); the step shrinks with it.
 //
+// Range: k_A = 1 + 2|e1| A + 3|e3| A² ≤ kMaxStiffnessRatio = 100 (A below), the spring at the start
+// at most 100 times the linear one, its frequency at most ten times ω; an evaluation beyond it
+// returns false (the solver then rejects the step), as quadratic_damping's κ A ≤ 100 does. Past that
+// the base model's ω no longer describes the start of the record at all, and each evaluation costs
+// √k_A times the linear one (the step below). Fits wandered there along flat valleys of an effect
+// the data do not carry (e3 with a standard error of 5e8 /m² on a forced-start record, decay_110 at
+// seed 9253, k_A ≈ 2400: 31 s for one candidate fit that ended rejected). It admits hardening and
+// softening far beyond what a record of a swimming robot's structure shows (the hardening spring of
+// the decay_104 scenario has k_A = 1.3).
+//
 // Step: h = decay_ode::step(ω, max(1, √k_A, 2ζ)), k_A = 1 + 2|e1| A + 3|e3| A², A = √(x0² + (v0/ω)²):
 // the stiffened spring's frequency √k_A ω is resolved by at least 64 steps per period.
 // Accuracy (tests/models/effects/decay_effects_test.cc): against an RK4 with a 1e-6 s step on the
@@ -66,9 +76,17 @@ struct DecayAmplitudeStiffness {
   // Smallest relative tangent stiffness k(x) allowed over the response (see the header).
   static constexpr double kMinTangentStiffness = 0.1;
 
+  // The largest k_A an evaluation accepts (see Range above).
+  static constexpr double kMaxStiffnessRatio = 100.0;
+
+  // k_A = 1 + 2|e1| A + 3|e3| A²: the spring's largest relative stiffness for the amplitude A.
+  static double stiffness_ratio(double amplitude, double e1, double e3) {
+    return 1.0 + 2.0 * std::abs(e1) * amplitude + 3.0 * std::abs(e3) * amplitude * amplitude;
+  }
+
   // The RK4 step for the initial amplitude A, ζ, ω, e1, e3 (see above); 0 when there is none.
   static double step(double amplitude, double zeta, double omega, double e1, double e3) {
-    const double k = 1.0 + 2.0 * std::abs(e1) * amplitude + 3.0 * std::abs(e3) * amplitude * amplitude;
+    const double k = stiffness_ratio(amplitude, e1, e3);
     return decay_ode::step(omega, std::max({1.0, std::sqrt(k), 2.0 * zeta}));
   }
 
@@ -87,9 +105,9 @@ struct DecayAmplitudeStiffness {
   static bool residuals(const std::vector<Decay>& rows, const T* base, const T* effect, T* r) {
     const double omega = Decay::scalar(base[2]);
     const double amplitude = decay_ode::amplitude(Decay::scalar(base[0]), omega, Decay::scalar(base[3]));
-    return residuals_with_step(rows, base, effect, r,
-                               step(amplitude, Decay::scalar(base[1]), omega, Decay::scalar(effect[0]),
-                                    Decay::scalar(effect[1])));
+    const double e1 = Decay::scalar(effect[0]), e3 = Decay::scalar(effect[1]);
+    if (!(stiffness_ratio(amplitude, e1, e3) <= kMaxStiffnessRatio)) return false;
+    return residuals_with_step(rows, base, effect, r, step(amplitude, Decay::scalar(base[1]), omega, e1, e3));
   }
 
   // As residuals() with a given step h > 0 (tests use it to measure the discretisation error).

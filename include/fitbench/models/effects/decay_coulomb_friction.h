@@ -59,9 +59,11 @@
 // Reference: ../shared/notes/models.md §2 (Coulomb/clamp friction) and §7.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include <ceres/jet.h>
 
@@ -74,8 +76,22 @@ struct DecayCoulombFriction {
   using Base = Decay;
   static constexpr int kNumParameters = 1;
 
+  // What does not depend on the row: the first velocity zero t_1, the excursion there and the
+  // segment geometry, for one evaluation's parameters (residuals() computes it once for all rows).
   template <typename T>
-  static bool residual(const Decay& row, const T* base, const T* effect, T* r) {
+  struct Segments {
+    bool has_t1 = false;
+    double s0 = 0.0;  // no t_1: the sign of the initial motion
+    T t1 = T(0.0);
+    double s1 = 0.0;  // sign(D1)
+    T sigma = T(0.0), lambda = T(0.0), half_period = T(0.0), q = T(0.0), beta1 = T(0.0);
+    double hs = 0.0;  // π/ω_d (∞ without oscillation)
+  };
+
+  // Fills `s` for the parameters; false where t_1 is not positive (cannot happen for finite
+  // parameters; guards rounding).
+  template <typename T>
+  static bool segments(const T* base, const T* effect, Segments<T>& s) {
     using std::atan2;
     using std::sqrt;
     constexpr double kPi = 3.14159265358979323846;
@@ -83,79 +99,92 @@ struct DecayCoulombFriction {
     const T& zeta = base[1];
     const T& omega = base[2];
     const T& v0 = base[3];
-    const T& offset = base[4];
     const T& delta = effect[0];
-    const double t = row.t_s;
-    if (!row(base, r)) return false;  // the base model's residual f(t) − y, bit for bit
-
-    const T sigma = zeta * omega;
-    const T lambda = omega * omega * ((1.0 - zeta) * (1.0 + zeta));
-    const T b = sigma * v0 + omega * omega * x0;
+    s.sigma = zeta * omega;
+    s.lambda = omega * omega * ((1.0 - zeta) * (1.0 + zeta));
+    const T& sigma = s.sigma;
+    const T& lambda = s.lambda;
     // Divisions are written x * (1.0 / y): a Jet divides by multiplying with the reciprocal, and the
     // value must not depend on whether derivatives are asked for (batch and row costs agree bitwise).
+    const T b = sigma * v0 + omega * omega * x0;
+
+    // t_1 (see the header): branch on the scalar parts, derivatives through the chosen formula.
     const double ls = scalar(lambda), bs = scalar(b), vs = scalar(v0);
     const double qs = bs != 0.0 ? vs / bs : 0.0;
-    bool has_t1 = false;
-    T t1 = T(0.0);
+    T& t1 = s.t1;
     if (qs > 0.0 && std::abs(ls * qs * qs) < 0.25) {  // near critical damping: the series root
       const T q = v0 * (1.0 / b);
       const T m = -lambda * q * q;
       T sum = T(1.0 / 61.0);
       for (int k = 29; k >= 0; --k) sum = 1.0 / (2.0 * k + 1.0) + m * sum;
       t1 = q * sum;
-      has_t1 = true;
+      s.has_t1 = true;
     } else if (ls > 0.0) {
       const T w = sqrt(lambda);
       T theta = atan2(v0 * w, b);
       theta -= std::floor(scalar(theta) / kPi) * kPi;
       if (!(scalar(theta) > 0.0)) theta += kPi;
       t1 = theta * (1.0 / w);
-      has_t1 = true;
+      s.has_t1 = true;
     } else if (qs > 0.0 && -ls * qs * qs < 1.0) {  // overdamped, overshooting once
       using std::log1p;
       const T kappa = sqrt(-lambda);
       const T z = kappa * v0 * (1.0 / b);
       t1 = 0.5 * (log1p(z) - log1p(-z)) * (1.0 / kappa);  // atanh(z)/κ
-      has_t1 = true;
+      s.has_t1 = true;
     }
-    if (!has_t1) {  // no velocity zero after t = 0 (λ ≤ 0): friction opposes the initial motion for good
-      const double s0 = vs != 0.0 ? sign(vs) : sign(-bs);
-      r[0] += -s0 * delta;
+    if (!s.has_t1) {  // no velocity zero after t = 0 (λ ≤ 0): friction opposes the initial motion for good
+      s.s0 = vs != 0.0 ? sign(vs) : sign(-bs);
       return true;
     }
     if (!(scalar(t1) > 0.0)) return false;  // cannot happen for finite parameters; guard rounding
+    // D1 = f(t_1) − offset, the excursion at the first velocity zero.
     T ec, es;
     Decay::basis(sigma, lambda, omega, t1, &ec, &es);
     const T d1 = x0 * ec + (v0 + sigma * x0) * es;
-    const double s1 = sign(scalar(d1));
+    s.s1 = sign(scalar(d1));
 
+    // Half period π/ω_d (for ever when λ ≤ 0: one segment after t_1).
+    const bool oscillates = ls > 0.0;
+    s.half_period = oscillates ? kPi * (1.0 / sqrt(lambda)) : T(0.0);
+    s.hs = oscillates ? scalar(s.half_period) : std::numeric_limits<double>::infinity();
+    s.q = sigma * s.half_period;        // r = e^{−q} (used only when j ≥ 2, which needs λ > 0)
+    s.beta1 = s.s1 * d1 - 2.0 * delta;  // |B_1|
+    return true;
+  }
+
+  // The residual of one row given its evaluation's segments (which must come from the same base
+  // and effect parameters).
+  template <typename T>
+  static bool residual_in(const Decay& row, const Segments<T>& s, const T* base, const T* effect, T* r) {
+    const T& offset = base[4];
+    const T& delta = effect[0];
+    const double t = row.t_s;
+    if (!row(base, r)) return false;  // the base model's residual f(t) − y, bit for bit
+    if (!s.has_t1) {
+      r[0] += -s.s0 * delta;
+      return true;
+    }
     // While moving, y is the base model plus a correction linear in Δ (so that Δ = 0 reproduces the
     // base model bit for bit): on segment j the base model is sign(B_j) |D1| r^{j−1} g(τ), and
     // |B_j| − |D1| r^{j−1} = −2Δ (1 − r^j)/(1 − r), hence
     //     y = f(t) + sign(B_j) Δ (1 − 2 (1 − r^j)/(1 − r) g(τ)),   (segment 0: f(t) − sign(D1) Δ).
-    if (t <= scalar(t1)) {  // segment 0: the base model about the shifted equilibrium c0
-      r[0] += -s1 * delta;
+    if (t <= scalar(s.t1)) {  // segment 0: the base model about the shifted equilibrium c0
+      r[0] += -s.s1 * delta;
       return true;
     }
-
-    // Half period π/ω_d (for ever when λ ≤ 0: one segment after t_1).
-    const bool oscillates = ls > 0.0;
-    const T half_period = oscillates ? kPi * (1.0 / sqrt(lambda)) : T(0.0);
-    const double hs = oscillates ? scalar(half_period) : std::numeric_limits<double>::infinity();
-    const T q = sigma * half_period;        // r = e^{−q} (used only when j ≥ 2, which needs λ > 0)
-    const T beta1 = s1 * d1 - 2.0 * delta;  // |B_1|
-    const double jd = 1.0 + std::floor((t - scalar(t1)) / hs);
+    const double jd = 1.0 + std::floor((t - scalar(s.t1)) / s.hs);
     if (!std::isfinite(jd)) return false;
-    if (scalar(amplitude(beta1, q, delta, jd)) > 0.0) {  // moving in segment j
-      const T tau = jd == 1.0 ? t - t1 : t - (t1 + (jd - 1.0) * half_period);
+    if (scalar(amplitude(s.beta1, s.q, delta, jd)) > 0.0) {  // moving in segment j
+      const T tau = jd == 1.0 ? t - s.t1 : t - (s.t1 + (jd - 1.0) * s.half_period);
       T gc, gs;
-      Decay::basis(sigma, lambda, omega, tau, &gc, &gs);
-      const T shape = gc + sigma * gs;
-      r[0] += segment_sign(s1, jd) * delta * (1.0 - 2.0 * geometric(q, jd) * shape);
+      Decay::basis(s.sigma, s.lambda, base[2], tau, &gc, &gs);
+      const T shape = gc + s.sigma * gs;
+      r[0] += segment_sign(s.s1, jd) * delta * (1.0 - 2.0 * geometric(s.q, jd) * shape);
       return true;
     }
     // Stuck: the first segment whose |B| ≤ 0 (|B_j| decreases with j; |B_1| + 2Δ/(1 − r) = |D1| ≥ 0).
-    const double b1 = scalar(beta1), qq = scalar(q), ds = scalar(delta);
+    const double b1 = scalar(s.beta1), qq = scalar(s.q), ds = scalar(delta);
     double lo = 1.0, hi = jd;  // amplitude(hi) <= 0
     while (lo < hi) {
       const double mid = std::floor(0.5 * (lo + hi));
@@ -165,7 +194,26 @@ struct DecayCoulombFriction {
         lo = mid + 1.0;
       }
     }
-    r[0] = offset + segment_sign(s1, hi) * (delta + amplitude(beta1, q, delta, hi)) - row.y;
+    r[0] = offset + segment_sign(s.s1, hi) * (delta + amplitude(s.beta1, s.q, delta, hi)) - row.y;
+    return true;
+  }
+
+  template <typename T>
+  static bool residual(const Decay& row, const T* base, const T* effect, T* r) {
+    Segments<T> s;
+    if (!segments(base, effect, s)) return false;
+    return residual_in(row, s, base, effect, r);
+  }
+
+  // All rows, the segments computed once: the same values as residual() row by row, bit for bit.
+  template <typename T>
+  static bool residuals(const std::vector<Decay>& rows, const T* base, const T* effect, T* r) {
+    if (rows.empty()) return true;
+    Segments<T> s;
+    if (!segments(base, effect, s)) return false;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      if (!residual_in(rows[i], s, base, effect, &r[i])) return false;
+    }
     return true;
   }
 

@@ -15,11 +15,16 @@ struct DecayDrift {
   using Base = Decay;
   static constexpr int kNumParameters = 1;
 
+  // The drift at the row (an additive effect: effect.h, `change`).
+  template <typename T>
+  static bool change(const Decay& row, const T* /*base*/, const T* effect, T* dr) {
+    dr[0] = effect[0] * row.t_s;
+    return true;
+  }
+
   template <typename T>
   static bool residual(const Decay& row, const T* base, const T* effect, T* r) {
-    if (!row(base, r)) return false;
-    r[0] += effect[0] * row.t_s;
-    return true;
+    return additive_residual<DecayDrift>(row, base, effect, r);
   }
 
   static EffectSpec spec() {

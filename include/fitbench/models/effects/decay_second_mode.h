@@ -35,20 +35,25 @@ struct DecaySecondMode {
   using Base = Decay;
   static constexpr int kNumParameters = 4;
 
+  // The second mode's contribution at the row (an additive effect: effect.h, `change`).
   template <typename T>
-  static bool residual(const Decay& row, const T* base, const T* effect, T* r) {
+  static bool change(const Decay& row, const T* base, const T* effect, T* dr) {
     using std::cos;
     using std::exp;
     using std::sqrt;
-    if (!row(base, r)) return false;
     const T& a2 = effect[0];
     const T& zeta2 = effect[1];
     const T& ratio = effect[2];
     const T& phi2 = effect[3];
     const T omega2 = ratio * base[2];
     const double t = row.t_s;
-    r[0] += a2 * exp(-zeta2 * omega2 * t) * cos(omega2 * sqrt(1.0 - zeta2 * zeta2) * t + phi2);
+    dr[0] = a2 * exp(-zeta2 * omega2 * t) * cos(omega2 * sqrt(1.0 - zeta2 * zeta2) * t + phi2);
     return true;
+  }
+
+  template <typename T>
+  static bool residual(const Decay& row, const T* base, const T* effect, T* r) {
+    return additive_residual<DecaySecondMode>(row, base, effect, r);
   }
 
   static EffectSpec spec() {
