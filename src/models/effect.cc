@@ -32,13 +32,7 @@ class CompositeResidual {
     const T* p = parameters[0];
     if (!base_->evaluate(p, residuals)) return false;
     if (effects_.empty()) return true;
-    std::vector<T> base;  // the base residuals, kept for effects without a change of their own
-    for (const auto& effect : effects_) {
-      if (!effect->has_change()) {
-        base.assign(residuals, residuals + n_);
-        break;
-      }
-    }
+    const std::vector<T> base(residuals, residuals + n_);  // for effects without a change of their own
     std::vector<T> extended(n_);
     for (std::size_t e = 0; e < effects_.size(); ++e) {
       if (effects_[e]->has_change()) {

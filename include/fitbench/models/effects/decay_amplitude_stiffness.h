@@ -84,10 +84,9 @@ struct DecayAmplitudeStiffness {
     return 1.0 + 2.0 * std::abs(e1) * amplitude + 3.0 * std::abs(e3) * amplitude * amplitude;
   }
 
-  // The RK4 step for the initial amplitude A, ζ, ω, e1, e3 (see above); 0 when there is none.
-  static double step(double amplitude, double zeta, double omega, double e1, double e3) {
-    const double k = stiffness_ratio(amplitude, e1, e3);
-    return decay_ode::step(omega, std::max({1.0, std::sqrt(k), 2.0 * zeta}));
+  // The RK4 step for k_A = stiffness_ratio(A, e1, e3), ζ and ω (see above); 0 when there is none.
+  static double step(double k_A, double zeta, double omega) {
+    return decay_ode::step(omega, std::max({1.0, std::sqrt(k_A), 2.0 * zeta}));
   }
 
   // min over 0 ≤ |x| ≤ X of k(x) = 1 + 2 e1 |x| + 3 e3 x².
@@ -105,9 +104,9 @@ struct DecayAmplitudeStiffness {
   static bool residuals(const std::vector<Decay>& rows, const T* base, const T* effect, T* r) {
     const double omega = Decay::scalar(base[2]);
     const double amplitude = decay_ode::amplitude(Decay::scalar(base[0]), omega, Decay::scalar(base[3]));
-    const double e1 = Decay::scalar(effect[0]), e3 = Decay::scalar(effect[1]);
-    if (!(stiffness_ratio(amplitude, e1, e3) <= kMaxStiffnessRatio)) return false;
-    return residuals_with_step(rows, base, effect, r, step(amplitude, Decay::scalar(base[1]), omega, e1, e3));
+    const double k_A = stiffness_ratio(amplitude, Decay::scalar(effect[0]), Decay::scalar(effect[1]));
+    if (!(k_A <= kMaxStiffnessRatio)) return false;
+    return residuals_with_step(rows, base, effect, r, step(k_A, Decay::scalar(base[1]), omega));
   }
 
   // As residuals() with a given step h > 0 (tests use it to measure the discretisation error).
@@ -138,7 +137,9 @@ struct DecayAmplitudeStiffness {
         "a spring whose stiffness changes with the swing (hardening e > 0, softening e < 0: a loosening clamp, a "
         "pendulum's sin, a strip near buckling), so the frequency drifts as the amplitude decays (first order: "
         "omega (1 + 3/8 e3 A^2 + 4/(3 pi) e1 A)); either sign, but the tangent stiffness 1 + 2 e1 |x| + 3 e3 x^2 "
-        "must stay >= 0.1 over the response (a restoring spring, no escape over the potential barrier)";
+        "must stay >= 0.1 over the response (a restoring spring, no escape over the potential barrier), and "
+        "1 + 2 |e1| A + 3 |e3| A^2 <= 100 (A the initial amplitude: the spring at the start at most 100 times the "
+        "linear one)";
     s.parameters = {{"e1", "1/{y}", 0.0, -kInf, kInf, "quadratic spring coefficient (|x| x term)"},
                     {"e3", "1/{y}^2", 0.0, -kInf, kInf, "cubic (Duffing) spring coefficient"}};
     // On the decay example (A = 1 mm): −1.3 % and +3.75 % of frequency at the start.
