@@ -8,6 +8,7 @@
 //     The CLI maps it to exit code 2 and writes nothing.
 //  3. The solver's outcome (converged / not converged / failed) is never an exception: it is a status
 //     in the FitResult. The CLI maps a fit that did not converge to exit code 1.
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -35,5 +36,13 @@ class InputError : public std::runtime_error {
   std::string where_;
   std::string problem_;
 };
+
+// A number as error messages show it: 12 significant digits, "inf" and "nan" as such.
+inline std::string format_number(double v) {
+  std::ostringstream s;
+  s.precision(12);
+  s << v;
+  return s.str();
+}
 
 }  // namespace fitbench

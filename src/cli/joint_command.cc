@@ -62,10 +62,16 @@ int run_joint_fit(const std::vector<std::string>& inputs, const std::string& out
   }
   std::vector<io::Card> cards;
   for (const auto& input : inputs) cards.push_back(read_input(input));
+  std::vector<io::RolePath> read;
+  for (const auto& c : cards) {
+    read.push_back({"the card", c.path});
+    read.push_back({"the data file", c.data_path});
+  }
+  io::check_outputs(read, {{"-o", output}});
   const core::JointProblem problem = core::make_joint_problem(cards);
   const core::FitResult result = core::fit_joint(problem, options);
   const std::string json_text = result.to_json().dump(2) + "\n";
-  if (!output.empty()) io::write_file_atomically(output, json_text);
+  if (!output.empty()) io::write_output(output, json_text);
   if (!quiet) {
     // The report's "data" and "card" lines name every experiment's file (the JSON lists them in
     // provenance.joint.experiments).

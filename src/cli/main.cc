@@ -35,6 +35,7 @@
 #include "fitbench/version.h"
 #include "hydro_command.h"
 #include "joint_command.h"
+#include "option_checks.h"
 #include "predict_command.h"
 #include "simulate_command.h"
 #include "tables_command.h"
@@ -87,61 +88,40 @@ std::string basin_report(const fitbench::core::GlobalResult& g, const fitbench::
   return o.str();
 }
 
-// Renders each plot to a temporary path next to its destination; rename_all() moves them into place
-// once every output of the command succeeded (or removes them).
+// Plots are rendered (by gnuplot) to temporary files next to their destinations; commit_all() puts
+// them in place once every output of the command succeeded, and the destructor removes what is left.
 struct PendingFiles {
-  std::vector<std::pair<std::string, std::string>> files;  // temporary, final
+  std::vector<fitbench::io::TemporaryFile> files;
   std::string add(const std::string& final_path) {
-    const std::string temp = final_path + ".tmp." + std::to_string(::getpid());
-    files.emplace_back(temp, final_path);
-    return temp;
+    files.emplace_back(final_path);
+    return files.back().path();
   }
-  void rename_all() {
-    for (const auto& [temp, final_path] : files) {
-      std::error_code ec;
-      fs::rename(temp, final_path, ec);
-      if (ec) throw InputError(final_path, "cannot write the file");
-    }
+  void commit_all() {
+    for (auto& f : files) f.commit();
     files.clear();
-  }
-  ~PendingFiles() {
-    for (const auto& f : files) {
-      std::error_code ec;
-      fs::remove(f.first, ec);
-    }
   }
 };
 
-// Renders the plot next to its final place, then moves it there (see write_file_atomically).
+// Renders the plot next to its final place, then moves it there (io/files.h).
 void write_plot(const FitOutcome& out, const std::string& path) {
-  if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path());
   PendingFiles pending;
   fitbench::report::plot_fit_svg(*out.model, out.dataset, out.result, pending.add(path));
-  pending.rename_all();
+  pending.commit_all();
 }
 
-// Parameters another fit supplies (`fit --from FIT.json`), read and checked by core/take_from.h.
-nlohmann::json read_fit_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot read the fit JSON (given with --from)");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, std::string("not a fit JSON: ") + e.what());
-  }
-}
-
-FitOutcome run_fit(const std::string& card_path, const std::string& data_path,
-                   const fitbench::core::FitOptions& options,
+FitOutcome run_fit(const fitbench::io::Card& card, const fitbench::core::FitOptions& options,
                    const fitbench::core::GlobalOptions* global_options = nullptr, const std::string& from = "") {
-  const fitbench::io::Card card = fitbench::io::read_card(card_path, data_path);
   const auto& model = find_model(card.model, "card " + card.path + ": model");
   FitOutcome out;
   out.model = &model;
   out.dataset = fitbench::core::load_dataset(card, model);
   fitbench::core::ParameterTable table = fitbench::core::make_parameter_table(model, out.dataset);
-  const nlohmann::json taken = from.empty() ? nlohmann::json(nullptr)
-                                            : fitbench::core::take_from_fit(model, table, read_fit_json(from), from);
+  nlohmann::json taken = nullptr;
+  if (!from.empty()) {
+    // Parameters another fit supplies, read and checked by core/take_from.h.
+    const auto file = fitbench::io::read_input_file(from, "fit JSON (given with --from)", fitbench::io::kMaxJsonFileBytes);
+    taken = fitbench::core::take_from_fit(model, table, fitbench::io::parse_json(file.bytes, from), from, file.sha256);
+  }
   if (global_options) {
     out.global = fitbench::core::fit_global(model, out.dataset, table, *global_options, options);
     out.result = out.global->best;
@@ -170,14 +150,19 @@ int cmd_fit(const std::string& data, const std::string& card, const std::string&
   if (!fs::exists(data)) throw InputError(data, "no such file");
   if (!card.empty() && !fs::exists(card)) throw InputError(card, "card not found (given with --card)");
   const auto [card_path, data_path] = locate(data, card);
-  const FitOutcome out = run_fit(card_path, data_path, options, global, from);
+  const fitbench::io::Card c = fitbench::io::read_card(card_path, data_path);
+  fitbench::io::check_outputs({{"the data file", c.data_path}, {"the card", c.path}, {"--from", from}},
+                              {{"-o", output}, {"--plot", plot}});
+  const FitOutcome out = run_fit(c, options, global, from);
   if (!plot.empty()) write_plot(out, plot);
-  if (!output.empty()) fitbench::io::write_file_atomically(output, out.json_text);
+  if (!output.empty()) fitbench::io::write_output(output, out.json_text);
   if (!quiet) {
-    std::cout << out.result.report();
-    if (out.global) std::cout << basin_report(*out.global, *out.model);
-    if (!output.empty()) std::cout << "\nwrote " << output << "\n";
-    if (!plot.empty()) std::cout << "wrote " << plot << "\n";
+    // With -o - the JSON alone is on standard output; the report goes to standard error.
+    std::ostream& shown = fitbench::io::is_standard_output(output) ? std::cerr : std::cout;
+    shown << out.result.report();
+    if (out.global) shown << basin_report(*out.global, *out.model);
+    if (!output.empty() && !fitbench::io::is_standard_output(output)) shown << "\nwrote " << output << "\n";
+    if (!plot.empty() && !fitbench::io::is_standard_output(plot)) shown << "wrote " << plot << "\n";
   }
   if (!out.result.converged()) {
     std::cerr << "fitbench: the fit " << (out.result.status == fitbench::core::FitStatus::kFailed ? "failed" : "did not converge")
@@ -193,6 +178,16 @@ struct RefineOutputs {
   std::vector<std::string> plot_names;  // relative to the report's folder
 };
 
+// The refine plots of a data file, in the folder `plots_dir`: fit, residuals, autocorrelation.
+std::vector<std::string> refine_plot_paths(const std::string& data_path, const std::string& plots_dir) {
+  const std::string stem = fs::path(data_path).stem().string();
+  std::vector<std::string> paths;
+  for (const char* kind : {"_refine_fit.svg", "_refine_residuals.svg", "_refine_acf.svg"}) {
+    paths.push_back((fs::path(plots_dir) / (stem + kind)).string());
+  }
+  return paths;
+}
+
 // Runs refine and renders its outputs: the JSON text, the Markdown report and (with plots_dir) the
 // plots, rendered to temporary files registered in `pending` (renamed into place by the caller).
 RefineOutputs refine_outputs(const fitbench::models::Model& model, const fitbench::core::Dataset& dataset,
@@ -204,18 +199,16 @@ RefineOutputs refine_outputs(const fitbench::models::Model& model, const fitbenc
   r.provenance = fitbench::core::make_provenance(dataset, options.fit);
   r.baseline.provenance = r.final_fit.provenance = r.provenance;
   if (!plots_dir.empty()) {
-    fs::create_directories(plots_dir);
-    const std::string stem = fs::path(dataset.card.data_path).stem().string();
+    const std::vector<std::string> plot_paths = refine_plot_paths(dataset.card.data_path, plots_dir);
     fitbench::report::RefinePlotPaths paths;
-    const std::string names[3] = {stem + "_refine_fit.svg", stem + "_refine_residuals.svg", stem + "_refine_acf.svg"};
-    paths.fit = pending.add((fs::path(plots_dir) / names[0]).string());
-    paths.residuals = pending.add((fs::path(plots_dir) / names[1]).string());
-    paths.autocorrelation = pending.add((fs::path(plots_dir) / names[2]).string());
+    paths.fit = pending.add(plot_paths[0]);
+    paths.residuals = pending.add(plot_paths[1]);
+    paths.autocorrelation = pending.add(plot_paths[2]);
     fitbench::report::plot_refine_svgs(dataset, r, paths);
-    const fs::path report_dir = report_path.empty() ? fs::current_path() : fs::absolute(report_path).parent_path();
-    for (const auto& n : names) {
-      o.plot_names.push_back(fs::relative(fs::absolute(fs::path(plots_dir) / n), report_dir).generic_string());
-    }
+    const fs::path report_dir = report_path.empty() || fitbench::io::is_standard_output(report_path)
+                                    ? fs::current_path()
+                                    : fs::absolute(report_path).parent_path();
+    for (const auto& p : plot_paths) o.plot_names.push_back(fs::relative(fs::absolute(p), report_dir).generic_string());
   }
   o.json_text = r.to_json().dump(2) + "\n";
   const std::string& title = dataset.card.title;
@@ -235,6 +228,11 @@ int cmd_refine(const std::string& data, const std::string& card, const std::stri
   }
   const auto [card_path, data_path] = locate(data, card);
   const fitbench::io::Card c = fitbench::io::read_card(card_path, data_path);
+  std::vector<fitbench::io::RolePath> outputs = {{"-o", output}, {"--report", report_path}};
+  if (!plots_dir.empty()) {
+    for (const auto& p : refine_plot_paths(c.data_path, plots_dir)) outputs.push_back({"--plots", p});
+  }
+  fitbench::io::check_outputs({{"the data file", c.data_path}, {"the card", c.path}}, outputs);
   const auto& model = find_model(c.model, "card " + c.path + ": model");
   fitbench::core::Dataset dataset = fitbench::core::load_dataset(c, model);
   const fitbench::core::ParameterTable table = fitbench::core::make_parameter_table(model, dataset);
@@ -248,14 +246,17 @@ int cmd_refine(const std::string& data, const std::string& card, const std::stri
   const auto& plot_names = outs.plot_names;
   const std::string& json_text = outs.json_text;
   const std::string& markdown = outs.markdown;
-  pending.rename_all();
-  if (!report_path.empty()) fitbench::io::write_file_atomically(report_path, markdown);
-  if (!output.empty()) fitbench::io::write_file_atomically(output, json_text);
+  pending.commit_all();
+  if (!report_path.empty()) fitbench::io::write_output(report_path, markdown);
+  if (!output.empty()) fitbench::io::write_output(output, json_text);
   if (!quiet) {
-    std::cout << r.report();
-    if (!output.empty()) std::cout << "\nwrote " << output << "\n";
-    if (!report_path.empty()) std::cout << "wrote " << report_path << "\n";
-    if (!plots_dir.empty()) std::cout << "wrote " << plots_dir << "/ (" << plot_names.size() << " plots)\n";
+    // With -o - or --report - that output alone is on standard output; the report goes to standard error.
+    const bool to_stdout = fitbench::io::is_standard_output(output) || fitbench::io::is_standard_output(report_path);
+    std::ostream& shown = to_stdout ? std::cerr : std::cout;
+    shown << r.report();
+    if (!output.empty() && !fitbench::io::is_standard_output(output)) shown << "\nwrote " << output << "\n";
+    if (!report_path.empty() && !fitbench::io::is_standard_output(report_path)) shown << "wrote " << report_path << "\n";
+    if (!plots_dir.empty()) shown << "wrote " << plots_dir << "/ (" << plot_names.size() << " plots)\n";
   }
   if (!r.baseline.converged()) {
     std::cerr << "fitbench: the baseline fit " << (r.baseline.status == fitbench::core::FitStatus::kFailed ? "failed" : "did not converge")
@@ -274,6 +275,20 @@ std::string fmt(double v, int digits = 5) {
 // Fits every card under `dir`, writes <out>/<relative name>.json and .txt, prints a summary table.
 int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::core::FitOptions& options, bool with_refine) {
   if (!fs::is_directory(dir)) throw InputError(dir, "not a folder of datasets");
+  {
+    // The outputs must stay out of the datasets folder: their .json files would be read as cards by
+    // the next run, and a fit JSON would replace the card it came from.
+    const auto normal = [](const std::string& p) {
+      fs::path n = fs::weakly_canonical(fs::absolute(p)).lexically_normal();
+      return n.filename().empty() ? n.parent_path() : n;
+    };
+    const fs::path in = normal(dir), out = normal(out_dir);
+    if (std::mismatch(in.begin(), in.end(), out.begin(), out.end()).first == in.end()) {
+      throw InputError(out_dir, std::string(out == in ? "-o is the datasets folder " : "-o is inside the datasets folder ") +
+                                    dir + ": the fit JSONs would replace the cards or be read as cards by the next run; "
+                                    "choose an output folder outside it");
+    }
+  }
   std::vector<fs::path> cards;
   for (const auto& entry : fs::recursive_directory_iterator(dir)) {
     // *.truth.json files record how synthetic data were generated and what is in them; they are not
@@ -313,18 +328,26 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
       data_path = sibling.string();
     }
     try {
-      if (data_path.empty()) {
-        const auto card = fitbench::io::read_card(card_file.string(), "");
-        if (!fs::exists(card.data_path)) {
-          row.status = "skipped";
-          row.headline = "data absent: " + card.data_path;
-          std::cerr << "fitbench run: SKIPPED " << rel << ": its data file " << card.data_path
-                    << " is not on this machine\n";
-          rows.push_back(row);
-          continue;
-        }
+      const auto card = fitbench::io::read_card(card_file.string(), data_path);
+      if (data_path.empty() && !fs::exists(card.data_path)) {
+        row.status = "skipped";
+        row.headline = "data absent: " + card.data_path;
+        std::cerr << "fitbench run: SKIPPED " << rel << ": its data file " << card.data_path
+                  << " is not on this machine\n";
+        rows.push_back(row);
+        continue;
       }
-      const FitOutcome out = run_fit(card_file.string(), data_path, options);
+      const fs::path base = fs::path(out_dir) / rel;
+      std::vector<fitbench::io::RolePath> outputs;
+      const std::pair<const char*, const char*> written[] = {{".json", "the fit JSON"},       {".txt", "the report"},
+                                                             {".svg", "the plot"},            {".refine.json", "the refine JSON"},
+                                                             {".refine.md", "the refine report"}};
+      for (const auto& [ext, role] : written) outputs.push_back({role, base.string() + ext});
+      if (with_refine && with_plots) {
+        for (const auto& p : refine_plot_paths(card.data_path, base.parent_path().string())) outputs.push_back({"a refine plot", p});
+      }
+      fitbench::io::check_outputs({{"the data file", card.data_path}, {"the card", card.path}}, outputs);
+      const FitOutcome out = run_fit(card, options);
       const auto& r = out.result;
       row.model = r.model;
       row.status = fitbench::core::to_string(r.status);
@@ -355,9 +378,8 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
         row.truth = outside.empty() ? "covered" : "MISSED " + outside;
       }
       row.rmse = fmt(r.metrics.rmse, 3) + " " + r.output_unit;
-      const fs::path base = fs::path(out_dir) / rel;
-      fitbench::io::write_file_atomically(base.string() + ".json", out.json_text);
-      fitbench::io::write_file_atomically(base.string() + ".txt", r.report());
+      fitbench::io::write_output(base.string() + ".json", out.json_text);
+      fitbench::io::write_output(base.string() + ".txt", r.report());
       if (with_plots) write_plot(out, base.string() + ".svg");
       if (!r.converged()) exit_code = std::max(exit_code, fitbench::kExitFitFailed);
       if (with_refine && r.converged()) {
@@ -370,9 +392,9 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
         const std::string md_path = base.string() + ".refine.md";
         const RefineOutputs ref = refine_outputs(*out.model, out.dataset, table, ro,
                                                  with_plots ? base.parent_path().string() : "", md_path, pending);
-        pending.rename_all();
-        fitbench::io::write_file_atomically(base.string() + ".refine.json", ref.json_text);
-        fitbench::io::write_file_atomically(md_path, ref.markdown);
+        pending.commit_all();
+        fitbench::io::write_output(base.string() + ".refine.json", ref.json_text);
+        fitbench::io::write_output(md_path, ref.markdown);
         row.refine = ref.result.verdict;
         for (const auto& e : ref.result.effects_added) row.refine += " +" + e;
       }
@@ -409,7 +431,7 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
              "        residual is white; unexplained: structure remains that no known effect explains); see <name>.refine.md\n";
   }
   std::cout << table.str();
-  fitbench::io::write_file_atomically((fs::path(out_dir) / "summary.txt").string(), table.str());
+  fitbench::io::write_output((fs::path(out_dir) / "summary.txt").string(), table.str());
   std::cout << "\nwrote " << out_dir << "/ (per dataset: .json parameter set, .txt report" << (with_plots ? ", .svg plot" : "")
             << "; summary.txt)\n";
   return exit_code;
@@ -432,6 +454,9 @@ bool ssr_scored(const std::string& name) { return name != "Lanczos1"; }
 
 int cmd_nist(const std::string& dir, const std::string& output, const fitbench::core::FitOptions& options) {
   const auto files = nist_files(dir);
+  std::vector<fitbench::io::RolePath> inputs;
+  for (const auto& f : files) inputs.push_back({"the problem file", f.string()});
+  fitbench::io::check_outputs(inputs, {{"-o", output}});
   nlohmann::json problems = nlohmann::json::array();
   std::ostringstream table;
   char line[200];
@@ -466,7 +491,7 @@ int cmd_nist(const std::string& dir, const std::string& output, const fitbench::
                         {"threshold", 6},
                         {"settings", options.to_json()},
                         {"fitbench_version", fitbench::kVersion}};
-  if (!output.empty()) fitbench::io::write_file_atomically(output, out.dump(2) + "\n");
+  if (!output.empty()) fitbench::io::write_output(output, out.dump(2) + "\n");
   std::cout << table.str();
   if (!output.empty()) std::cout << "wrote " << output << "\n";
   return any_failed ? fitbench::kExitFitFailed : fitbench::kExitSuccess;
@@ -677,6 +702,7 @@ std::pair<std::string, double> parse_assignment(const std::string& text, const s
   } catch (...) {
     throw InputError(option + " " + text, "the value '" + rest + "' is not a number");
   }
+  if (!std::isfinite(v)) throw InputError(option + " " + text, "the value '" + rest + "' is not a finite number");
   std::string unit = rest.substr(used);
   unit.erase(0, unit.find_first_not_of(' '));
   if (!unit.empty() && !si_unit_hint.empty()) {
@@ -695,6 +721,8 @@ int main(int argc, char** argv) {
   // Plots are drawn by gnuplot through a pipe: if it dies early, a write must fail (and be reported
   // through its exit status) rather than kill fitbench with SIGPIPE.
   std::signal(SIGPIPE, SIG_IGN);
+  // An interrupted run leaves no temporary file behind (io/files.h).
+  fitbench::io::remove_temporaries_on_signals();
   google::InitGoogleLogging(argv[0]);
   FLAGS_minloglevel = google::GLOG_FATAL;
   FLAGS_logtostderr = true;
@@ -706,7 +734,7 @@ int main(int argc, char** argv) {
   auto add_solver_options = [&](CLI::App* sub) {
     sub->add_option("--max-iterations", fit_options.max_iterations, "Ceres iteration budget")
         ->capture_default_str()
-        ->check(CLI::Range(1, 100000000));
+        ->check(fitbench::cli::whole_number(1, 100000000));
   };
 
   std::string data, card, output, plot;
@@ -735,10 +763,12 @@ int main(int argc, char** argv) {
       ->excludes(global_flag);
   fit->add_option("--method", global_options.method, "global method: crs2 (controlled random search, DE-like), isres, mlsl")
       ->capture_default_str();
-  fit->add_option("--seed", global_options.seed, "seed of the global stage (recorded in the JSON)")->capture_default_str();
+  fit->add_option("--seed", global_options.seed, "seed of the global stage (recorded in the JSON)")
+      ->capture_default_str()
+      ->check(fitbench::cli::whole_number(0, UINT64_MAX));
   fit->add_option("--max-evaluations", global_options.max_evaluations, "evaluation budget of the global stage")
       ->capture_default_str()
-      ->check(CLI::Range(10, 100000000));
+      ->check(fitbench::cli::whole_number(10, 100000000));
   fit->add_flag("-q,--quiet", quiet, "no report on stdout");
   add_solver_options(fit);
 
@@ -761,8 +791,12 @@ int main(int argc, char** argv) {
   auto* bench = app.add_subcommand("bench", "in-process timings for tools/peer_benchmark.py (JSON on stdout)");
   bench->add_option("--nist", bench_nist, "folder of NIST .dat files");
   bench->add_option("--datasets", bench_datasets, "folder of shipped datasets")->capture_default_str();
-  bench->add_option("--repeat", bench_repeat, "fits per problem (median time)")->capture_default_str()->check(CLI::Range(1, 100000));
-  bench->add_option("--seeds", bench_seeds, "seeds of the global-stage comparison")->capture_default_str()->check(CLI::Range(1, 100000));
+  bench->add_option("--repeat", bench_repeat, "fits per problem (median time)")
+      ->capture_default_str()
+      ->check(fitbench::cli::whole_number(1, 100000));
+  bench->add_option("--seeds", bench_seeds, "seeds of the global-stage comparison")
+      ->capture_default_str()
+      ->check(fitbench::cli::whole_number(1, 100000));
 
   std::string refine_data, refine_card, refine_output, refine_report, refine_plots;
   bool refine_quiet = false;
@@ -777,9 +811,10 @@ int main(int argc, char** argv) {
   refine->add_option("--plots", refine_plots, "write SVG plots into this folder (fit, residuals, autocorrelation); needs gnuplot");
   refine->add_option("--max-effects", refine_options.max_effects, "effects added at most")
       ->capture_default_str()
-      ->check(CLI::Range(0, 20));
+      ->check(fitbench::cli::whole_number(0, 20));
   refine->add_option("--alpha", refine_options.alpha, "family significance level of one round's acceptance test")
       ->capture_default_str()
+      ->check(fitbench::cli::finite_number())
       ->check(CLI::Range(1e-12, 0.5));
   refine->add_flag("-q,--quiet", refine_quiet, "no report on stdout, no progress on stderr");
   bool refine_white_only = false;
@@ -804,10 +839,15 @@ int main(int argc, char** argv) {
   synth->add_option("-o,--output", synth_out, "CSV file to write; the card goes next to it as .json")->required();
   synth->add_option("--param", synth_params, "NAME=VALUE (SI), default: the model's example")->take_all();
   synth->add_option("--const", synth_consts, "NAME=VALUE [UNIT], default: the model's example");
-  synth->add_option("--range", synth_range, "MIN MAX of the input variable (SI)")->expected(2);
-  synth->add_option("--points", synth_options.points, "number of rows");
-  synth->add_option("--noise", synth_options.noise_sigma, "output noise std. dev. (SI)");
-  synth->add_option("--seed", synth_options.seed, "random seed")->capture_default_str();
+  synth->add_option("--range", synth_range, "MIN MAX of the input variable (SI), MIN < MAX")
+      ->expected(2)
+      ->check(fitbench::cli::finite_number());
+  synth->add_option("--points", synth_options.points, "number of rows")
+      ->check(fitbench::cli::whole_number(2, fitbench::core::kMaxSynthPoints));
+  synth->add_option("--noise", synth_options.noise_sigma, "output noise std. dev. (SI)")->check(fitbench::cli::finite_number());
+  synth->add_option("--seed", synth_options.seed, "random seed")
+      ->capture_default_str()
+      ->check(fitbench::cli::whole_number(0, UINT64_MAX));
   synth->add_option("--unit", synth_units, "VAR=UNIT: write a column in this unit (e.g. F=mN)");
   synth->add_option("--output-unit", synth_options.output_unit, "SI unit of a free-dimension output (e.g. m, V)");
   synth->add_option("--title", synth_title, "card title");
@@ -836,11 +876,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? fitbench::kExitSuccess : fitbench::kExitBadInput;
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);  // --help, --version
+    std::cerr << fitbench::cli::parse_error_line(e, argc > 1 && argv[1][0] != '-' ? argv[1] : "") << "\n";
+    return fitbench::kExitBadInput;
   }
 
   try {
+    fitbench::cli::refuse_empty_paths(app);
     if (*fit) {
       if (!joint_inputs.empty() && !from_fit.empty()) {
         throw InputError("fit --from", "not applied to joint fits: fix the parameters in the cards instead");
@@ -866,12 +908,18 @@ int main(int argc, char** argv) {
     if (*bench) return cmd_bench(bench_nist, bench_datasets, bench_repeat, bench_seeds, fit_options);
     if (*synth) {
       const auto& model = find_model(synth_model, "synth MODEL");
-      for (const auto& s : synth_params) synth_options.parameters.insert(parse_assignment(s, "--param"));
+      for (const auto& s : synth_params) {
+        if (!synth_options.parameters.insert(parse_assignment(s, "--param")).second) {
+          throw InputError("--param " + s, "the parameter is given twice: give each --param once");
+        }
+      }
       for (const auto& s : synth_consts) {
         const auto name = s.substr(0, s.find('='));
         std::string si;
         for (const auto& c : model.spec.constants) if (c.name == name) si = c.si_unit;
-        synth_options.constants.insert(parse_assignment(s, "--const", si));
+        if (!synth_options.constants.insert(parse_assignment(s, "--const", si)).second) {
+          throw InputError("--const " + s, "the constant is given twice: give each --const once");
+        }
       }
       for (const auto& s : synth_units) {
         const auto eq = s.find('=');
@@ -879,8 +927,7 @@ int main(int argc, char** argv) {
         synth_options.units[s.substr(0, eq)] = s.substr(eq + 1);
       }
       if (synth_range.size() == 2) {
-        synth_options.input_min = synth_range[0];
-        synth_options.input_max = synth_range[1];
+        synth_options.input_range = {{synth_range[0], synth_range[1]}};
       }
       synth_options.title = synth_title;
       synth_options.source = synth_source;
@@ -891,9 +938,10 @@ int main(int argc, char** argv) {
         command += " " + a;
       }
       synth_options.command_line = command;
+      fitbench::io::check_outputs({}, {{"-o", synth_out}, {"the card", fitbench::io::default_card_path(synth_out)}});
       const auto out = fitbench::core::synthesize(model, synth_options, fs::path(synth_out).filename().string());
-      fitbench::io::write_file_atomically(synth_out, out.csv);
-      fitbench::io::write_file_atomically(fitbench::io::default_card_path(synth_out), out.card.dump(2) + "\n");
+      fitbench::io::write_output(synth_out, out.csv);
+      fitbench::io::write_output(fitbench::io::default_card_path(synth_out), out.card.dump(2) + "\n");
       std::cout << "wrote " << synth_out << " and " << fitbench::io::default_card_path(synth_out) << "\n";
       return fitbench::kExitSuccess;
     }

@@ -12,6 +12,7 @@
 #include "fitbench/io/files.h"
 #include "fitbench/io/units.h"
 #include "fitbench/sim/forward.h"
+#include "option_checks.h"
 #include "option_quantity.h"
 
 namespace fitbench::cli {
@@ -61,7 +62,9 @@ CLI::App* add_predict_command(CLI::App& app) {
                         ->delimiter(',')
                         ->allow_extra_args(false);
   o.range_opt = sub->add_option("--range", o.range, "LO HI [Hz]: a grid of --points frequencies")->expected(2);
-  o.points_opt = sub->add_option("--points", o.points, "number of frequencies of --range (default 50)")->capture_default_str();
+  o.points_opt = sub->add_option("--points", o.points, "number of frequencies of --range (default 50)")
+                     ->capture_default_str()
+                     ->check(whole_number(2, 1000000));
   o.log_opt = sub->add_flag("--log", o.log, "logarithmic --range grid");
   o.frequency_opt->excludes(o.range_opt);
   o.points_opt->needs(o.range_opt);
@@ -94,6 +97,7 @@ int run_predict_command() {
                : o.quantity == "efficiency" ? fw::Quantity::kEfficiency
                                             : fw::Quantity::kBode;
 
+  io::check_outputs({{"the fit JSON", o.fit}, {"--drag", o.drag}}, {{"-o", o.output}});
   const fw::TailModel tail = fw::TailModel::read(o.fit, o.allow_unconverged);
 
   // Frequencies.
@@ -160,7 +164,7 @@ int run_predict_command() {
   if (o.output.empty()) {
     std::cout << csv;
   } else {
-    io::write_file_atomically(o.output, csv);
+    io::write_output(o.output, csv);
     std::cout << "wrote " << o.output << " (" << f.size() << " frequencies, " << o.quantity << ", model " << tail.model()
               << ")\n";
   }

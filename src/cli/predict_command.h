@@ -20,7 +20,7 @@
 // with a unit]. The options of the drive and drag are errors with --quantity bode (they would be
 // ignored). A fit whose status is not "converged" is refused unless --allow-unconverged; names in
 // covariance.not_identifiable give a warning on stderr (the prediction uses the point values).
-// Output: CSV to OUT.csv (atomically: io::write_file_atomically; "wrote OUT.csv" on stdout) or, without
+// Output: CSV to OUT.csv (atomically: io::write_output; "wrote OUT.csv" on stdout) or, without
 // -o, to stdout. The same input gives the same bytes.
 //
 // Wiring in main.cc:  auto* predict = fitbench::cli::add_predict_command(app);

@@ -11,6 +11,7 @@
 #include "fitbench/io/files.h"
 #include "fitbench/sim/scenarios.h"
 #include "fitbench/sim/speed_datasets.h"
+#include "option_checks.h"
 
 namespace fitbench::cli {
 namespace {
@@ -51,10 +52,10 @@ int write_speed_dataset(const SimulateOptions& o, const sim::SpeedDataset& datas
   const std::uint64_t seed = o.seed_option && o.seed_option->count() ? o.seed : dataset.seed;
   const std::string truth_path =
       !o.truth.empty() ? o.truth : (fs::path(o.output).parent_path() / "truth" / (o.stem + ".truth.json")).string();
-  if (truth_path == o.output) throw InputError("simulate --truth " + truth_path, "must differ from the data file");
+  io::check_outputs({}, {{"-o", o.output}, {"--truth", truth_path}});
   const sim::SimulatedSpeed out = sim::simulate_speed(dataset, seed);
-  io::write_file_atomically(o.output, out.csv);
-  io::write_file_atomically(truth_path, out.truth.dump(2) + "\n");
+  io::write_output(o.output, out.csv);
+  io::write_output(truth_path, out.truth.dump(2) + "\n");
   std::cout << "wrote " << o.output << " and " << truth_path << " (seed " << seed << ")\n";
   return kExitSuccess;
 }
@@ -65,7 +66,8 @@ CLI::App* add_simulate_command(CLI::App& app) {
   SimulateOptions& o = options();
   auto* sub = app.add_subcommand("simulate", "write a simulated lab experiment (CSV + card + truth file) from the scenario table");
   sub->add_option("STEM", o.stem, "scenario (see --list)");
-  o.seed_option = sub->add_option("--seed", o.seed, "random seed (default: the scenario's, as shipped)");
+  o.seed_option = sub->add_option("--seed", o.seed, "random seed (default: the scenario's, as shipped)")
+                      ->check(whole_number(0, UINT64_MAX));
   sub->add_option("-o,--output", o.output, "CSV file to write; the card goes next to it as .json");
   sub->add_option("--truth", o.truth, "truth file (default: <folder of OUT>/truth/<stem>.truth.json)");
   sub->add_flag("--list", o.list, "list the scenarios, their models, default seeds and effects");
@@ -91,13 +93,11 @@ int run_simulate_command() {
   const std::string card_path = io::default_card_path(o.output);
   const std::string truth_path =
       !o.truth.empty() ? o.truth : (fs::path(o.output).parent_path() / "truth" / (o.stem + ".truth.json")).string();
-  if (truth_path == o.output || truth_path == card_path) {
-    throw InputError("simulate --truth " + truth_path, "must differ from the data file and its card");
-  }
+  io::check_outputs({}, {{"-o", o.output}, {"the card", card_path}, {"--truth", truth_path}});
   const sim::Simulated out = sim::simulate(*scenario, seed);
-  io::write_file_atomically(o.output, out.csv);
-  io::write_file_atomically(card_path, sim::card_text(out));
-  io::write_file_atomically(truth_path, sim::truth_text(out));
+  io::write_output(o.output, out.csv);
+  io::write_output(card_path, sim::card_text(out));
+  io::write_output(truth_path, sim::truth_text(out));
   std::cout << "wrote " << o.output << ", " << card_path << " and " << truth_path << " (seed " << seed << ")\n";
   return kExitSuccess;
 }

@@ -33,7 +33,7 @@ CLI::App* add_tables_command(CLI::App& app) {
 int run_tables_command() {
   const TablesOptions& o = options();
   const auto entries = tables::select_entries(tables::regenerate_tables(), o.selector);
-  if (!o.output.empty()) io::write_file_atomically(o.output, tables::to_json(entries, o.selector).dump(2) + "\n");
+  if (!o.output.empty()) io::write_output(o.output, tables::to_json(entries, o.selector).dump(2) + "\n");
   std::cout << tables::to_text(entries);
   if (!o.output.empty()) std::cout << "\nwrote " << o.output << "\n";
   return kExitSuccess;

@@ -14,13 +14,6 @@
 namespace fitbench::core {
 namespace {
 
-std::string format_number(double v) {
-  std::ostringstream s;
-  s.precision(12);
-  s << v;
-  return s.str();
-}
-
 std::string card_where(const io::Card& card, const std::string& field) { return "card " + card.path + ": " + field; }
 
 // "dB(m/V)" -> "m/V": an amplitude level 20 lg(x / 1 m/V), accepted on logarithmic channels only.
@@ -297,6 +290,7 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
   // Data file.
   const io::Table table = io::read_table(card.data_path, card.csv);
   ds.rows_in_file = table.rows();
+  ds.data_sha256 = table.sha256;
   std::string header_list;
   for (const auto& h : table.headers) header_list += (header_list.empty() ? "'" : ", '") + h + "'";
 

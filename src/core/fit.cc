@@ -696,9 +696,9 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
 nlohmann::json make_provenance(const Dataset& ds, const FitOptions& options) {
   nlohmann::json p;
   p["dataset"] = ds.card.data_path;
-  p["dataset_sha256"] = io::sha256_file(ds.card.data_path);
+  p["dataset_sha256"] = ds.data_sha256;
   p["card"] = ds.card.path;
-  p["card_sha256"] = io::sha256_file(ds.card.path);
+  p["card_sha256"] = ds.card.sha256;
   p["data_provenance"] = ds.card.provenance;
   p["fitbench_version"] = kVersion;
   p["solver"] = options.to_json();

@@ -17,13 +17,6 @@ namespace {
 
 constexpr int kProgressEvery = 1000;
 
-std::string format_number(double v) {
-  std::ostringstream s;
-  s.precision(12);
-  s << v;
-  return s.str();
-}
-
 std::string format_cost(double v) {
   std::ostringstream s;
   s.precision(10);

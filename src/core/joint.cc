@@ -21,13 +21,6 @@ std::string card_where(const io::Card& card, const std::string& field = "") {
   return "card " + card.path + (field.empty() ? "" : ": " + field);
 }
 
-std::string format_number(double v) {
-  std::ostringstream s;
-  s.precision(12);
-  s << v;
-  return s.str();
-}
-
 std::string join(const std::vector<std::string>& items) {
   std::string out;
   for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;

@@ -32,7 +32,20 @@ std::vector<double> synthesis_parameters(const models::Model& model, const Synth
   for (const auto& [name, v] : o.parameters) {
     const int k = model.parameter_index(name);
     if (k < 0) throw InputError("synth: --param " + name, "the model " + model.spec.name + " has no such parameter");
+    if (!std::isfinite(v)) throw InputError("synth: --param " + name, "must be a finite number");
     p[static_cast<std::size_t>(k)] = v;
+  }
+  // Judged in the model's canonical form (a phase wrapped into one turn gives the same data).
+  std::vector<double> canonical = p;
+  if (model.canonicalize) model.canonicalize(canonical);
+  for (const auto& [name, v] : o.parameters) {
+    const std::size_t k = static_cast<std::size_t>(model.parameter_index(name));
+    const auto& ps = model.spec.parameters[k];
+    if (canonical[k] < ps.lower || canonical[k] > ps.upper) {
+      throw InputError("synth: --param " + name, "= " + format_number(v) + " is outside the model's bounds [" +
+                                                     format_number(ps.lower) + ", " + format_number(ps.upper) +
+                                                     "] (a fit could not recover it)");
+    }
   }
   return p;
 }
@@ -47,16 +60,31 @@ models::Observations synthesize_observations(const models::Model& model, const S
   models::Observations data;
   data.constants = spec.example.constants;
   for (const auto& [name, v] : o.constants) {
-    bool known = false;
-    for (const auto& c : spec.constants) known = known || c.name == name;
+    const models::ConstantSpec* known = nullptr;
+    for (const auto& c : spec.constants) known = c.name == name ? &c : known;
     if (!known) throw InputError("synth: --const " + name, "the model " + spec.name + " uses no such constant");
+    if (!std::isfinite(v)) throw InputError("synth: --const " + name, "must be a finite number");
+    if (known->positive && !(v > 0.0)) {
+      throw InputError("synth: --const " + name, "must be > 0 (got " + format_number(v) + "): " + known->description +
+                                                     " is a positive physical quantity");
+    }
     data.constants[name] = v;
   }
   const std::size_t n = o.points ? o.points : spec.example.points;
   if (n < 2) throw InputError("synth: --points", "need at least 2 points");
-  if (o.noise_sigma < 0.0) throw InputError("synth: --noise", "must be >= 0");
-  const double lo = (o.input_min == 0.0 && o.input_max == 0.0) ? spec.example.input_min : o.input_min;
-  const double hi = (o.input_min == 0.0 && o.input_max == 0.0) ? spec.example.input_max : o.input_max;
+  if (n > kMaxSynthPoints) {
+    throw InputError("synth: --points", "at most " + std::to_string(kMaxSynthPoints) + " (got " + std::to_string(n) + ")");
+  }
+  if (!(o.noise_sigma >= 0.0) || !std::isfinite(o.noise_sigma)) {
+    throw InputError("synth: --noise", "must be a finite number >= 0 (got " + format_number(o.noise_sigma) + ")");
+  }
+  if (o.input_range && !(std::isfinite(o.input_range->first) && std::isfinite(o.input_range->second) &&
+                         o.input_range->first < o.input_range->second)) {
+    throw InputError("synth: --range", "must be MIN MAX, finite, with MIN < MAX (got " + format_number(o.input_range->first) +
+                                           " " + format_number(o.input_range->second) + ")");
+  }
+  const double lo = o.input_range ? o.input_range->first : spec.example.input_min;
+  const double hi = o.input_range ? o.input_range->second : spec.example.input_max;
   // A multi-output model gets the grid once per channel (stacked as the loader stacks them).
   const std::size_t channels = std::max<std::size_t>(1, spec.channels.size());
   auto& x = data.variables[input.name];

@@ -4,12 +4,11 @@
 #include <sstream>
 
 #include "fitbench/errors.h"
-#include "fitbench/io/files.h"
 
 namespace fitbench::core {
 
 nlohmann::json take_from_fit(const models::Model& model, ParameterTable& table, const nlohmann::json& fit,
-                             const std::string& path) {
+                             const std::string& path, const std::string& sha256) {
   std::string offers;
   for (const auto& ps : model.spec.parameters) {
     if (!ps.from_fit.empty()) offers += (offers.empty() ? "" : ", ") + ps.name + " <- " + ps.from_fit;
@@ -50,7 +49,7 @@ nlohmann::json take_from_fit(const models::Model& model, ParameterTable& table, 
     copied[row.name] = {{"source", ps.from_fit}, {"value", v}, {"stderr", entry->value("stderr", nlohmann::json(nullptr))},
                         {"unit", row.unit}};
   }
-  return {{"file", path}, {"sha256", io::sha256_file(path)}, {"model", source_model}, {"parameters", copied}};
+  return {{"file", path}, {"sha256", sha256}, {"model", source_model}, {"parameters", copied}};
 }
 
 }  // namespace fitbench::core

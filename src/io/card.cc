@@ -1,11 +1,10 @@
 #include "fitbench/io/card.h"
 
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 #include "fitbench/errors.h"
+#include "fitbench/io/files.h"
 
 namespace fitbench::io {
 namespace {
@@ -78,36 +77,17 @@ Card read_card(const std::string& card_path, const std::string& data_path) {
     }
     throw InputError(card_path, "card not found");
   }
-  if (fs::is_directory(card_path, ec)) r.fail("", "is a directory, not a card file");
-  std::ifstream in(card_path, std::ios::binary);
-  if (!in) r.fail("", "cannot open file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
+  InputFile file;
+  try {
+    file = read_input_file(card_path, "card", kMaxJsonFileBytes);
+  } catch (const InputError& e) {
+    r.fail("", e.problem());
+  }
 
   Card card;
   card.path = card_path;
-  // JSON allows repeated keys and nlohmann keeps the last; a card with two "model" entries is
-  // ambiguous, so repeated keys are an error. The callback tracks the keys of each open object.
-  std::vector<std::set<std::string>> open_objects;
-  std::string repeated;
-  const json::parser_callback_t track_keys = [&](int, json::parse_event_t event, json& parsed) {
-    if (event == json::parse_event_t::object_start) open_objects.emplace_back();
-    if (event == json::parse_event_t::object_end && !open_objects.empty()) open_objects.pop_back();
-    if (event == json::parse_event_t::key && !open_objects.empty() && repeated.empty()) {
-      const std::string key = parsed.get<std::string>();
-      if (!open_objects.back().insert(key).second) repeated = key;
-    }
-    return true;
-  };
-  try {
-    card.raw = json::parse(buffer.str(), track_keys);
-  } catch (const json::exception& e) {
-    // nlohmann's message carries the line and column of a syntax error, or the offending number.
-    std::string what = e.what();
-    const auto pos = what.find("] ");
-    r.fail("", "not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
-  }
-  if (!repeated.empty()) r.fail(repeated, "the key appears twice in the same object: keep one");
+  card.sha256 = file.sha256;
+  card.raw = parse_json(file.bytes, "card " + card_path, /*refuse_repeated_keys=*/true);
   const json& j = card.raw;
   if (!j.is_object()) r.fail("", std::string("must be a JSON object (got ") + j.type_name() + ")");
   r.only_keys(j, "", {"model", "title", "data", "columns", "constants", "parameters", "csv", "range",
@@ -116,11 +96,20 @@ Card read_card(const std::string& card_path, const std::string& data_path) {
   if (!j.contains("model")) r.fail("model", "missing: name the model to fit (see `fitbench models`)");
   card.model = r.string(j.at("model"), "model");
   if (j.contains("title")) card.title = r.string(j.at("title"), "title");
+  if (j.contains("notes")) {
+    const json& notes = j.at("notes");
+    bool ok = notes.is_string() || notes.is_array();
+    for (std::size_t k = 0; ok && notes.is_array() && k < notes.size(); ++k) ok = notes[k].is_string();
+    if (!ok) r.fail("notes", std::string("must be a string or an array of strings (got ") + notes.type_name() + ")");
+  }
 
   if (!data_path.empty()) {
     card.data_path = data_path;
   } else if (j.contains("data")) {
-    const fs::path rel = r.string(j.at("data"), "data");
+    const std::string named = r.string(j.at("data"), "data");
+    if (named.empty()) r.fail("data", "is empty: name the data file, relative to the card");
+    if (named.find('\0') != std::string::npos) r.fail("data", "contains a NUL character: name the data file");
+    const fs::path rel = named;
     card.data_path = (fs::path(card_path).parent_path() / rel).lexically_normal().string();
   } else {
     r.fail("data", "missing: give the data file on the command line or name it in the card's \"data\" field");

@@ -1,12 +1,16 @@
 #include "fitbench/io/files.h"
 
-#include <cstdio>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <iostream>
 #include <memory>
-#include <vector>
+#include <set>
 
+#include <fcntl.h>
 #include <openssl/evp.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "fitbench/errors.h"
@@ -14,48 +18,251 @@
 namespace fitbench::io {
 
 namespace fs = std::filesystem;
+using nlohmann::json;
 
-void write_file_atomically(const std::string& path, const std::string& content) {
-  const fs::path target(path);
-  std::error_code ec;
-  if (target.has_parent_path()) {
-    fs::create_directories(target.parent_path(), ec);
-    if (ec) throw InputError(path, "cannot create folder " + target.parent_path().string() + ": " + ec.message());
+namespace {
+
+std::string system_reason(int error) { return std::strerror(error); }
+
+// Closes a file descriptor on every path out of a scope.
+struct Descriptor {
+  int fd = -1;
+  explicit Descriptor(int f) : fd(f) {}
+  ~Descriptor() {
+    if (fd >= 0) ::close(fd);
   }
-  if (fs::is_directory(target, ec)) throw InputError(path, "is a folder; give a file name for the output");
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, "cannot write (temporary file " + temp + " could not be created)");
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(temp, ec);
-      throw InputError(path, "write failed");
-    }
+  Descriptor(const Descriptor&) = delete;
+  Descriptor& operator=(const Descriptor&) = delete;
+  int release() {
+    const int f = fd;
+    fd = -1;
+    return f;
   }
-  fs::rename(temp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(temp, ignored);
-    throw InputError(path, "cannot replace the file: " + ec.message());
+};
+
+void check_path_text(const std::string& path, const std::string& kind) {
+  if (path.empty()) throw InputError(kind, "the path is empty: give a file name");
+  if (path.find('\0') != std::string::npos) {
+    std::string shown = path;
+    for (char& c : shown) c = c == '\0' ? '?' : c;
+    throw InputError(shown, "the path contains a NUL character");
   }
 }
 
-std::string sha256_file(const std::string& path) {
+const char* file_type(mode_t mode) {
+  if (S_ISDIR(mode)) return "a folder";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  if (S_ISLNK(mode)) return "a symbolic link";
+  return "not a regular file";
+}
+
+// Writes every byte of `content` to `fd`; returns 0 or the errno of the failure.
+int write_all(int fd, const std::string& content) {
+  std::size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return errno;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  return 0;
+}
+
+// ------------------------------------------------------------------ temporaries and signals
+
+// Paths of the temporary files not yet committed or removed, for the signal handler: fixed buffers,
+// written before their flag is raised, so the handler reads only complete paths.
+constexpr int kTemporarySlots = 32;
+constexpr std::size_t kTemporaryPathBytes = 4096;
+char g_temporary_paths[kTemporarySlots][kTemporaryPathBytes];
+volatile std::sig_atomic_t g_temporary_used[kTemporarySlots];
+
+int register_temporary(const std::string& path) {
+  if (path.size() >= kTemporaryPathBytes) return -1;
+  for (int k = 0; k < kTemporarySlots; ++k) {
+    if (g_temporary_used[k]) continue;
+    std::memcpy(g_temporary_paths[k], path.c_str(), path.size() + 1);
+    g_temporary_used[k] = 1;
+    return k;
+  }
+  return -1;  // more than 32 outputs pending at once: still written, just not removed on a signal
+}
+
+void unregister_temporary(int slot) {
+  if (slot >= 0) g_temporary_used[slot] = 0;
+}
+
+extern "C" void remove_temporaries_and_reraise(int signal_number) {
+  for (int k = 0; k < kTemporarySlots; ++k) {
+    if (g_temporary_used[k]) ::unlink(g_temporary_paths[k]);
+  }
+  struct sigaction action {};
+  action.sa_handler = SIG_DFL;
+  sigemptyset(&action.sa_mask);
+  ::sigaction(signal_number, &action, nullptr);
+  ::raise(signal_number);
+}
+
+// The permission bits a new file gets under the process's umask.
+mode_t new_file_mode() {
+  static const mode_t mask = [] {
+    const mode_t m = ::umask(0);
+    ::umask(m);
+    return m;
+  }();
+  return static_cast<mode_t>(0666 & ~mask);
+}
+
+// ------------------------------------------------------------------ where an output goes
+
+enum class Destination { kStandardOutput, kStandardError, kWriteThrough, kReplace };
+
+struct ResolvedOutput {
+  Destination how = Destination::kReplace;
+  std::string path;  // the file to replace (symbolic links followed) or to write through
+  bool exists = false;
+  mode_t mode = 0;  // of the existing file
+};
+
+bool same_file_as_descriptor(const struct stat& st, int fd) {
+  struct stat other {};
+  return ::fstat(fd, &other) == 0 && other.st_dev == st.st_dev && other.st_ino == st.st_ino;
+}
+
+ResolvedOutput resolve_output(const std::string& path) {
+  check_path_text(path, "output");
+  ResolvedOutput r;
+  r.path = path;
+  if (is_standard_output(path)) {
+    r.how = Destination::kStandardOutput;
+    return r;
+  }
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    r.exists = true;
+    r.mode = st.st_mode;
+    if (S_ISDIR(st.st_mode)) throw InputError(path, "is a folder; give a file name for the output");
+    if (same_file_as_descriptor(st, STDOUT_FILENO) && !S_ISCHR(st.st_mode)) {
+      r.how = Destination::kStandardOutput;
+      return r;
+    }
+    if (same_file_as_descriptor(st, STDERR_FILENO) && !S_ISCHR(st.st_mode)) {
+      r.how = Destination::kStandardError;
+      return r;
+    }
+    if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) {
+      r.how = Destination::kWriteThrough;
+      return r;
+    }
+    if (!S_ISREG(st.st_mode)) {
+      throw InputError(path, std::string("is ") + file_type(st.st_mode) +
+                                 ": fitbench writes only to regular files, character devices, FIFOs and - (standard output)");
+    }
+  }
+  struct stat link {};
+  if (::lstat(path.c_str(), &link) == 0 && S_ISLNK(link.st_mode)) {
+    // Replace the file the link names, keep the link.
+    std::error_code ec;
+    const fs::path target = fs::weakly_canonical(fs::absolute(path), ec);
+    if (ec) throw InputError(path, "cannot follow the symbolic link: " + ec.message());
+    r.path = target.string();
+  }
+  return r;
+}
+
+void write_to_stream(std::ostream& stream, const std::string& content, const std::string& path) {
+  stream.write(content.data(), static_cast<std::streamsize>(content.size()));
+  stream.flush();
+  if (!stream) throw InputError(path, "write failed (standard output or error closed?)");
+}
+
+void write_through(const std::string& path, const std::string& content) {
+  Descriptor fd(::open(path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC));
+  if (fd.fd < 0) throw InputError(path, "cannot open for writing: " + system_reason(errno));
+  if (const int error = write_all(fd.fd, content)) throw InputError(path, "write failed: " + system_reason(error));
+  if (::close(fd.release()) != 0) throw InputError(path, "write failed: " + system_reason(errno));
+}
+
+void deliver(const ResolvedOutput& r, const std::string& content, const std::string& shown_path) {
+  switch (r.how) {
+    case Destination::kStandardOutput:
+      write_to_stream(std::cout, content, shown_path);
+      return;
+    case Destination::kStandardError:
+      write_to_stream(std::cerr, content, shown_path);
+      return;
+    case Destination::kWriteThrough:
+      write_through(r.path, content);
+      return;
+    case Destination::kReplace:
+      break;
+  }
+}
+
+void create_parent_folders(const std::string& path, const std::string& shown_path) {
+  const fs::path target(path);
+  if (!target.has_parent_path()) return;
   std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(path, "is a folder, not a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open file");
+  fs::create_directories(target.parent_path(), ec);
+  if (ec) throw InputError(shown_path, "cannot create folder " + target.parent_path().string() + ": " + ec.message());
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ reading
+
+InputFile read_input_file(const std::string& path, const std::string& kind, std::uintmax_t max_bytes) {
+  check_path_text(path, kind);
+  // Look before opening: a FIFO or a device is never opened (opening a FIFO blocks until a writer
+  // comes; some devices act on open). The descriptor is checked again after opening, in case the path
+  // changed in between.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw InputError(path, "cannot open the " + kind + ": " + system_reason(errno));
+  const auto refuse_type = [&](mode_t mode) {
+    if (S_ISDIR(mode)) throw InputError(path, "is a folder, not a " + kind);
+    if (!S_ISREG(mode)) {
+      throw InputError(path, std::string("is not a regular file (") + file_type(mode) + "): fitbench reads a " + kind +
+                                 " only from a regular file");
+    }
+  };
+  refuse_type(st.st_mode);
+  Descriptor fd(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC));
+  if (fd.fd < 0) throw InputError(path, "cannot open the " + kind + ": " + system_reason(errno));
+  if (::fstat(fd.fd, &st) != 0) throw InputError(path, "cannot read the " + kind + ": " + system_reason(errno));
+  refuse_type(st.st_mode);
+  const auto too_large = [&](std::uintmax_t size) {
+    return InputError(path, "the " + kind + " is " + std::to_string(size) + " bytes, more than the limit of " +
+                                std::to_string(max_bytes) + " bytes");
+  };
+  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes) throw too_large(static_cast<std::uintmax_t>(st.st_size));
+  InputFile file;
+  file.path = path;
+  file.bytes.reserve(static_cast<std::size_t>(st.st_size));
+  // Read to the end, not to st_size: the size of a file under /proc is 0, and a file may grow.
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd.fd, buffer, sizeof buffer);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw InputError(path, "cannot read the " + kind + ": " + system_reason(errno));
+    }
+    if (n == 0) break;
+    file.bytes.append(buffer, static_cast<std::size_t>(n));
+    if (file.bytes.size() > max_bytes) throw too_large(file.bytes.size());
+  }
+  file.sha256 = sha256_hex(file.bytes);
+  return file;
+}
+
+std::string sha256_hex(const std::string& bytes) {
   std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(), &EVP_MD_CTX_free);
   EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr);
-  std::vector<char> buffer(1 << 16);
-  while (in) {
-    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-    if (in.gcount() > 0) EVP_DigestUpdate(ctx.get(), buffer.data(), static_cast<std::size_t>(in.gcount()));
-  }
-  if (in.bad()) throw InputError(path, "read error");
+  EVP_DigestUpdate(ctx.get(), bytes.data(), bytes.size());
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int length = 0;
   EVP_DigestFinal_ex(ctx.get(), digest, &length);
@@ -66,6 +273,211 @@ std::string sha256_file(const std::string& path) {
     out += hex[digest[i] & 15];
   }
   return out;
+}
+
+json parse_json(const std::string& text, const std::string& where, bool refuse_repeated_keys) {
+  // nlohmann's parser is iterative, but copying or comparing a value recurses: the depth limit keeps
+  // a hostile file from overflowing the stack later. The callback sees every opening bracket with the
+  // depth of its parent. JSON allows repeated keys (nlohmann keeps the last); a card with two "model"
+  // entries is ambiguous, so the callback also tracks the keys of each open object.
+  struct TooDeep {};
+  std::vector<std::set<std::string>> open_objects;
+  std::string repeated;
+  const json::parser_callback_t callback = [&](int depth, json::parse_event_t event, json& parsed) {
+    const bool opening = event == json::parse_event_t::object_start || event == json::parse_event_t::array_start;
+    if (opening && depth + 1 > kMaxJsonDepth) throw TooDeep{};
+    if (!refuse_repeated_keys) return true;
+    if (event == json::parse_event_t::object_start) open_objects.emplace_back();
+    if (event == json::parse_event_t::object_end && !open_objects.empty()) open_objects.pop_back();
+    if (event == json::parse_event_t::key && !open_objects.empty() && repeated.empty()) {
+      const std::string key = parsed.get<std::string>();
+      if (!open_objects.back().insert(key).second) repeated = key;
+    }
+    return true;
+  };
+  json j;
+  try {
+    j = json::parse(text, callback);
+  } catch (const TooDeep&) {
+    throw InputError(where, "nested deeper than " + std::to_string(kMaxJsonDepth) +
+                                " levels of objects and arrays (fitbench's own files nest a few levels)");
+  } catch (const json::exception& e) {
+    // nlohmann's message carries the line and column of a syntax error, or the offending number.
+    const std::string what = e.what();
+    const auto pos = what.find("] ");
+    throw InputError(where, "not valid JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
+  }
+  if (!repeated.empty()) throw InputError(where + ": " + repeated, "the key appears twice in the same object: keep one");
+  return j;
+}
+
+// ------------------------------------------------------------------ writing
+
+bool is_standard_output(const std::string& path) { return path == "-"; }
+
+void write_output(const std::string& path, const std::string& content) {
+  const ResolvedOutput r = resolve_output(path);
+  if (r.how != Destination::kReplace) {
+    deliver(r, content, path);
+    return;
+  }
+  TemporaryFile temporary(path);
+  Descriptor fd(::open(temporary.path().c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC));
+  if (fd.fd < 0) throw InputError(path, "cannot write the temporary file: " + system_reason(errno));
+  if (const int error = write_all(fd.fd, content)) throw InputError(path, "write failed: " + system_reason(error));
+  if (::close(fd.release()) != 0) throw InputError(path, "write failed: " + system_reason(errno));
+  temporary.commit();
+}
+
+TemporaryFile::TemporaryFile(const std::string& final_path) : final_path_(final_path) {
+  const ResolvedOutput r = resolve_output(final_path);
+  fs::path folder;
+  std::string name = fs::path(r.path).filename().string();
+  if (r.how == Destination::kReplace) {
+    create_parent_folders(r.path, final_path);
+    folder = fs::path(r.path).parent_path();
+  } else {
+    // Rendered elsewhere, then copied through to the stream or device.
+    std::error_code ec;
+    folder = fs::temp_directory_path(ec);
+    if (ec) folder = "/tmp";
+    name = "fitbench-output";
+  }
+  std::string pattern = ((folder.empty() ? fs::path(".") : folder) / (name + ".tmp.XXXXXX")).string();
+  // mkostemp creates the file with O_CREAT|O_EXCL and mode 0600 under a random name: a file or link
+  // already there is never opened.
+  const int fd = ::mkostemp(pattern.data(), O_CLOEXEC);
+  if (fd < 0) {
+    throw InputError(final_path, "cannot write: no temporary file could be created in " +
+                                     (folder.empty() ? std::string(".") : folder.string()) + ": " + system_reason(errno));
+  }
+  path_ = pattern;
+  slot_ = register_temporary(path_);
+  const mode_t mode = r.how == Destination::kReplace && r.exists ? (r.mode & 07777) : new_file_mode();
+  const int chmod_failed = ::fchmod(fd, mode);
+  const int chmod_error = errno;
+  ::close(fd);
+  if (chmod_failed != 0) {
+    ::unlink(path_.c_str());
+    unregister_temporary(slot_);
+    throw InputError(final_path, "cannot set the permissions of the temporary file: " + system_reason(chmod_error));
+  }
+}
+
+TemporaryFile::TemporaryFile(TemporaryFile&& other) noexcept
+    : final_path_(std::move(other.final_path_)), path_(std::move(other.path_)), slot_(other.slot_) {
+  other.path_.clear();
+  other.slot_ = -1;
+}
+
+TemporaryFile::~TemporaryFile() {
+  if (path_.empty()) return;
+  unregister_temporary(slot_);
+  ::unlink(path_.c_str());
+}
+
+void TemporaryFile::commit() {
+  if (path_.empty()) return;
+  Descriptor fd(::open(path_.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC));
+  if (fd.fd < 0) throw InputError(final_path_, "the temporary file " + path_ + " is gone: " + system_reason(errno));
+  if (::fsync(fd.fd) != 0) throw InputError(final_path_, "write failed (flushing to disk): " + system_reason(errno));
+  // Resolved again: what is at the destination now decides how the bytes get there.
+  const ResolvedOutput r = resolve_output(final_path_);
+  if (r.how != Destination::kReplace) {
+    std::string content;
+    char buffer[1 << 16];
+    for (;;) {
+      const ssize_t n = ::read(fd.fd, buffer, sizeof buffer);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) throw InputError(final_path_, "cannot read back the temporary file: " + system_reason(errno));
+      if (n == 0) break;
+      content.append(buffer, static_cast<std::size_t>(n));
+    }
+    deliver(r, content, final_path_);
+  } else {
+    create_parent_folders(r.path, final_path_);
+    if (::rename(path_.c_str(), r.path.c_str()) != 0) {
+      throw InputError(final_path_, "cannot replace the file: " + system_reason(errno));
+    }
+    unregister_temporary(slot_);
+    path_.clear();
+    return;
+  }
+  unregister_temporary(slot_);
+  ::unlink(path_.c_str());
+  path_.clear();
+}
+
+void remove_temporaries_on_signals() {
+  static bool installed = false;
+  if (installed) return;
+  installed = true;
+  for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction current {};
+    ::sigaction(signal_number, nullptr, &current);
+    if (current.sa_handler == SIG_IGN) continue;  // e.g. under nohup: stay ignored
+    struct sigaction action {};
+    action.sa_handler = remove_temporaries_and_reraise;
+    sigemptyset(&action.sa_mask);
+    ::sigaction(signal_number, &action, nullptr);
+  }
+}
+
+// ------------------------------------------------------------------ outputs against inputs
+
+namespace {
+
+struct Identity {
+  bool exists = false, character_device = false;
+  dev_t device = 0;
+  ino_t inode = 0;
+  std::string normal;  // absolute, "..", "." and existing symbolic links resolved
+};
+
+Identity identify(const std::string& path) {
+  Identity id;
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    id.exists = true;
+    id.device = st.st_dev;
+    id.inode = st.st_ino;
+    id.character_device = S_ISCHR(st.st_mode);
+  }
+  std::error_code ec;
+  fs::path normal = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  id.normal = (ec ? fs::absolute(path).lexically_normal() : normal.lexically_normal()).string();
+  return id;
+}
+
+bool same_file(const Identity& a, const Identity& b) {
+  if (a.exists && b.exists) return a.device == b.device && a.inode == b.inode;
+  return a.normal == b.normal;
+}
+
+}  // namespace
+
+void check_outputs(const std::vector<RolePath>& inputs, const std::vector<RolePath>& outputs) {
+  std::vector<std::pair<const RolePath*, Identity>> in, out;
+  for (const auto& i : inputs) {
+    if (!i.path.empty() && !is_standard_output(i.path)) in.emplace_back(&i, identify(i.path));
+  }
+  for (const auto& o : outputs) {
+    if (o.path.empty() || is_standard_output(o.path)) continue;
+    const Identity id = identify(o.path);
+    if (id.character_device) continue;
+    for (const auto& [input, input_id] : in) {
+      if (same_file(id, input_id)) {
+        throw InputError(o.path, o.role + " would overwrite " + input->role + " " + input->path +
+                                     ", an input of this command: choose another output path");
+      }
+    }
+    for (const auto& [other, other_id] : out) {
+      if (same_file(id, other_id)) {
+        throw InputError(o.path, other->role + " and " + o.role + " name the same file: give each output its own path");
+      }
+    }
+    out.emplace_back(&o, id);
+  }
 }
 
 }  // namespace fitbench::io

@@ -7,12 +7,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <optional>
 #include <sstream>
 
 #include "fitbench/errors.h"
+#include "fitbench/io/files.h"
 
 namespace fitbench::io {
 namespace {
@@ -374,13 +374,7 @@ std::vector<double> NistProblem::certified_values() const {
 NistProblem parse_nist(const std::string& text, const std::string& path) { return Parser(text, path).parse(); }
 
 NistProblem read_nist(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "cannot open file (it is a folder)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open file");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw InputError(path, "cannot read file");
-  return parse_nist(text, path);
+  return parse_nist(read_input_file(path, "NIST .dat file", kMaxDataFileBytes).bytes, path);
 }
 
 }  // namespace fitbench::io

@@ -6,8 +6,6 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -15,6 +13,7 @@
 #include <vector>
 
 #include "fitbench/errors.h"
+#include "fitbench/io/files.h"
 
 namespace fitbench::io {
 namespace {
@@ -159,17 +158,6 @@ CellStatus parse_cell(std::string_view text, double& value) {
   return std::isfinite(value) ? CellStatus::kOk : CellStatus::kNonFinite;
 }
 
-std::string read_file(const std::string& path) {
-  // A directory opens like a file on Linux but cannot be read: reject it up front.
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "cannot open file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open file");
-  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw InputError(path, "cannot open file");
-  return content;
-}
-
 }  // namespace
 
 int Table::column_index(const std::string& name) const {
@@ -185,8 +173,8 @@ Table read_table(const std::string& path, const CsvOptions& options) {
     throw InputError(path,
                      "skip_rows must be 0 or more (got " + std::to_string(options.skip_rows) + ")");
   }
-  const std::string content = read_file(path);
-  std::string_view view = content;
+  const InputFile file = read_input_file(path, "data file", kMaxDataFileBytes);
+  std::string_view view = file.bytes;
   if (view.substr(0, 3) == "\xEF\xBB\xBF") view.remove_prefix(3);  // UTF-8 byte-order mark
   if (view.empty()) throw InputError(path, "file is empty");
 
@@ -200,6 +188,7 @@ Table read_table(const std::string& path, const CsvOptions& options) {
 
   Table table;
   table.path = path;
+  table.sha256 = file.sha256;
   const Line& header = lines[next++];
   table.header_line = header.number;
   const std::string header_where = at_line(path, header.number);

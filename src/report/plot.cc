@@ -5,9 +5,13 @@
 #include <limits>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include "fitbench/errors.h"
 #include "gnuplot_script.h"
@@ -215,13 +219,40 @@ models::Observations curve_grid(const models::ModelSpec& spec, const models::Obs
 }
 
 void run_gnuplot(const std::string& script, const std::string& path) {
-  FILE* pipe = popen("gnuplot > /dev/null", "w");
-  if (!pipe) throw InputError(path, "cannot start gnuplot");
+  // gnuplot's own messages (warnings, errors) go to a scratch file, not to the user's terminal: on
+  // failure the first of them becomes part of the error; on success they are dropped.
+  std::error_code ec;
+  const std::filesystem::path scratch_folder = std::filesystem::temp_directory_path(ec);
+  std::string messages_path = ((ec ? std::filesystem::path("/tmp") : scratch_folder) / "fitbench-gnuplot.XXXXXX").string();
+  const int messages_fd = ::mkostemp(messages_path.data(), O_CLOEXEC);
+  if (messages_fd < 0) throw InputError(path, "cannot start gnuplot: no scratch file for its messages");
+  ::close(messages_fd);
+  std::string quoted = "'";
+  for (char c : messages_path) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  quoted += "'";
+  FILE* pipe = popen(("gnuplot > /dev/null 2>" + quoted).c_str(), "w");
+  if (!pipe) {
+    ::unlink(messages_path.c_str());
+    throw InputError(path, "cannot start gnuplot");
+  }
   std::fwrite(script.data(), 1, script.size(), pipe);
   const int status = pclose(pipe);
+  std::string first_message;
+  if (status != 0) {
+    std::ifstream in(messages_path);
+    std::string line;
+    while (first_message.empty() && std::getline(in, line)) {
+      for (char c : line) {
+        if (static_cast<unsigned char>(c) >= 0x20 && c != 0x7f) first_message += c;
+      }
+      first_message.erase(0, first_message.find_first_not_of(" ^"));
+    }
+  }
+  ::unlink(messages_path.c_str());
   if (status != 0) {
     std::remove(path.c_str());
-    throw InputError(path, "gnuplot failed (exit status " + std::to_string(WEXITSTATUS(status)) + ")");
+    throw InputError(path, "gnuplot failed (exit status " + std::to_string(WEXITSTATUS(status)) + ")" +
+                               (first_message.empty() ? "" : ": " + first_message));
   }
 }
 

@@ -4,7 +4,6 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iterator>
 #include <sstream>
 #include <system_error>
@@ -12,6 +11,7 @@
 #include <variant>
 
 #include "fitbench/errors.h"
+#include "fitbench/io/files.h"
 #include "fitbench/models/bode.h"
 #include "fitbench/models/ipmc.h"
 #include "fitbench/models/ipmc_fin.h"
@@ -39,17 +39,7 @@ std::string list_names(const std::vector<std::string>& names) {
 }
 
 json parse_file(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(path, "no such file");
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a folder, not a fit JSON file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open the file");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, std::string("not valid JSON (") + e.what() + ")");
-  }
+  return io::parse_json(io::read_input_file(path, "fit JSON", io::kMaxJsonFileBytes).bytes, path);
 }
 
 // The top-level string `field` of a fit JSON object.

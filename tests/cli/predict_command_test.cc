@@ -185,7 +185,7 @@ TEST_F(PredictCli, SameInputSameBytes) {
 }
 
 TEST_F(PredictCli, BadJsonPathExitsAsBadInputAndWritesNothing) {
-  expect_bad_input({"missing.json", "--frequency", "1", "-o", "out.csv"}, {"fitbench: error: missing.json", "no such file"});
+  expect_bad_input({"missing.json", "--frequency", "1", "-o", "out.csv"}, {"fitbench: error: missing.json", "cannot open the fit JSON: No such file or directory"});
   testing_support::write_bytes(work_ / "broken.json", "{\"model\": ");
   expect_bad_input({"broken.json", "--frequency", "1", "-o", "out.csv"}, {"broken.json", "not valid JSON"});
 }

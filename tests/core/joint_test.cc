@@ -213,7 +213,7 @@ TEST_F(JointFit, RecoversTheTruthMorePreciselyAndAgreesWithSeparateFits) {
   EXPECT_EQ(experiments[1].at("model"), "decay");
   EXPECT_EQ(experiments[1].at("rows"), 600);
   EXPECT_EQ(experiments[1].at("card"), (dir_ / "tap_b.json").string());
-  EXPECT_EQ(experiments[1].at("dataset_sha256"), io::sha256_file((dir_ / "tap_b.csv").string()));
+  EXPECT_EQ(experiments[1].at("dataset_sha256"), io::sha256_hex(testing_support::read_bytes(dir_ / "tap_b.csv")));
   EXPECT_EQ(prov.at("solver"), FitOptions{}.to_json());
   EXPECT_EQ(prov.at("rows_used"), 1200);
   EXPECT_EQ(j.at("model"), "joint(decay, decay)");

@@ -50,8 +50,7 @@ TEST(Synth, SameSeedSameBytesAndTheCardRecordsTheTruth) {
 TEST(Synth, NoiseFreeValuesAreTheModelInTheFileUnit) {
   SynthOptions o;
   o.points = 2;
-  o.input_min = 0.1;
-  o.input_max = 0.2;
+  o.input_range = {{0.1, 0.2}};
   o.units = {{"F", "mN"}};
   const auto s = synthesize(drag(), o, "d.csv");
   // F = ½ · 1000 · 0.12 · 0.0218 · U² → 13.08 mN at 0.1 m/s, 52.32 mN at 0.2 m/s.

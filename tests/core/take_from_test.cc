@@ -34,7 +34,7 @@ class TakeFrom : public testing_support::ScratchFolderTest {
   std::string error(const nlohmann::json& j) {
     core::ParameterTable t = ipmc_table();
     try {
-      core::take_from_fit(model(), t, j, write(j));
+      core::take_from_fit(model(), t, j, write(j), io::sha256_hex(j.dump()));
     } catch (const InputError& e) {
       return e.what();
     }
@@ -47,7 +47,7 @@ TEST_F(TakeFrom, ADecayFitFixesOmega1AndZeta1) {
   t[6].fixed = false;  // even a parameter the card freed is held at the other fit's value
   const nlohmann::json j = decay_fit(50.5, 0.131);
   const std::string path = write(j);
-  const nlohmann::json prov = core::take_from_fit(model(), t, j, path);
+  const nlohmann::json prov = core::take_from_fit(model(), t, j, path, io::sha256_hex(j.dump()));
   EXPECT_EQ(t[6].name, "omega1");
   EXPECT_EQ(t[6].value, 50.5);
   EXPECT_EQ(t[6].initial, 50.5);
@@ -61,7 +61,7 @@ TEST_F(TakeFrom, ADecayFitFixesOmega1AndZeta1) {
   EXPECT_EQ(prov["parameters"]["omega1"]["source"], "decay.omega");
   EXPECT_EQ(prov["parameters"]["omega1"]["stderr"], 0.2);
   EXPECT_EQ(prov["parameters"]["zeta1"]["unit"], "1");
-  EXPECT_EQ(prov["sha256"].get<std::string>().size(), 64u);
+  EXPECT_EQ(prov["sha256"].get<std::string>(), io::sha256_hex(testing_support::read_bytes(path)));
 }
 
 TEST_F(TakeFrom, AFitOfAnotherModelIsRefused) {

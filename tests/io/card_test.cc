@@ -204,7 +204,7 @@ TEST_F(CardTest, CardIsADirectory) {
     ADD_FAILURE() << "no exception";
   } catch (const InputError& e) {
     EXPECT_EQ(e.where(), "card " + card);
-    EXPECT_EQ(e.problem(), "is a directory, not a card file");
+    EXPECT_EQ(e.problem(), "is a folder, not a card");
   }
 }
 

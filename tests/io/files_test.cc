@@ -1,7 +1,12 @@
-// Atomic output and SHA-256 hashes (src/io/files.cc).
+// What fitbench reads and writes, and how (include/fitbench/io/files.h).
 #include "fitbench/io/files.h"
 
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
+#include <cstdlib>
 
 #include <cctype>
 #include <filesystem>
@@ -31,13 +36,13 @@ class FilesTest : public fitbench::testing_support::ScratchFolderTest {
  protected:
 };
 
-// ---------------------------------------------------------------- write_file_atomically
+// ---------------------------------------------------------------- write_output
 
 TEST_F(FilesTest, WritesTheExactBytes) {
   const std::string content = std::string("line 1\r\nnul \0 byte\n\xff\xfe end", 25);
   ASSERT_EQ(content.size(), 25u);
   const fs::path target = dir_ / "out.bin";
-  write_file_atomically(target.string(), content);
+  write_output(target.string(), content);
   EXPECT_EQ(read_bytes(target), content);
   EXPECT_EQ(fs::file_size(target), content.size());
   EXPECT_EQ(entries(dir_), (std::set<std::string>{"out.bin"}));
@@ -45,7 +50,7 @@ TEST_F(FilesTest, WritesTheExactBytes) {
 
 TEST_F(FilesTest, WritesAnEmptyFile) {
   const fs::path target = dir_ / "empty.txt";
-  write_file_atomically(target.string(), "");
+  write_output(target.string(), "");
   ASSERT_TRUE(fs::is_regular_file(target));
   EXPECT_EQ(fs::file_size(target), 0u);
 }
@@ -53,7 +58,7 @@ TEST_F(FilesTest, WritesAnEmptyFile) {
 TEST_F(FilesTest, CreatesMissingParentFolders) {
   const fs::path target = dir_ / "a" / "b" / "c" / "fit.json";
   ASSERT_FALSE(fs::exists(dir_ / "a"));
-  write_file_atomically(target.string(), "{}\n");
+  write_output(target.string(), "{}\n");
   EXPECT_TRUE(fs::is_directory(dir_ / "a" / "b" / "c"));
   EXPECT_EQ(read_bytes(target), "{}\n");
   EXPECT_EQ(entries(dir_ / "a" / "b" / "c"), (std::set<std::string>{"fit.json"}));
@@ -62,17 +67,17 @@ TEST_F(FilesTest, CreatesMissingParentFolders) {
 TEST_F(FilesTest, ReplacesAnExistingFileCompletely) {
   const fs::path target = dir_ / "out.json";
   write_bytes(target, "a much longer old content that must not survive in any part\n");
-  write_file_atomically(target.string(), "new");
+  write_output(target.string(), "new");
   EXPECT_EQ(read_bytes(target), "new");  // not "new" followed by the old tail
-  write_file_atomically(target.string(), "newer content\n");
+  write_output(target.string(), "newer content\n");
   EXPECT_EQ(read_bytes(target), "newer content\n");
 }
 
 TEST_F(FilesTest, LeavesNoTemporaryFileBehind) {
   const fs::path target = dir_ / "out.json";
   write_bytes(dir_ / "neighbour.txt", "keep");
-  write_file_atomically(target.string(), "1");
-  write_file_atomically(target.string(), "2");
+  write_output(target.string(), "1");
+  write_output(target.string(), "2");
   EXPECT_EQ(entries(dir_), (std::set<std::string>{"neighbour.txt", "out.json"}));
   EXPECT_EQ(read_bytes(dir_ / "neighbour.txt"), "keep");
 }
@@ -83,7 +88,7 @@ TEST_F(FilesTest, TargetIsAFolderIsAnInputErrorAndTheFolderIsUntouched) {
   write_bytes(folder / "inside.txt", "old");
   const std::string path = folder.string();
   try {
-    write_file_atomically(path, "content");
+    write_output(path, "content");
     FAIL() << "expected fitbench::InputError";
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), (path + ": is a folder; give a file name for the output").c_str());
@@ -101,7 +106,7 @@ TEST_F(FilesTest, FolderThatCannotBeCreatedIsAnInputErrorAndLeavesNothing) {
   write_bytes(dir_ / "afile", "I am a file");
   const std::string path = (dir_ / "afile" / "x.json").string();
   try {
-    write_file_atomically(path, "content");
+    write_output(path, "content");
     FAIL() << "expected fitbench::InputError";
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), (path + ": cannot create folder " + (dir_ / "afile").string() + ": Not a directory").c_str());
@@ -113,18 +118,18 @@ TEST_F(FilesTest, FolderThatCannotBeCreatedIsAnInputErrorAndLeavesNothing) {
 }
 
 TEST_F(FilesTest, TemporaryThatCannotBeCreatedIsAnInputErrorAndKeepsTheOldFile) {
-  // A 250-character file name is valid, but "<name>.tmp.<pid>" exceeds NAME_MAX (255): the temporary
+  // A 250-character file name is valid, but "<name>.tmp.XXXXXX" exceeds NAME_MAX (255): the temporary
   // cannot be created even by root, so this exercises the failure path without permissions.
   const std::string name(250, 'n');
   const fs::path target = dir_ / name;
   write_bytes(target, "old content");
   const std::string path = target.string();
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
   try {
-    write_file_atomically(path, "new content");
+    write_output(path, "new content");
     FAIL() << "expected fitbench::InputError";
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), (path + ": cannot write (temporary file " + temp + " could not be created)").c_str());
+    EXPECT_STREQ(e.what(),
+                 (path + ": cannot write: no temporary file could be created in " + dir_.string() + ": File name too long").c_str());
     EXPECT_EQ(e.where(), path);
   }
   EXPECT_EQ(read_bytes(target), "old content");
@@ -137,15 +142,159 @@ TEST_F(FilesTest, ReadOnlyFolderIsAnInputErrorAndLeavesNothing) {
   fs::create_directories(folder);
   fs::permissions(folder, fs::perms::owner_read | fs::perms::owner_exec);
   const std::string path = (folder / "x.json").string();
-  EXPECT_THROW(write_file_atomically(path, "content"), InputError);
+  EXPECT_THROW(write_output(path, "content"), InputError);
   fs::permissions(folder, fs::perms::owner_all);
   EXPECT_TRUE(entries(folder).empty());
 }
 
-// ---------------------------------------------------------------- sha256_file
+TEST_F(FilesTest, TemporaryNamesAreUnpredictableAndAPlantedLinkIsNeverFollowed) {
+  // The old temporary name was "<path>.tmp.<pid>": a link planted at the next PIDs' names made a run
+  // overwrite the file it pointed to. Plant links at every name the old scheme could pick for this
+  // process and the next ones; none is followed.
+  const fs::path victim = dir_ / "victim.txt";
+  write_bytes(victim, "precious");
+  const fs::path target = dir_ / "out.json";
+  for (int pid = ::getpid(); pid < ::getpid() + 50; ++pid) {
+    fs::create_symlink(victim, dir_ / ("out.json.tmp." + std::to_string(pid)));
+  }
+  write_output(target.string(), "result\n");
+  EXPECT_EQ(read_bytes(victim), "precious");
+  EXPECT_EQ(read_bytes(target), "result\n");
+  EXPECT_FALSE(fs::is_symlink(target));
+  EXPECT_EQ(entries(dir_).size(), 2u + 50u);  // victim, out.json and the planted links, nothing else
+}
+
+TEST_F(FilesTest, TwoTemporariesForOnePathHaveDifferentNames) {
+  TemporaryFile a((dir_ / "plot.svg").string()), b((dir_ / "plot.svg").string());
+  EXPECT_NE(a.path(), b.path());
+  EXPECT_EQ(fs::path(a.path()).parent_path(), dir_);
+  EXPECT_EQ(fs::path(a.path()).filename().string().rfind("plot.svg.tmp.", 0), 0u) << a.path();
+  // Created exclusively and empty, owner-readable.
+  EXPECT_TRUE(fs::is_regular_file(a.path()));
+  EXPECT_EQ(fs::file_size(a.path()), 0u);
+}
+
+TEST_F(FilesTest, ATemporaryThatIsNotCommittedIsRemoved) {
+  std::string path;
+  {
+    TemporaryFile t((dir_ / "plot.svg").string());
+    path = t.path();
+    write_bytes(path, "half a plot");
+  }
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_TRUE(entries(dir_).empty());
+}
+
+TEST_F(FilesTest, ACommittedTemporaryTakesTheFinalName) {
+  TemporaryFile t((dir_ / "sub" / "plot.svg").string());
+  write_bytes(t.path(), "<svg/>");
+  t.commit();
+  EXPECT_EQ(read_bytes(dir_ / "sub" / "plot.svg"), "<svg/>");
+  EXPECT_EQ(entries(dir_ / "sub"), (std::set<std::string>{"plot.svg"}));
+}
+
+TEST_F(FilesTest, ANewFileGetsTheModeTheUmaskAllowsAndAReplacedFileKeepsItsMode) {
+  const mode_t mask = ::umask(022);
+  const fs::path fresh = dir_ / "fresh.json";
+  write_output(fresh.string(), "1");
+  EXPECT_EQ(static_cast<int>(fs::status(fresh).permissions()), 0644);  // not mkstemp's 0600
+  const fs::path kept = dir_ / "kept.json";
+  write_bytes(kept, "old");
+  fs::permissions(kept, static_cast<fs::perms>(0640));
+  write_output(kept.string(), "new");
+  EXPECT_EQ(static_cast<int>(fs::status(kept).permissions()), 0640);
+  ::umask(mask);
+}
+
+TEST_F(FilesTest, ASymbolicLinkIsFollowedTheFileItNamesIsReplacedAndTheLinkStays) {
+  fs::create_directories(dir_ / "real");
+  write_bytes(dir_ / "real" / "fit.json", "old");
+  fs::create_symlink(dir_ / "real" / "fit.json", dir_ / "link.json");
+  write_output((dir_ / "link.json").string(), "new");
+  EXPECT_TRUE(fs::is_symlink(dir_ / "link.json"));
+  EXPECT_EQ(read_bytes(dir_ / "real" / "fit.json"), "new");
+  EXPECT_EQ(entries(dir_ / "real"), (std::set<std::string>{"fit.json"}));
+  EXPECT_EQ(entries(dir_), (std::set<std::string>{"link.json", "real"}));
+}
+
+TEST_F(FilesTest, ACharacterDeviceIsWrittenThroughNotReplaced) {
+  // /dev/null stays the device (as root, the old rename replaced it with a regular file).
+  write_output("/dev/null", "discarded");
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  // Also through a symbolic link to it.
+  fs::create_symlink("/dev/null", dir_ / "sink");
+  write_output((dir_ / "sink").string(), "discarded");
+  EXPECT_TRUE(fs::is_symlink(dir_ / "sink"));
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  EXPECT_EQ(entries(dir_), (std::set<std::string>{"sink"}));
+}
+
+TEST_F(FilesTest, AFifoIsWrittenThroughToItsReader) {
+  const fs::path fifo = dir_ / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // The reader: copy what arrives to a file, then leave.
+    const std::string got = read_bytes(fifo);
+    std::ofstream((dir_ / "received").string(), std::ios::binary) << got;
+    std::_Exit(0);
+  }
+  write_output(fifo.string(), "through the pipe\n");
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  EXPECT_EQ(read_bytes(dir_ / "received"), "through the pipe\n");
+  EXPECT_TRUE(fs::is_fifo(fifo));  // still the FIFO, not a regular file
+}
+
+TEST_F(FilesTest, DashIsStandardOutput) {
+  EXPECT_TRUE(is_standard_output("-"));
+  EXPECT_FALSE(is_standard_output("./-"));
+  testing::internal::CaptureStdout();
+  write_output("-", "{\"to\": \"stdout\"}\n");
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "{\"to\": \"stdout\"}\n");
+  EXPECT_TRUE(entries(dir_).empty());
+}
+
+TEST_F(FilesTest, EmptyPathsAndPathsWithNulAreRefused) {
+  try {
+    write_output("", "x");
+    FAIL() << "expected fitbench::InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "output: the path is empty: give a file name");
+  }
+  try {
+    write_output(std::string("a\0b", 3), "x");
+    FAIL() << "expected fitbench::InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "a?b: the path contains a NUL character");
+  }
+  EXPECT_FALSE(fs::exists("a"));
+}
+
+TEST_F(FilesTest, ASignalRemovesTheTemporaryAndEndsTheProcessByThatSignal) {
+  // A child process creates a temporary (as a plot being rendered), then receives SIGTERM.
+  const fs::path target = dir_ / "plot.svg";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    remove_temporaries_on_signals();
+    TemporaryFile t(target.string());
+    std::ofstream(t.path()) << "a complete plot that was never committed";
+    ::raise(SIGTERM);
+    std::_Exit(0);  // not reached
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "exit status " << status;
+  EXPECT_EQ(WTERMSIG(status), SIGTERM);
+  EXPECT_TRUE(entries(dir_).empty()) << "left behind: " << *entries(dir_).begin();
+}
+
+// ---------------------------------------------------------------- read_input_file
 
 TEST_F(FilesTest, Sha256OfKnownContents) {
-  // Reference digests from `sha256sum`.
+  // Reference digests from `sha256sum`; the digest is of the bytes read, reported with them.
   struct Case {
     std::string name, content, digest;
   };
@@ -159,36 +308,132 @@ TEST_F(FilesTest, Sha256OfKnownContents) {
   for (const auto& c : cases) {
     const fs::path file = dir_ / c.name;
     write_bytes(file, c.content);
-    ASSERT_EQ(fs::file_size(file), c.content.size()) << c.name;
-    EXPECT_EQ(sha256_file(file.string()), c.digest) << c.name;
+    const InputFile read = read_input_file(file.string(), "data file", kMaxDataFileBytes);
+    EXPECT_EQ(read.bytes, c.content) << c.name;
+    EXPECT_EQ(read.sha256, c.digest) << c.name;
+    EXPECT_EQ(sha256_hex(c.content), c.digest) << c.name;
   }
 }
 
-TEST_F(FilesTest, Sha256OfAFileWrittenAtomically) {
-  const fs::path file = dir_ / "sub" / "abc.txt";
-  write_file_atomically(file.string(), "abc");
-  EXPECT_EQ(sha256_file(file.string()), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+// Expects read_input_file(path, "card", limit) to throw InputError(path, problem) exactly.
+void expect_read_error(const std::string& path, const std::string& problem, std::uintmax_t limit = kMaxJsonFileBytes) {
+  try {
+    read_input_file(path, "card", limit);
+    FAIL() << "expected fitbench::InputError for " << path;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), path);
+    EXPECT_EQ(e.problem(), problem);
+  }
 }
 
-TEST_F(FilesTest, Sha256OfAMissingFileIsAnInputError) {
-  const std::string path = (dir_ / "missing.csv").string();
+TEST_F(FilesTest, AMissingFileNamesTheSystemsReason) {
+  expect_read_error((dir_ / "missing.json").string(), "cannot open the card: No such file or directory");
+}
+
+TEST_F(FilesTest, AFolderIsNotReadAsAnEmptyFile) {
+  expect_read_error(dir_.string(), "is a folder, not a card");
+}
+
+TEST_F(FilesTest, AFifoIsRefusedWithoutBlocking) {
+  // No writer ever opens it: reading would block forever in open().
+  const fs::path fifo = dir_ / "card.json";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_read_error(fifo.string(), "is not a regular file (a FIFO): fitbench reads a card only from a regular file");
+}
+
+TEST_F(FilesTest, EndlessDevicesAreRefusedBeforeReading) {
+  expect_read_error("/dev/zero", "is not a regular file (a character device): fitbench reads a card only from a regular file");
+  expect_read_error("/dev/urandom",
+                    "is not a regular file (a character device): fitbench reads a card only from a regular file");
+}
+
+TEST_F(FilesTest, AFileBeyondTheLimitIsRefusedBeforeItIsRead) {
+  const fs::path big = dir_ / "big.json";
+  write_bytes(big, std::string(1001, ' '));
+  expect_read_error(big.string(), "the card is 1001 bytes, more than the limit of 1000 bytes", 1000);
+  EXPECT_EQ(read_input_file(big.string(), "card", 1001).bytes.size(), 1001u);
+}
+
+TEST_F(FilesTest, AnUnreadableSystemFileIsAnInputError) {
+  // /proc/self/mem is a regular file whose reads at offset 0 fail: an input error, not an internal one.
+  expect_read_error("/proc/self/mem", "cannot read the card: Input/output error");
+}
+
+TEST_F(FilesTest, AFileUnderProcIsReadToItsEndThoughItsSizeIsZero) {
+  const InputFile f = read_input_file("/proc/self/status", "card", kMaxJsonFileBytes);
+  EXPECT_NE(f.bytes.find("Pid:"), std::string::npos);
+}
+
+// ---------------------------------------------------------------- parse_json
+
+TEST(ParseJson, NestingBeyondTheLimitIsAnInputErrorNotACrash) {
+  const auto nested = [](int depth) { return std::string(depth, '[') + std::string(depth, ']'); };
+  EXPECT_EQ(parse_json(nested(kMaxJsonDepth), "x.json").dump().size(), 2u * kMaxJsonDepth);
   try {
-    sha256_file(path);
+    parse_json(nested(kMaxJsonDepth + 1), "x.json");
     FAIL() << "expected fitbench::InputError";
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), (path + ": cannot open file").c_str());
-    EXPECT_EQ(e.where(), path);
-    EXPECT_EQ(e.problem(), "cannot open file");
+    EXPECT_STREQ(e.what(), "x.json: nested deeper than 64 levels of objects and arrays (fitbench's own files nest a few levels)");
+  }
+  // A million levels, as a hostile card's "notes" had: refused as quickly, no stack overflow.
+  std::string deep;
+  for (int k = 0; k < 100000; ++k) deep += "{\"a\":";
+  deep += "1" + std::string(100000, '}');
+  EXPECT_THROW(parse_json("{\"notes\": " + deep + "}", "x.json"), InputError);
+  EXPECT_THROW(parse_json(std::string(1000000, '['), "x.json"), InputError);
+}
+
+TEST(ParseJson, SyntaxErrorsAndRepeatedKeys) {
+  try {
+    parse_json("{\"a\": 1,}", "c.json");
+    FAIL() << "expected fitbench::InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("c.json: not valid JSON: parse error at line 1, column 9: ", 0), 0u) << e.what();
+  }
+  EXPECT_EQ(parse_json("{\"a\": 1, \"a\": 2}", "c.json").at("a"), 2);  // JSON allows it
+  try {
+    parse_json("{\"b\": {\"a\": 1, \"a\": 2}}", "c.json", /*refuse_repeated_keys=*/true);
+    FAIL() << "expected fitbench::InputError";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "c.json: a: the key appears twice in the same object: keep one");
   }
 }
 
-TEST_F(FilesTest, Sha256OfAFolderIsAnInputErrorNotTheDigestOfNothing) {
-  // The header promises an InputError when the file is unreadable; a folder opens as a stream on
-  // Linux but every read fails, which must not be reported as the digest of an empty file.
-  const fs::path folder = dir_ / "folder";
-  fs::create_directories(folder);
-  std::string digest;
-  EXPECT_THROW(digest = sha256_file(folder.string()), InputError) << "returned " << digest;
+// ---------------------------------------------------------------- check_outputs
+
+// The message check_outputs throws, or "" when it accepts.
+std::string outputs_error(const std::vector<RolePath>& inputs, const std::vector<RolePath>& outputs) {
+  try {
+    check_outputs(inputs, outputs);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_F(FilesTest, AnOutputNamingAnInputIsRefusedHoweverItIsSpelt) {
+  fs::create_directories(dir_ / "sub");
+  const std::string data = (dir_ / "data.csv").string();
+  write_bytes(data, "t,y\n0,1\n");
+  fs::create_symlink(data, dir_ / "alias.csv");
+  fs::create_hard_link(data, dir_ / "hard.csv");
+  const std::vector<RolePath> inputs = {{"the data file", data}, {"the card", (dir_ / "data.json").string()}};
+  for (const std::string& spelt : {data, (dir_ / "sub" / ".." / "data.csv").string(), (dir_ / "." / "data.csv").string(),
+                                   (dir_ / "alias.csv").string(), (dir_ / "hard.csv").string()}) {
+    EXPECT_EQ(outputs_error(inputs, {{"-o", spelt}}),
+              spelt + ": -o would overwrite the data file " + data + ", an input of this command: choose another output path");
+  }
+  // The card does not exist yet it is an input (its name would still be clobbered): by name.
+  EXPECT_NE(outputs_error(inputs, {{"--plot", (dir_ / "sub" / ".." / "data.json").string()}}), "");
+  EXPECT_EQ(outputs_error(inputs, {{"-o", (dir_ / "fit.json").string()}}), "");
+}
+
+TEST_F(FilesTest, TwoOutputsNamingOneFileAreRefused) {
+  const std::string x = (dir_ / "x.json").string();
+  EXPECT_EQ(outputs_error({}, {{"--plot", x}, {"-o", (dir_ / "sub" / ".." / "x.json").string()}}),
+            (dir_ / "sub" / ".." / "x.json").string() + ": --plot and -o name the same file: give each output its own path");
+  // Standard output, /dev/null and options not given may repeat.
+  EXPECT_EQ(outputs_error({}, {{"-o", "-"}, {"--report", "-"}, {"--plot", "/dev/null"}, {"--x", "/dev/null"}, {"--y", ""}, {"--z", ""}}), "");
 }
 
 }  // namespace

@@ -200,7 +200,7 @@ TEST(NistReader, MissingFileIsAnInputError) {
     FAIL() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_EQ(e.where(), "/nonexistent/Misra1a.dat");
-    EXPECT_EQ(e.problem(), "cannot open file");
+    EXPECT_EQ(e.problem(), "cannot open the NIST .dat file: No such file or directory");
   }
 }
 

@@ -242,8 +242,8 @@ TEST_F(TableTest, CannotOpenFile) {
     FAIL() << "no exception";
   } catch (const InputError& e) {
     EXPECT_EQ(e.where(), path);
-    EXPECT_EQ(e.problem(), "cannot open file");
-    EXPECT_EQ(std::string(e.what()), path + ": cannot open file");
+    EXPECT_EQ(e.problem(), "cannot open the data file: No such file or directory");
+    EXPECT_EQ(std::string(e.what()), path + ": cannot open the data file: No such file or directory");
   }
 }
 
@@ -254,7 +254,7 @@ TEST_F(TableTest, DirectoryCannotBeOpened) {
     FAIL() << "no exception";
   } catch (const InputError& e) {
     EXPECT_EQ(e.where(), path);
-    EXPECT_EQ(e.problem(), "cannot open file");
+    EXPECT_EQ(e.problem(), "is a folder, not a data file");
   }
 }
 

@@ -39,6 +39,7 @@ struct Dataset {
   // σ/|y_i| for a column sigma σ. Empty otherwise. Same length as the rows; subsets keep it aligned.
   std::vector<double> row_sigma;
   std::size_t rows_in_file = 0;
+  std::string data_sha256;             // of the data file's bytes as read and parsed (io/files.h)
   std::size_t channels = 1;            // responses per file row (ModelSpec::channels); rows = kept file rows × channels
   std::vector<int> line_numbers;       // file line of each row used
   // The measurement-noise model (noise.h): white unless the card's `noise` block (or refine) says

@@ -6,6 +6,8 @@
 // printed with a fixed format.
 #include <cstdint>
 #include <map>
+#include <optional>
+#include <utility>
 #include <random>
 #include <string>
 #include <vector>
@@ -19,8 +21,8 @@ namespace fitbench::core {
 struct SynthOptions {
   std::map<std::string, double> parameters;  // SI; missing ones take the model's example values
   std::map<std::string, double> constants;   // SI; missing ones take the model's example values
-  double input_min = 0.0, input_max = 0.0;   // SI; both 0: the model's example range
-  std::size_t points = 0;                    // 0: the model's example count
+  std::optional<std::pair<double, double>> input_range;  // SI [min, max], min < max; none: the model's example range
+  std::size_t points = 0;                    // 0: the model's example count; else 2 to kMaxSynthPoints
   double noise_sigma = 0.0;                  // SI std. dev. of the output noise
   std::uint64_t seed = 1;
   std::map<std::string, std::string> units;  // variable -> unit written in the file (default SI)
@@ -35,8 +37,12 @@ struct SynthData {
   nlohmann::json card;
 };
 
+inline constexpr std::size_t kMaxSynthPoints = 100000000;  // 10^8 rows: a file of a few GB
+
 // Throws InputError for unknown parameter/constant/variable names, units of the wrong dimension,
-// points < 2, or a negative noise sigma.
+// points given but < 2 or > kMaxSynthPoints, a range that is not finite with min < max, a noise sigma
+// that is not finite and >= 0, a parameter that is not finite or outside the model's bounds, a constant
+// that is not finite (or not > 0 where the model needs it positive, as a card's would be refused).
 SynthData synthesize(const models::Model& model, const SynthOptions& options, const std::string& csv_file_name);
 
 // The same data in memory, in SI (variables, constants and units set): what synthesize() writes.

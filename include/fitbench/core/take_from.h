@@ -24,7 +24,8 @@
 
 namespace fitbench::core {
 
+// `fit` is the JSON parsed from `path`, whose bytes have the SHA-256 `sha256` (io::read_input_file).
 nlohmann::json take_from_fit(const models::Model& model, ParameterTable& table, const nlohmann::json& fit,
-                             const std::string& path);
+                             const std::string& path, const std::string& sha256);
 
 }  // namespace fitbench::core

@@ -21,6 +21,7 @@
 //     "provenance": {"kind": "synthetic", "source": "...", "generator": "fitbench synth ...", "seed": 1},
 //     "noise": {"model": "ar", "order": "bic"}           optional measurement-noise model (core/noise.h)
 //     "refine": {"free_decay_check": false}              optional: refine keeps every row (refine/refine.h)
+//     "notes": "..." or ["...", ...]                     optional, free text
 //   }
 //
 // The noise block (time-series models only; default: white):
@@ -105,6 +106,7 @@ struct Card {
   // (refine/refine.h); absent: on.
   std::optional<bool> refine_free_decay_check;
   nlohmann::json raw;     // the card exactly as read
+  std::string sha256;     // of the bytes parsed into `raw` (io/files.h: read once, hashed as read)
 };
 
 // "dir/run1.csv" -> "dir/run1.json".

@@ -38,6 +38,7 @@ struct Table {
   std::vector<std::vector<double>> columns;  // columns[j][i]: column j, data row i
   std::vector<int> line_numbers;             // 1-based file line of data row i
   int header_line = 0;                       // 1-based file line of the header
+  std::string sha256;                        // of the file's bytes as read (io/files.h)
 
   std::size_t rows() const { return line_numbers.size(); }
   // Index of the column named `name` (exact match after trimming), or -1.
