@@ -33,6 +33,33 @@ find_package(GTest REQUIRED)
 configure_file(include/fitbench/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/fitbench/version.h @ONLY)
 
+# libFuzzer targets of the readers (tests/fuzz, run by tools/fuzz.sh): a clang build of the readers'
+# sources alone, with AddressSanitizer and UndefinedBehaviorSanitizer. A build tree configured with
+# this option holds only the fuzz targets.
+option(FITBENCH_FUZZ "Build the libFuzzer targets of the readers instead of fitbench (needs clang)" OFF)
+if(FITBENCH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FITBENCH_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  set(FITBENCH_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_library(fitbench_readers STATIC
+    src/io/card.cc src/io/files.cc src/io/nist.cc src/io/table.cc src/io/units.cc src/sim/forward.cc
+    src/models/hydrodynamics.cc)
+  target_include_directories(fitbench_readers PUBLIC
+    ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_compile_options(fitbench_readers PUBLIC ${FITBENCH_FUZZ_FLAGS} PRIVATE -fsanitize=fuzzer-no-link)
+  target_compile_definitions(fitbench_readers PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  target_link_libraries(fitbench_readers PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json
+                        UDUNITS2::UDUNITS2 OpenSSL::Crypto)
+  foreach(reader csv card nist fit_json)
+    add_executable(${reader}_fuzz tests/fuzz/${reader}_fuzz.cc)
+    target_link_libraries(${reader}_fuzz PRIVATE fitbench_readers)
+    target_compile_options(${reader}_fuzz PRIVATE -fsanitize=fuzzer)
+    target_link_options(${reader}_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+  endforeach()
+  return()
+endif()
+
 file(GLOB_RECURSE FITBENCH_CORE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cc

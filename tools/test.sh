@@ -1,6 +1,7 @@
 #!/bin/sh
 # Builds and runs the whole test suite twice: an optimised build, then a build instrumented with
-# AddressSanitizer and UndefinedBehaviorSanitizer. Installs missing dependencies first. Prints the
+# AddressSanitizer and UndefinedBehaviorSanitizer; then checks that tools/run.sh writes the same bytes
+# twice and fuzzes the readers for a minute each. Installs missing dependencies first. Prints the
 # time each stage ended at, counted from the start.
 set -eu
 cd "$(dirname "$0")/.."
@@ -70,4 +71,11 @@ if [ "$failed" -ne 0 ]; then
   exit 1
 fi
 stage "instrumented tests passed"
-echo "fitbench: all tests passed (optimised and sanitized builds)"
+
+# Stage 3: the same input gives the same bytes out (tools/run.sh twice), and a short fuzz of the
+# readers (a minute per target; tools/fuzz.sh with FUZZ_RUNS=1000000 for the long run).
+tools/determinism.sh
+stage "determinism check passed"
+tools/fuzz.sh "${FUZZ_SECONDS:-60}"
+stage "fuzzing found nothing"
+echo "fitbench: all tests passed (optimised and sanitized builds, determinism, fuzzing)"

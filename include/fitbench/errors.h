@@ -37,6 +37,56 @@ class InputError : public std::runtime_error {
   std::string problem_;
 };
 
+// `text` safe to show on a terminal: control characters (ESC, CR, ...) and bytes that are not valid
+// UTF-8 become \xNN escapes; everything else, including valid multi-byte UTF-8, is kept. Messages that
+// quote a file's contents (a cell, a header, a unit) pass them through here.
+inline std::string printable(const std::string& text) {
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  const auto escape = [&](unsigned char c) {
+    out += "\\x";
+    out += hex[c >> 4];
+    out += hex[c & 15];
+  };
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x80) {
+      if (c < 0x20 || c == 0x7f) {
+        escape(c);
+      } else {
+        out += static_cast<char>(c);
+      }
+      ++i;
+      continue;
+    }
+    // The length of a well-formed sequence and the range of its second byte (RFC 3629, table 3-7 of Unicode).
+    std::size_t length = 0;
+    unsigned char lo = 0x80, hi = 0xbf;
+    if (c >= 0xc2 && c <= 0xdf) length = 2;
+    else if (c == 0xe0) length = 3, lo = 0xa0;
+    else if (c >= 0xe1 && c <= 0xec) length = 3;
+    else if (c == 0xed) length = 3, hi = 0x9f;
+    else if (c >= 0xee && c <= 0xef) length = 3;
+    else if (c == 0xf0) length = 4, lo = 0x90;
+    else if (c >= 0xf1 && c <= 0xf3) length = 4;
+    else if (c == 0xf4) length = 4, hi = 0x8f;
+    bool ok = length > 0 && i + length <= n;
+    for (std::size_t k = 1; ok && k < length; ++k) {
+      const auto b = static_cast<unsigned char>(text[i + k]);
+      ok = k == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xbf);
+    }
+    if (ok) {
+      out.append(text, i, length);
+      i += length;
+    } else {
+      escape(c);
+      ++i;
+    }
+  }
+  return out;
+}
+
 // A number as error messages show it: 12 significant digits, "inf" and "nan" as such.
 inline std::string format_number(double v) {
   std::ostringstream s;

@@ -100,12 +100,23 @@ struct PendingFiles {
     for (auto& f : files) f.commit();
     files.clear();
   }
+  // An error about a temporary (gnuplot failed on it) restated for the file the user named.
+  [[noreturn]] void rethrow_for_final(const InputError& e) const {
+    for (const auto& f : files) {
+      if (e.where() == f.path()) throw InputError(f.final_path(), e.problem());
+    }
+    throw e;
+  }
 };
 
 // Renders the plot next to its final place, then moves it there (io/files.h).
 void write_plot(const FitOutcome& out, const std::string& path) {
   PendingFiles pending;
-  fitbench::report::plot_fit_svg(*out.model, out.dataset, out.result, pending.add(path));
+  try {
+    fitbench::report::plot_fit_svg(*out.model, out.dataset, out.result, pending.add(path));
+  } catch (const InputError& e) {
+    pending.rethrow_for_final(e);
+  }
   pending.commit_all();
 }
 
@@ -204,7 +215,11 @@ RefineOutputs refine_outputs(const fitbench::models::Model& model, const fitbenc
     paths.fit = pending.add(plot_paths[0]);
     paths.residuals = pending.add(plot_paths[1]);
     paths.autocorrelation = pending.add(plot_paths[2]);
-    fitbench::report::plot_refine_svgs(dataset, r, paths);
+    try {
+      fitbench::report::plot_refine_svgs(dataset, r, paths);
+    } catch (const InputError& e) {
+      pending.rethrow_for_final(e);
+    }
     const fs::path report_dir = report_path.empty() || fitbench::io::is_standard_output(report_path)
                                     ? fs::current_path()
                                     : fs::absolute(report_path).parent_path();
@@ -400,8 +415,8 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
       }
     } catch (const InputError& e) {
       row.status = "bad input";
-      row.headline = e.what();
-      std::cerr << "fitbench run: " << rel << ": " << e.what() << "\n";
+      row.headline = fitbench::printable(e.what());
+      std::cerr << "fitbench run: " << rel << ": " << fitbench::printable(e.what()) << "\n";
       exit_code = fitbench::kExitBadInput;
     }
     rows.push_back(row);
@@ -465,8 +480,18 @@ int cmd_nist(const std::string& dir, const std::string& output, const fitbench::
   table << line << std::string(75, '-') << "\n";
   int passed = 0, total = 0;
   bool any_failed = false;
+  std::vector<std::string> unreadable;  // a bad file is reported and skipped; the others still run
   for (const auto& file : files) {
-    const auto problem = fitbench::io::read_nist(file.string());
+    fitbench::io::NistProblem problem;
+    try {
+      problem = fitbench::io::read_nist(file.string());
+    } catch (const InputError& e) {
+      unreadable.push_back(fitbench::printable(e.what()));
+      std::snprintf(line, sizeof line, "%-10s  not run: bad input (below)\n", file.stem().string().substr(0, 10).c_str());
+      table << line;
+      problems.push_back({{"file", file.string()}, {"error", fitbench::printable(e.what())}, {"passed", false}});
+      continue;
+    }
     for (int start : {1, 2}) {
       const auto outcome = fitbench::core::run_nist(problem, start, options);
       const bool ok = outcome.lre_params >= 6.0 && (!ssr_scored(problem.name) || outcome.lre_ssr >= 6.0);
@@ -485,6 +510,7 @@ int cmd_nist(const std::string& dir, const std::string& output, const fitbench::
   }
   table << "\n" << passed << "/" << total << " problem-starts at LRE >= 6 (parameters, and the residual sum of squares"
         << " except for Lanczos1)\n";
+  for (const auto& message : unreadable) table << "not run: " << message << "\n";
   nlohmann::json out = {{"problems", problems},
                         {"passed", passed},
                         {"total", total},
@@ -492,8 +518,13 @@ int cmd_nist(const std::string& dir, const std::string& output, const fitbench::
                         {"settings", options.to_json()},
                         {"fitbench_version", fitbench::kVersion}};
   if (!output.empty()) fitbench::io::write_output(output, out.dump(2) + "\n");
-  std::cout << table.str();
-  if (!output.empty()) std::cout << "wrote " << output << "\n";
+  (fitbench::io::is_standard_output(output) ? std::cerr : std::cout) << table.str();
+  if (!output.empty() && !fitbench::io::is_standard_output(output)) std::cout << "wrote " << output << "\n";
+  if (!unreadable.empty()) {
+    std::cerr << "fitbench: error: " << unreadable.size() << " of " << files.size() << " problem files could not be read: "
+              << unreadable.front() << (unreadable.size() > 1 ? " (and more: see the table)" : "") << "\n";
+    return fitbench::kExitBadInput;
+  }
   return any_failed ? fitbench::kExitFitFailed : fitbench::kExitSuccess;
 }
 
@@ -946,10 +977,10 @@ int main(int argc, char** argv) {
       return fitbench::kExitSuccess;
     }
   } catch (const InputError& e) {
-    std::cerr << "fitbench: error: " << e.what() << "\n";
+    std::cerr << "fitbench: error: " << fitbench::printable(e.what()) << "\n";
     return fitbench::kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "fitbench: internal error: " << e.what() << " (please report this)\n";
+    std::cerr << "fitbench: internal error: " << fitbench::printable(e.what()) << " (please report this)\n";
     return fitbench::kExitInternal;
   }
   return fitbench::kExitBadInput;

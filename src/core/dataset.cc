@@ -297,6 +297,7 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
   std::map<std::string, const std::vector<double>*> raw;
   std::map<std::string, io::UnitConversion> conversions;
   std::set<std::string> decibel_columns;  // logarithmic channels given as levels, "dB(<unit>)"
+  std::map<int, std::string> column_users;  // column index -> the variable mapped to it
   for (const auto& v : variables) {
     const auto& mapping = card.columns.at(v.name);
     const int index = table.column_index(mapping.column);
@@ -304,6 +305,11 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
       throw InputError(card_where(card, "columns." + v.name + ".column"),
                        "column '" + mapping.column + "' not found in " + card.data_path + " (its columns: " +
                            header_list + ")");
+    }
+    if (!column_users.emplace(index, v.name).second) {
+      throw InputError(card_where(card, "columns." + v.name + ".column"),
+                       "column '" + mapping.column + "' is already mapped to " + column_users.at(index) +
+                           ": each variable needs its own column");
     }
     raw[v.name] = &table.columns[static_cast<std::size_t>(index)];
     const std::string where = card_where(card, "columns." + v.name + ".unit");
@@ -372,6 +378,12 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
     for (const auto& v : variables) {
       const double x = (*raw[v.name])[i];
       const double value = decibel_columns.count(v.name) ? conversions[v.name](std::pow(10.0, x / 20.0)) : conversions[v.name](x);
+      if (!std::isfinite(value)) {
+        throw InputError(card.data_path + ":" + std::to_string(table.line_numbers[i]),
+                         "column '" + card.columns.at(v.name).column + "' (" + v.name + "): " + format_number(x) + " " +
+                             card.columns.at(v.name).unit + " is beyond the range of a double once converted to " +
+                             ds.data.units.at(v.name));
+      }
       if (v.logarithmic && !(value > 0.0)) {
         throw InputError(card.data_path + ":" + std::to_string(table.line_numbers[i]),
                          "column '" + card.columns.at(v.name).column + "' (" + v.name + ") is " + format_number(value) +
@@ -384,6 +396,21 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
   if (ds.line_numbers.empty()) {
     throw InputError(card_where(card, "range"), "no rows of " + card.data_path + " (" + std::to_string(table.rows()) +
                                                     " rows) fall inside the window: widen it");
+  }
+  if (spec.time_series) {
+    // A record's samples in time order, each time once: the oscillator models integrate forward and
+    // the noise models use the order (shuffled or reversed rows would fit some other, wrong record).
+    const std::string& time = spec.inputs.front().name;
+    const auto& t = ds.data.variable(time);
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      if (!(t[i] > t[i - 1])) {
+        throw InputError(card.data_path + ":" + std::to_string(ds.line_numbers[i]),
+                         "column '" + card.columns.at(time).column + "' (" + time + ") is " +
+                             format_number(t[i]) + " " + ds.data.units.at(time) + ", not after " +
+                             format_number(t[i - 1]) + " on line " + std::to_string(ds.line_numbers[i - 1]) +
+                             ": the rows of a time series must be in time order, each time once (sort them by time)");
+      }
+    }
   }
   if (card.noise) load_noise_model(card, model, table, raw, conversions, ds);
   if (stacked) {
@@ -476,6 +503,21 @@ ParameterTable make_parameter_table(const models::Model& model, Dataset& ds) {
         p.initial = std::min(std::max(p.initial, p.lower), p.upper);
       }
       if (o.fixed) p.fixed = *o.fixed;
+      if (p.fixed && !ps.fixed && !o.initial) {
+        throw InputError(card_where(card, f + ".fixed"),
+                         "true without a value: give \"initial\", the value to hold " + ps.name + " at (" +
+                             (p.unit == "1" ? std::string("dimensionless") : "in " + p.unit) + ")");
+      }
+      if (!p.fixed && p.lower == p.upper) {
+        throw InputError(card_where(card, f), "min = max = " + format_number(p.lower) + (p.unit == "1" ? "" : " " + p.unit) +
+                                                  " leaves one value: hold it with \"fixed\": true and \"initial\": " +
+                                                  format_number(p.lower) + ", or widen the bounds");
+      }
+    }
+    if (!std::isfinite(p.initial)) {
+      throw InputError(card_where(card, "parameters." + ps.name + ".initial"),
+                       "the " + p.initial_source + " start of " + ps.name + " is " + format_number(p.initial) +
+                           ": give a finite \"initial\" in the card");
     }
     p.value = p.initial;
     table.rows().push_back(p);

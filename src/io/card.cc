@@ -84,10 +84,16 @@ Card read_card(const std::string& card_path, const std::string& data_path) {
     r.fail("", e.problem());
   }
 
+  Card card = parse_card(file.bytes, card_path, data_path);
+  card.sha256 = file.sha256;
+  return card;
+}
+
+Card parse_card(const std::string& text, const std::string& card_path, const std::string& data_path) {
+  CardReader r(card_path);
   Card card;
   card.path = card_path;
-  card.sha256 = file.sha256;
-  card.raw = parse_json(file.bytes, "card " + card_path, /*refuse_repeated_keys=*/true);
+  card.raw = parse_json(text, "card " + card_path, /*refuse_repeated_keys=*/true);
   const json& j = card.raw;
   if (!j.is_object()) r.fail("", std::string("must be a JSON object (got ") + j.type_name() + ")");
   r.only_keys(j, "", {"model", "title", "data", "columns", "constants", "parameters", "csv", "range",

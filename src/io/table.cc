@@ -32,7 +32,7 @@ std::string lower(std::string_view text) {
   return result;
 }
 
-std::string single_quoted(std::string_view text) { return "'" + std::string(text) + "'"; }
+std::string single_quoted(std::string_view text) { return "'" + printable(std::string(text)) + "'"; }
 
 std::string at_line(const std::string& path, int line) { return path + ":" + std::to_string(line); }
 
@@ -174,7 +174,17 @@ Table read_table(const std::string& path, const CsvOptions& options) {
                      "skip_rows must be 0 or more (got " + std::to_string(options.skip_rows) + ")");
   }
   const InputFile file = read_input_file(path, "data file", kMaxDataFileBytes);
-  std::string_view view = file.bytes;
+  Table table = parse_table(file.bytes, path, options);
+  table.sha256 = file.sha256;
+  return table;
+}
+
+Table parse_table(std::string_view content, const std::string& path, const CsvOptions& options) {
+  if (options.skip_rows < 0) {
+    throw InputError(path,
+                     "skip_rows must be 0 or more (got " + std::to_string(options.skip_rows) + ")");
+  }
+  std::string_view view = content;
   if (view.substr(0, 3) == "\xEF\xBB\xBF") view.remove_prefix(3);  // UTF-8 byte-order mark
   if (view.empty()) throw InputError(path, "file is empty");
 
@@ -188,7 +198,6 @@ Table read_table(const std::string& path, const CsvOptions& options) {
 
   Table table;
   table.path = path;
-  table.sha256 = file.sha256;
   const Line& header = lines[next++];
   table.header_line = header.number;
   const std::string header_where = at_line(path, header.number);

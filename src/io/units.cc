@@ -27,6 +27,7 @@
 #include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -233,6 +234,14 @@ UnitConversion Units::to_si(const std::string& unit, const std::string& si_unit,
   UnitConversion conversion;
   conversion.offset = y0;
   conversion.scale = y1 - y0;  // exact when the offset is 0, the usual case
+  if (!(conversion.scale > 0.0)) {
+    std::ostringstream scale;
+    scale.precision(6);
+    scale << conversion.scale;
+    throw InputError(where, "unit " + single_quoted(unit) + " has a negative scale (1 " + unit + " = " + scale.str() +
+                                " " + si_unit + "): a unit must not flip the sign of the values; give a positive "
+                                "multiple of " + single_quoted(si_unit));
+  }
   return conversion;
 }
 

@@ -42,6 +42,20 @@ json parse_file(const std::string& path) {
   return io::parse_json(io::read_input_file(path, "fit JSON", io::kMaxJsonFileBytes).bytes, path);
 }
 
+// Every key of the object `group` ("parameters", "constants") of a fit JSON must be one of `names`:
+// a fit of another model's parameters, or a typo, must not be taken for this one.
+void refuse_unknown_entries(const json& fit, const std::string& source, const std::string& group, const std::string& what,
+                            const std::string& model, const std::vector<std::string>& names) {
+  const auto g = fit.find(group);
+  if (g == fit.end() || !g->is_object()) return;
+  for (auto it = g->begin(); it != g->end(); ++it) {
+    if (std::find(names.begin(), names.end(), it.key()) == names.end()) {
+      throw InputError(source + ": " + group + "." + it.key(),
+                       "not " + what + " of model " + model + " (its " + group + ": " + list_names(names) + ")");
+    }
+  }
+}
+
 // The top-level string `field` of a fit JSON object.
 std::string string_field(const json& fit, const std::string& source, const std::string& field) {
   const auto it = fit.find(field);
@@ -194,6 +208,11 @@ TailModel TailModel::from_json(const json& fit, const std::string& source, bool 
   TailModel t;
   t.model_ = model;
   t.source_ = source;
+  std::vector<std::string> parameter_names, constant_names;
+  for (const auto& ps : spec.parameters) parameter_names.push_back(ps.name);
+  for (const auto& cs : spec.constants) constant_names.push_back(cs.name);
+  refuse_unknown_entries(fit, source, "parameters", "a parameter", model, parameter_names);
+  refuse_unknown_entries(fit, source, "constants", "a constant", model, constant_names);
   for (const auto& ps : spec.parameters) {
     const double v = *entry_value(fit, source, "parameters", ps.name, ps.unit, true, ps.description);
     if (v < ps.lower || v > ps.upper) {
@@ -201,18 +220,6 @@ TailModel TailModel::from_json(const json& fit, const std::string& source, bool 
                        number(v) + " is outside the model's range [" + number(ps.lower) + ", " + number(ps.upper) + "]");
     }
     t.parameters_.push_back(v);
-  }
-  if (const auto c = fit.find("constants"); c != fit.end() && c->is_object()) {
-    for (auto it = c->begin(); it != c->end(); ++it) {
-      const bool known = std::any_of(spec.constants.begin(), spec.constants.end(),
-                                     [&](const models::ConstantSpec& cs) { return cs.name == it.key(); });
-      if (!known) {
-        std::vector<std::string> names;
-        for (const auto& cs : spec.constants) names.push_back(cs.name);
-        throw InputError(source + ": constants." + it.key(),
-                         "not a constant of model " + model + " (its constants: " + list_names(names) + ")");
-      }
-    }
   }
   for (const auto& cs : spec.constants) {
     const auto v = entry_value(fit, source, "constants", cs.name, cs.si_unit, cs.required, cs.description);

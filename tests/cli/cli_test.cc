@@ -20,148 +20,22 @@
 
 #include "fitbench/models/registry.h"
 
-#include "../support/example_data.h"
+#include "../support/cli_fixture.h"
 #include "../support/common.h"
+#include "../support/example_data.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-const fs::path kSourceDir = FITBENCH_SOURCE_DIR;
-const fs::path kExecutable = FITBENCH_EXECUTABLE;
-
-using fitbench::testing_support::read_bytes;
-
-using fitbench::testing_support::write_bytes;
-
-// Single-quotes `s` for /bin/sh.
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
+using fitbench::cli_testing::CliTest;
+using fitbench::cli_testing::RunResult;
+using fitbench::cli_testing::is_hex64;
+using fitbench::cli_testing::kSourceDir;
+using fitbench::cli_testing::shell_quote;
 using fitbench::testing_support::contains;
-
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::ostream& operator<<(std::ostream& os, const RunResult& r) {
-  return os << "exit " << r.exit_code << "\n--- stdout:\n" << r.out << "--- stderr:\n" << r.err;
-}
-
-std::string sanitize(std::string name) {
-  for (char& c : name) {
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  }
-  return name;
-}
-
-bool is_hex64(const std::string& s) {
-  return s.size() == 64 &&
-         std::all_of(s.begin(), s.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) || (c >= 'a' && c <= 'f'); });
-}
-
-// Each test works in its own folder `work_` (the fitbench's current directory); the captured
-// stdout/stderr go to a sibling folder so that they never count as files fitbench wrote.
-class CliTest : public testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = testing::UnitTest::GetInstance()->current_test_info();
-    root_ = fs::path(testing::TempDir()) /
-            ("fitbench_cli_test_" + std::to_string(::getpid()) + "_" + sanitize(info->test_suite_name()) + "_" +
-             sanitize(info->name()));
-    fs::remove_all(root_);
-    work_ = root_ / "work";
-    io_ = root_ / "io";
-    fs::create_directories(work_);
-    fs::create_directories(io_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(root_, ec);
-  }
-
-  // Runs `fitbench args...` in work_, capturing stdout, stderr and the exit code.
-  RunResult run(const std::vector<std::string>& args) {
-    const fs::path out = io_ / "stdout", err = io_ / "stderr";
-    std::string command = "cd " + shell_quote(work_.string()) + " && exec " + shell_quote(kExecutable.string());
-    for (const auto& a : args) command += " " + shell_quote(a);
-    command += " >" + shell_quote(out.string()) + " 2>" + shell_quote(err.string()) + " </dev/null";
-    const int status = std::system(command.c_str());
-    RunResult r;
-    if (status != -1 && WIFEXITED(status)) {
-      r.exit_code = WEXITSTATUS(status);
-    } else if (status != -1 && WIFSIGNALED(status)) {
-      r.exit_code = 128 + WTERMSIG(status);
-    }
-    r.out = read_bytes(out);
-    r.err = read_bytes(err);
-    return r;
-  }
-
-  // Copies datasets/<name>.csv and .json into `to` (default: work_).
-  void copy_dataset(const std::string& name, const fs::path& to = {}) {
-    const fs::path dest = to.empty() ? work_ : to;
-    fs::create_directories(dest);
-    for (const char* ext : {".csv", ".json"}) {
-      fs::copy_file(kSourceDir / "datasets" / (name + ext), dest / (name + ext), fs::copy_options::overwrite_existing);
-    }
-  }
-
-  static json shipped_card(const std::string& name) {
-    return json::parse(read_bytes(kSourceDir / "datasets" / (name + ".json")));
-  }
-
-  fs::path path(const std::string& name) const { return work_ / name; }
-  void write(const std::string& name, const std::string& content) { write_bytes(work_ / name, content); }
-  void write_json(const std::string& name, const json& j) { write(name, j.dump(2) + "\n"); }
-  json read_json(const std::string& name) const { return json::parse(read_bytes(work_ / name)); }
-
-  // Every file under work_ (relative paths).
-  std::set<std::string> files() const {
-    std::set<std::string> names;
-    for (const auto& e : fs::recursive_directory_iterator(work_)) names.insert(fs::relative(e.path(), work_).string());
-    return names;
-  }
-
-  // Runs `fitbench fit d.csv -o out.json` (plus `extra`) and expects exit 2, the message
-  // "fitbench: error: <message>..." on stderr, and no file written or changed (no out.json, no
-  // temporary).
-  void expect_bad_input(const std::string& message, const std::vector<std::string>& extra = {},
-                        const std::string& data = "d.csv") {
-    const std::set<std::string> before = files();
-    const bool had_output = fs::exists(path("out.json"));
-    std::vector<std::string> args = {"fit", data, "-o", "out.json"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    const RunResult r = run(args);
-    EXPECT_EQ(r.exit_code, 2) << r;
-    EXPECT_CONTAINS(r.err, "fitbench: error: " + message);
-    if (!had_output) {
-      EXPECT_FALSE(fs::exists(path("out.json"))) << "out.json was written for bad input";
-    }
-    EXPECT_EQ(files(), before) << "bad input changed the folder";
-    EXPECT_FALSE(contains(r.out, "wrote")) << r;
-  }
-
-  // A drag card (the shipped one: U in cm/s, F in mN with sigma 0.1, S and rho) with `edit` applied,
-  // written as d.json, and `data` as d.csv.
-  template <typename Edit>
-  void drag_case(const std::string& data, Edit edit) {
-    json card = shipped_card("drag_000_table1");
-    edit(card);
-    write_json("d.json", card);
-    write("d.csv", data);
-  }
-  void drag_case(const std::string& data) {
-    drag_case(data, [](json&) {});
-  }
-
-  fs::path root_, work_, io_;
-};
+using fitbench::testing_support::read_bytes;
+using fitbench::testing_support::write_bytes;
 
 const char* const kGoodDragData = "U,F\n0.5,0.1\n1,0.27\n1.5,0.13\n2,0.4\n";
 

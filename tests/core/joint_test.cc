@@ -347,7 +347,7 @@ TEST_F(JointFit, RejectsConflictingOverridesOfASharedParameter) {
             "card " + b + ": parameters.omega.max: = 200 rad/s conflicts with card " + a +
                 "'s 100 rad/s: omega is shared by the experiments of a joint fit, so the cards that set it must agree");
 
-  const std::string c = write_tap(dir_, kTapA, [](json& card) { card["parameters"] = {{"zeta", {{"fixed", true}}}}; });
+  const std::string c = write_tap(dir_, kTapA, [](json& card) { card["parameters"] = {{"zeta", {{"fixed", true}, {"initial", 0.1}}}}; });
   const std::string d = write_tap(dir_, kTapB, [](json& card) { card["parameters"] = {{"zeta", {{"fixed", false}}}}; });
   EXPECT_EQ(input_error([&] { make_joint_problem({read_tap_card(c), read_tap_card(d)}); }),
             "card " + d + ": parameters.zeta.fixed: = false conflicts with card " + c +

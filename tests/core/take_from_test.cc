@@ -1,5 +1,6 @@
 // take_from_fit: a decay fit's omega and zeta become the ipmc model's fixed omega1 and zeta1, and
 // every rule of core/take_from.h gives its exact message.
+#include "fitbench/io/files.h"
 #include "fitbench/core/take_from.h"
 
 #include <gtest/gtest.h>

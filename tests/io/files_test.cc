@@ -218,15 +218,18 @@ TEST_F(FilesTest, ASymbolicLinkIsFollowedTheFileItNamesIsReplacedAndTheLinkStays
 }
 
 TEST_F(FilesTest, ACharacterDeviceIsWrittenThroughNotReplaced) {
-  // /dev/null stays the device (as root, the old rename replaced it with a regular file).
-  write_output("/dev/null", "discarded");
-  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  // A device stays the device (as root, the old rename replaced /dev/null with a regular file). The
+  // test uses its own node like /dev/null, so that a broken build cannot damage the system's.
+  const fs::path null = dir_ / "null";
+  if (!fitbench::testing_support::make_character_device(null, 1, 3)) GTEST_SKIP() << "cannot make a device node here (not root)";
+  write_output(null.string(), "discarded");
+  EXPECT_TRUE(fs::is_character_file(null));
   // Also through a symbolic link to it.
-  fs::create_symlink("/dev/null", dir_ / "sink");
+  fs::create_symlink(null, dir_ / "sink");
   write_output((dir_ / "sink").string(), "discarded");
   EXPECT_TRUE(fs::is_symlink(dir_ / "sink"));
-  EXPECT_TRUE(fs::is_character_file("/dev/null"));
-  EXPECT_EQ(entries(dir_), (std::set<std::string>{"sink"}));
+  EXPECT_TRUE(fs::is_character_file(null));
+  EXPECT_EQ(entries(dir_), (std::set<std::string>{"null", "sink"}));
 }
 
 TEST_F(FilesTest, AFifoIsWrittenThroughToItsReader) {
@@ -432,8 +435,12 @@ TEST_F(FilesTest, TwoOutputsNamingOneFileAreRefused) {
   const std::string x = (dir_ / "x.json").string();
   EXPECT_EQ(outputs_error({}, {{"--plot", x}, {"-o", (dir_ / "sub" / ".." / "x.json").string()}}),
             (dir_ / "sub" / ".." / "x.json").string() + ": --plot and -o name the same file: give each output its own path");
-  // Standard output, /dev/null and options not given may repeat.
-  EXPECT_EQ(outputs_error({}, {{"-o", "-"}, {"--report", "-"}, {"--plot", "/dev/null"}, {"--x", "/dev/null"}, {"--y", ""}, {"--z", ""}}), "");
+  // Standard output, a device like /dev/null and options not given may repeat.
+  EXPECT_EQ(outputs_error({}, {{"-o", "-"}, {"--report", "-"}, {"--y", ""}, {"--z", ""}}), "");
+  const std::string null = (dir_ / "null").string();
+  if (fitbench::testing_support::make_character_device(null, 1, 3)) {
+    EXPECT_EQ(outputs_error({}, {{"--plot", null}, {"-o", null}}), "");
+  }
 }
 
 }  // namespace

@@ -12,13 +12,15 @@
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include "../support/complex_check.h"
+
 namespace fitbench::models {
 namespace {
 
 using Std = std::complex<double>;
 using C = Complex<double>;
 
-Std to_std(const C& z) { return {z.re, z.im}; }
+using testing_support::to_std;
 C from_std(const Std& z) { return {z.real(), z.imag()}; }
 
 // |got − want| / |want| for complex values.

@@ -7,6 +7,7 @@
 // ω1 √(1 − 2ζ²), the hybrid-tail solve against the fin's force and moment solved by Eigen, and the
 // Jet derivatives against central differences. Measured values are printed as "[ipmc] ...".
 #include "fitbench/models/ipmc_physics.h"
+#include "../support/complex_check.h"
 
 #include <algorithm>
 #include <cmath>
@@ -23,8 +24,8 @@ namespace {
 
 using Cd = std::complex<double>;
 
-Cd to_std(const Complex<double>& z) { return {z.re, z.im}; }
-double relative_error(Cd got, Cd want) { return std::abs(got - want) / std::abs(want); }
+using testing_support::relative_error;
+using testing_support::to_std;
 double relative_error(double got, double want) { return std::abs(got - want) / std::abs(want); }
 
 // 000 Table III (electrical; d in m²/s, printed "m/s"), Table II (beam; h = 115 µm is the half

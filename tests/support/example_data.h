@@ -1,5 +1,7 @@
 #pragma once
 // Test support: in-memory datasets on a model's example grid, file helpers, a scratch-folder fixture.
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <cctype>
 #include <cstdint>
 #include <set>
@@ -48,6 +50,13 @@ inline void write_bytes(const std::filesystem::path& path, const std::string& co
   out << content;
   out.close();
   ASSERT_TRUE(out) << "cannot write " << path;
+}
+
+// Makes a character device node at `path` like /dev/null (1, 3) or /dev/full (1, 7), for tests that
+// write to a device: a broken fitbench can then only replace this node, never the system's. False
+// when the process may not make device nodes (not root, or no CAP_MKNOD).
+inline bool make_character_device(const std::filesystem::path& path, unsigned major, unsigned minor) {
+  return ::mknod(path.c_str(), S_IFCHR | 0666, makedev(major, minor)) == 0;
 }
 
 // Names of the entries of `dir` (not recursive).

@@ -117,4 +117,9 @@ std::string default_card_path(const std::string& data_path);
 // an error. Throws InputError: a missing card names the expected path and the --card option.
 Card read_card(const std::string& card_path, const std::string& data_path);
 
+// Parses and checks the card text `text` as the file `card_path` (named in messages; the "data" field is
+// resolved against its folder); `sha256` is left empty. What read_card does after reading, and what
+// the fuzzer (tests/fuzz) calls.
+Card parse_card(const std::string& text, const std::string& card_path, const std::string& data_path);
+
 }  // namespace fitbench::io

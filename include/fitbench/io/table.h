@@ -19,6 +19,7 @@
 //   "empty column name (column 2)".
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace fitbench::io {
@@ -45,8 +46,13 @@ struct Table {
   int column_index(const std::string& name) const;
 };
 
-// Reads `path`; throws InputError as documented above.
+// Reads `path` (io::read_input_file: a regular file, at most kMaxDataFileBytes) and parses it; throws
+// InputError as documented above.
 Table read_table(const std::string& path, const CsvOptions& options = {});
+
+// Parses `content` as the file `path` (named in messages); `sha256` is left empty. What read_table does
+// after reading, and what the fuzzer (tests/fuzz) calls.
+Table parse_table(std::string_view content, const std::string& path, const CsvOptions& options = {});
 
 // Parses a delimiter given in a card: ",", ";", "\t" (or "tab", "\\t"), " " (or "whitespace").
 // Throws InputError(where, ...) for anything else.

@@ -27,6 +27,7 @@
 #include "fitbench/models/ipmc_physics.h"
 #include "fitbench/models/registry.h"
 #include "../../support/common.h"
+#include "../../support/complex_check.h"
 
 namespace fitbench::models {
 namespace {
@@ -263,8 +264,8 @@ Cd closed_form_profile_integral(Cd c, const ReferenceMode& m) {
   return lambda * lambda * total;
 }
 
-Cd to_std(const Complex<double>& z) { return {z.re, z.im}; }
-double relative_error(Cd got, Cd want) { return std::abs(got - want) / std::abs(want); }
+using testing_support::relative_error;
+using testing_support::to_std;
 
 TEST(BodeEffects, SecondModeForceMatchesTheClosedFormOfItsIntegral) {
   const Model& base = registered("ipmc");
