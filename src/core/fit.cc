@@ -1,6 +1,7 @@
 #include "fitbench/core/fit.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cassert>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,23 @@
 
 namespace fitbench::core {
 namespace {
+
+// Ceres names parameter blocks by their address in some messages ("Parameter block 0x55d0... has a
+// lower bound ..."): an address differs from run to run, and the same input must give the same bytes.
+std::string without_addresses(const std::string& message) {
+  std::string out;
+  for (std::size_t i = 0; i < message.size();) {
+    if (message.compare(i, 2, "0x") == 0 && i + 2 < message.size() && std::isxdigit(static_cast<unsigned char>(message[i + 2]))) {
+      std::size_t end = i + 2;
+      while (end < message.size() && std::isxdigit(static_cast<unsigned char>(message[end]))) ++end;
+      out += "<address>";
+      i = end;
+    } else {
+      out += message[i++];
+    }
+  }
+  return out;
+}
 
 // Residual i and its Jacobian row divided by sigma[i]: per-row weights for Ceres. Owns `inner`.
 class RowScaledCost final : public ceres::CostFunction {
@@ -233,7 +251,7 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   std::copy(best_p.begin(), best_p.end(), p.begin());
   const ceres::Solver::Summary& summary = best;
 
-  result.solver_message = summary.message;
+  result.solver_message = without_addresses(summary.message);
   if (!notes.empty()) {
     std::string note;
     for (const auto& n : notes) note += (note.empty() ? "" : "; ") + n;

@@ -224,3 +224,24 @@ TEST(Fit, BoundIsJudgedBeforeThePhaseIsWrapped) {
 
 }  // namespace
 }  // namespace fitbench::core
+
+namespace fitbench::core {
+namespace {
+
+TEST(Fit, SolverMessagesCarryNoMemoryAddress) {
+  // Bounds that leave one value, set directly (a card with min = max is refused before this): Ceres
+  // refuses the problem naming the parameter block by its address, which would make the JSON's bytes
+  // differ from run to run.
+  const auto& m = model("drag");
+  Dataset ds = noisy_example(m, 0.01, 8, true, m.spec.example.parameters);
+  ParameterTable table = table_from_guess(m, ds);
+  table[0].lower = table[0].upper = table[0].value = table[0].initial = 0.12;
+  const FitResult a = fit(m, ds, table);
+  const FitResult b = fit(m, ds, table);
+  EXPECT_EQ(a.solver_message.find("0x"), std::string::npos) << a.solver_message;
+  EXPECT_NE(a.solver_message.find("<address>"), std::string::npos) << a.solver_message;
+  EXPECT_EQ(a.solver_message, b.solver_message);
+}
+
+}  // namespace
+}  // namespace fitbench::core

@@ -37,7 +37,8 @@
 //   The result reported is the run with the lowest cost (the later run on ties): `status`,
 //   `solver_message`, `iterations`, `residual_evaluations` and `jacobian_evaluations` are that
 //   run's, and when there were restarts solver_message ends with "[fitbench: ...]" saying which
-//   run ended how and what was done; `runs` and the `total_*` counters cover all runs. A
+//   run ended how and what was done (Ceres' memory addresses, which differ from run to run, shown as
+//   "<address>"); `runs` and the `total_*` counters cover all runs. A
 //   converged result that still has parameters without influence gets a warning.
 //   Accuracy, measured on the 27 NIST StRD nonlinear-regression problems from both starting points
 //   (tests/core/nist_run_test.cc): at least 6 correct digits (LRE) in every certified parameter
