@@ -37,8 +37,9 @@ class InputError : public std::runtime_error {
   std::string problem_;
 };
 
-// `text` safe to show on a terminal: control characters (ESC, CR, ...) and bytes that are not valid
-// UTF-8 become \xNN escapes; everything else, including valid multi-byte UTF-8, is kept. Messages that
+// `text` safe to show on a terminal: control characters (ESC, CR, ..., the C1 controls), bidirectional
+// overrides and bytes that are not valid UTF-8 become \xNN escapes; everything else, including valid
+// multi-byte UTF-8, is kept. Messages that
 // quote a file's contents (a cell, a header, a unit) pass them through here.
 inline std::string printable(const std::string& text) {
   static const char* hex = "0123456789abcdef";
@@ -76,8 +77,17 @@ inline std::string printable(const std::string& text) {
       const auto b = static_cast<unsigned char>(text[i + k]);
       ok = k == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xbf);
     }
-    if (ok) {
+    // C1 controls (U+0080..U+009F, e.g. U+009B, a one-byte CSI) and the bidirectional overrides and
+    // isolates (U+202A..U+202E, U+2066..U+2069) can also rewrite what a terminal shows.
+    const auto b1 = ok && length > 1 ? static_cast<unsigned char>(text[i + 1]) : 0;
+    const auto b2 = ok && length > 2 ? static_cast<unsigned char>(text[i + 2]) : 0;
+    const bool c1 = ok && c == 0xc2 && b1 <= 0x9f;
+    const bool bidi = ok && c == 0xe2 && ((b1 == 0x80 && b2 >= 0xaa && b2 <= 0xae) || (b1 == 0x81 && b2 >= 0xa6 && b2 <= 0xa9));
+    if (ok && !c1 && !bidi) {
       out.append(text, i, length);
+      i += length;
+    } else if (c1 || bidi) {
+      for (std::size_t k = 0; k < length; ++k) escape(static_cast<unsigned char>(text[i + k]));
       i += length;
     } else {
       escape(c);

@@ -83,8 +83,10 @@ int run_joint_fit(const std::vector<std::string>& inputs, const std::string& out
     }
     shown.provenance["dataset"] = join(datasets);
     shown.provenance["card"] = join(card_paths);
-    std::cout << experiments_report(problem) << shown.report();
-    if (!output.empty()) std::cout << "\nwrote " << output << "\n";
+    // With -o - the JSON alone is on standard output; the report goes to standard error.
+    const bool to_stdout = io::is_standard_output(output);
+    (to_stdout ? std::cerr : std::cout) << experiments_report(problem) << shown.report();
+    if (!output.empty() && !to_stdout) std::cout << "\nwrote " << output << "\n";
   }
   if (!result.converged()) {
     std::cerr << "fitbench: the joint fit " << (result.status == core::FitStatus::kFailed ? "failed" : "did not converge")

@@ -88,36 +88,13 @@ std::string basin_report(const fitbench::core::GlobalResult& g, const fitbench::
   return o.str();
 }
 
-// Plots are rendered (by gnuplot) to temporary files next to their destinations; commit_all() puts
-// them in place once every output of the command succeeded, and the destructor removes what is left.
-struct PendingFiles {
-  std::vector<fitbench::io::TemporaryFile> files;
-  std::string add(const std::string& final_path) {
-    files.emplace_back(final_path);
-    return files.back().path();
-  }
-  void commit_all() {
-    for (auto& f : files) f.commit();
-    files.clear();
-  }
-  // An error about a temporary (gnuplot failed on it) restated for the file the user named.
-  [[noreturn]] void rethrow_for_final(const InputError& e) const {
-    for (const auto& f : files) {
-      if (e.where() == f.path()) throw InputError(f.final_path(), e.problem());
-    }
-    throw e;
-  }
-};
-
-// Renders the plot next to its final place, then moves it there (io/files.h).
-void write_plot(const FitOutcome& out, const std::string& path) {
-  PendingFiles pending;
+// Renders the plot to a temporary of `outputs` (committed with the command's other outputs).
+void render_plot(const FitOutcome& out, const std::string& path, fitbench::io::OutputSet& outputs) {
   try {
-    fitbench::report::plot_fit_svg(*out.model, out.dataset, out.result, pending.add(path));
+    fitbench::report::plot_fit_svg(*out.model, out.dataset, out.result, outputs.rendered(path));
   } catch (const InputError& e) {
-    pending.rethrow_for_final(e);
+    outputs.rethrow_for_final(e);
   }
-  pending.commit_all();
 }
 
 FitOutcome run_fit(const fitbench::io::Card& card, const fitbench::core::FitOptions& options,
@@ -165,11 +142,14 @@ int cmd_fit(const std::string& data, const std::string& card, const std::string&
   fitbench::io::check_outputs({{"the data file", c.data_path}, {"the card", c.path}, {"--from", from}},
                               {{"-o", output}, {"--plot", plot}});
   const FitOutcome out = run_fit(c, options, global, from);
-  if (!plot.empty()) write_plot(out, plot);
-  if (!output.empty()) fitbench::io::write_output(output, out.json_text);
+  fitbench::io::OutputSet written;
+  if (!plot.empty()) render_plot(out, plot, written);
+  if (!output.empty()) written.add(output, out.json_text);
+  written.commit_all();
   if (!quiet) {
-    // With -o - the JSON alone is on standard output; the report goes to standard error.
-    std::ostream& shown = fitbench::io::is_standard_output(output) ? std::cerr : std::cout;
+    // With -o - (or --plot -) that output alone is on standard output; the report goes to standard error.
+    std::ostream& shown =
+        fitbench::io::is_standard_output(output) || fitbench::io::is_standard_output(plot) ? std::cerr : std::cout;
     shown << out.result.report();
     if (out.global) shown << basin_report(*out.global, *out.model);
     if (!output.empty() && !fitbench::io::is_standard_output(output)) shown << "\nwrote " << output << "\n";
@@ -200,10 +180,11 @@ std::vector<std::string> refine_plot_paths(const std::string& data_path, const s
 }
 
 // Runs refine and renders its outputs: the JSON text, the Markdown report and (with plots_dir) the
-// plots, rendered to temporary files registered in `pending` (renamed into place by the caller).
+// plots, rendered to temporaries of `pending` (committed by the caller).
 RefineOutputs refine_outputs(const fitbench::models::Model& model, const fitbench::core::Dataset& dataset,
                              const fitbench::core::ParameterTable& table, const fitbench::refine::RefineOptions& options,
-                             const std::string& plots_dir, const std::string& report_path, PendingFiles& pending) {
+                             const std::string& plots_dir, const std::string& report_path,
+                             fitbench::io::OutputSet& pending) {
   RefineOutputs o;
   auto& r = o.result;
   r = fitbench::refine::refine(model, dataset, table, options);
@@ -212,9 +193,9 @@ RefineOutputs refine_outputs(const fitbench::models::Model& model, const fitbenc
   if (!plots_dir.empty()) {
     const std::vector<std::string> plot_paths = refine_plot_paths(dataset.card.data_path, plots_dir);
     fitbench::report::RefinePlotPaths paths;
-    paths.fit = pending.add(plot_paths[0]);
-    paths.residuals = pending.add(plot_paths[1]);
-    paths.autocorrelation = pending.add(plot_paths[2]);
+    paths.fit = pending.rendered(plot_paths[0]);
+    paths.residuals = pending.rendered(plot_paths[1]);
+    paths.autocorrelation = pending.rendered(plot_paths[2]);
     try {
       fitbench::report::plot_refine_svgs(dataset, r, paths);
     } catch (const InputError& e) {
@@ -255,15 +236,13 @@ int cmd_refine(const std::string& data, const std::string& card, const std::stri
     throw InputError(plots_dir, "plots support models with one input variable");
   }
   if (!quiet) options.progress = &std::cerr;
-  PendingFiles pending;
+  fitbench::io::OutputSet pending;
   const RefineOutputs outs = refine_outputs(model, dataset, table, options, plots_dir, report_path, pending);
   const auto& r = outs.result;
   const auto& plot_names = outs.plot_names;
-  const std::string& json_text = outs.json_text;
-  const std::string& markdown = outs.markdown;
+  if (!report_path.empty()) pending.add(report_path, outs.markdown);
+  if (!output.empty()) pending.add(output, outs.json_text);
   pending.commit_all();
-  if (!report_path.empty()) fitbench::io::write_output(report_path, markdown);
-  if (!output.empty()) fitbench::io::write_output(output, json_text);
   if (!quiet) {
     // With -o - or --report - that output alone is on standard output; the report goes to standard error.
     const bool to_stdout = fitbench::io::is_standard_output(output) || fitbench::io::is_standard_output(report_path);
@@ -294,7 +273,10 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
     // The outputs must stay out of the datasets folder: their .json files would be read as cards by
     // the next run, and a fit JSON would replace the card it came from.
     const auto normal = [](const std::string& p) {
-      fs::path n = fs::weakly_canonical(fs::absolute(p)).lexically_normal();
+      std::error_code ec;
+      const fs::path absolute = fs::absolute(p, ec);
+      fs::path n = fs::weakly_canonical(absolute, ec);
+      n = (ec ? absolute : n).lexically_normal();
       return n.filename().empty() ? n.parent_path() : n;
     };
     const fs::path in = normal(dir), out = normal(out_dir);
@@ -323,45 +305,66 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
   const bool with_plots = fitbench::report::gnuplot_available();
   if (!with_plots) std::cerr << "fitbench run: gnuplot not found: no plots (Debian: apt-get install gnuplot-nox)\n";
   std::size_t done = 0;
+  // Where each dataset's data are and what the run will write, checked for every dataset at once before
+  // anything is written: no output may replace an input, or another dataset's output (two cards naming
+  // one data file would share refine plots; a card "x.refine.json" would get card x's refine JSON).
+  // The data file sits next to the card, or the card names it with "data" (for example measurements
+  // under ../shared/realdata); the latter is skipped, visibly, when absent.
+  std::vector<std::string> data_paths;
+  std::vector<fitbench::io::RolePath> inputs, outputs;
   for (const auto& card_file : cards) {
-    const std::string rel = fs::relative(card_file, dir).replace_extension("").string();
-    std::cerr << "[" << ++done << "/" << cards.size() << "] " << rel << "\n";
-    Row row{rel, "", "", "", ""};
-    // The data file sits next to the card, or the card names it with "data" (for example
-    // measurements under ../shared/realdata); the latter is skipped, visibly, when absent.
     std::string data_path;
-    {
-      fs::path sibling;
-      for (const char* ext : {".csv", ".tsv", ".txt", ".dat"}) {
-        fs::path candidate = card_file;
-        candidate.replace_extension(ext);
-        if (fs::exists(candidate)) {
-          sibling = candidate;
-          break;
-        }
+    for (const char* ext : {".csv", ".tsv", ".txt", ".dat"}) {
+      fs::path candidate = card_file;
+      candidate.replace_extension(ext);
+      if (fs::exists(candidate)) {
+        data_path = candidate.string();
+        break;
       }
-      data_path = sibling.string();
     }
+    data_paths.push_back(data_path);
+    std::string named_data = data_path;
+    if (named_data.empty()) {
+      try {
+        named_data = fitbench::io::read_card(card_file.string(), "").data_path;
+      } catch (const InputError&) {
+        // reported on its row below
+      }
+    }
+    const std::string rel = fs::relative(card_file, dir).replace_extension("").string();
+    const std::string base = (fs::path(out_dir) / rel).string();
+    inputs.push_back({"the card", card_file.string()});
+    if (!named_data.empty()) inputs.push_back({"the data file", named_data});
+    const std::pair<const char*, const char*> written[] = {{".json", "the fit JSON"},        {".txt", "the report"},
+                                                           {".svg", "the plot"},             {".refine.json", "the refine JSON"},
+                                                           {".refine.md", "the refine report"}};
+    for (const auto& [ext, role] : written) outputs.push_back({role + std::string(" of ") + rel, base + ext});
+    if (with_refine && with_plots && !named_data.empty()) {
+      for (const auto& p : refine_plot_paths(named_data, fs::path(base).parent_path().string())) {
+        outputs.push_back({"a refine plot of " + rel, p});
+      }
+    }
+  }
+  outputs.push_back({"the summary", (fs::path(out_dir) / "summary.txt").string()});
+  fitbench::io::check_outputs(inputs, outputs);
+
+  for (std::size_t k = 0; k < cards.size(); ++k) {
+    const fs::path& card_file = cards[k];
+    const std::string& data_path = data_paths[k];
+    const std::string rel = fs::relative(card_file, dir).replace_extension("").string();
+    std::cerr << "[" << ++done << "/" << cards.size() << "] " << fitbench::printable(rel) << "\n";
+    Row row{fitbench::printable(rel), "", "", "", ""};
     try {
       const auto card = fitbench::io::read_card(card_file.string(), data_path);
       if (data_path.empty() && !fs::exists(card.data_path)) {
         row.status = "skipped";
-        row.headline = "data absent: " + card.data_path;
-        std::cerr << "fitbench run: SKIPPED " << rel << ": its data file " << card.data_path
-                  << " is not on this machine\n";
+        row.headline = "data absent: " + fitbench::printable(card.data_path);
+        std::cerr << "fitbench run: SKIPPED " << fitbench::printable(rel) << ": its data file "
+                  << fitbench::printable(card.data_path) << " is not on this machine\n";
         rows.push_back(row);
         continue;
       }
       const fs::path base = fs::path(out_dir) / rel;
-      std::vector<fitbench::io::RolePath> outputs;
-      const std::pair<const char*, const char*> written[] = {{".json", "the fit JSON"},       {".txt", "the report"},
-                                                             {".svg", "the plot"},            {".refine.json", "the refine JSON"},
-                                                             {".refine.md", "the refine report"}};
-      for (const auto& [ext, role] : written) outputs.push_back({role, base.string() + ext});
-      if (with_refine && with_plots) {
-        for (const auto& p : refine_plot_paths(card.data_path, base.parent_path().string())) outputs.push_back({"a refine plot", p});
-      }
-      fitbench::io::check_outputs({{"the data file", card.data_path}, {"the card", card.path}}, outputs);
       const FitOutcome out = run_fit(card, options);
       const auto& r = out.result;
       row.model = r.model;
@@ -393,9 +396,10 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
         row.truth = outside.empty() ? "covered" : "MISSED " + outside;
       }
       row.rmse = fmt(r.metrics.rmse, 3) + " " + r.output_unit;
-      fitbench::io::write_output(base.string() + ".json", out.json_text);
-      fitbench::io::write_output(base.string() + ".txt", r.report());
-      if (with_plots) write_plot(out, base.string() + ".svg");
+      fitbench::io::OutputSet written;
+      written.add(base.string() + ".json", out.json_text);
+      written.add(base.string() + ".txt", r.report());
+      if (with_plots) render_plot(out, base.string() + ".svg", written);
       if (!r.converged()) exit_code = std::max(exit_code, fitbench::kExitFitFailed);
       if (with_refine && r.converged()) {
         // Close the loop: <name>.refine.json, .refine.md and the refine plots next to the fit.
@@ -403,16 +407,15 @@ int cmd_run(const std::string& dir, const std::string& out_dir, const fitbench::
         ro.fit = options;
         fitbench::core::Dataset dataset_copy = out.dataset;
         const fitbench::core::ParameterTable table = fitbench::core::make_parameter_table(*out.model, dataset_copy);
-        PendingFiles pending;
         const std::string md_path = base.string() + ".refine.md";
         const RefineOutputs ref = refine_outputs(*out.model, out.dataset, table, ro,
-                                                 with_plots ? base.parent_path().string() : "", md_path, pending);
-        pending.commit_all();
-        fitbench::io::write_output(base.string() + ".refine.json", ref.json_text);
-        fitbench::io::write_output(md_path, ref.markdown);
+                                                 with_plots ? base.parent_path().string() : "", md_path, written);
+        written.add(base.string() + ".refine.json", ref.json_text);
+        written.add(md_path, ref.markdown);
         row.refine = ref.result.verdict;
         for (const auto& e : ref.result.effects_added) row.refine += " +" + e;
       }
+      written.commit_all();
     } catch (const InputError& e) {
       row.status = "bad input";
       row.headline = fitbench::printable(e.what());
@@ -969,10 +972,15 @@ int main(int argc, char** argv) {
         command += " " + a;
       }
       synth_options.command_line = command;
+      if (fitbench::io::is_standard_output(synth_out)) {
+        throw InputError("synth -o " + synth_out, "must name a file: the card is written next to it");
+      }
       fitbench::io::check_outputs({}, {{"-o", synth_out}, {"the card", fitbench::io::default_card_path(synth_out)}});
       const auto out = fitbench::core::synthesize(model, synth_options, fs::path(synth_out).filename().string());
-      fitbench::io::write_output(synth_out, out.csv);
-      fitbench::io::write_output(fitbench::io::default_card_path(synth_out), out.card.dump(2) + "\n");
+      fitbench::io::OutputSet written;
+      written.add(synth_out, out.csv);
+      written.add(fitbench::io::default_card_path(synth_out), out.card.dump(2) + "\n");
+      written.commit_all();
       std::cout << "wrote " << synth_out << " and " << fitbench::io::default_card_path(synth_out) << "\n";
       return fitbench::kExitSuccess;
     }

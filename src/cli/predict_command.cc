@@ -157,7 +157,7 @@ int run_predict_command() {
   const std::string csv = fw::predict_csv(tail, f, p);
   if (!tail.not_identifiable().empty()) {
     std::string names;
-    for (const auto& n : tail.not_identifiable()) names += (names.empty() ? "" : ", ") + n;
+    for (const auto& n : tail.not_identifiable()) names += (names.empty() ? "" : ", ") + printable(n);
     std::cerr << "fitbench predict: warning: " << o.fit << ": covariance.not_identifiable lists " << names
               << "; the prediction uses the point values, which the data do not fix individually\n";
   }
@@ -165,7 +165,7 @@ int run_predict_command() {
     std::cout << csv;
   } else {
     io::write_output(o.output, csv);
-    std::cout << "wrote " << o.output << " (" << f.size() << " frequencies, " << o.quantity << ", model " << tail.model()
+    if (!io::is_standard_output(o.output)) std::cout << "wrote " << o.output << " (" << f.size() << " frequencies, " << o.quantity << ", model " << tail.model()
               << ")\n";
   }
   return kExitSuccess;

@@ -54,8 +54,10 @@ int write_speed_dataset(const SimulateOptions& o, const sim::SpeedDataset& datas
       !o.truth.empty() ? o.truth : (fs::path(o.output).parent_path() / "truth" / (o.stem + ".truth.json")).string();
   io::check_outputs({}, {{"-o", o.output}, {"--truth", truth_path}});
   const sim::SimulatedSpeed out = sim::simulate_speed(dataset, seed);
-  io::write_output(o.output, out.csv);
-  io::write_output(truth_path, out.truth.dump(2) + "\n");
+  io::OutputSet written;
+  written.add(o.output, out.csv);
+  written.add(truth_path, out.truth.dump(2) + "\n");
+  written.commit_all();
   std::cout << "wrote " << o.output << " and " << truth_path << " (seed " << seed << ")\n";
   return kExitSuccess;
 }
@@ -85,6 +87,9 @@ int run_simulate_command() {
   if (o.output.empty()) {
     throw InputError("simulate -o", "missing: give the CSV file to write, e.g. -o datasets/" + o.stem + ".csv");
   }
+  if (io::is_standard_output(o.output)) {
+    throw InputError("simulate -o " + o.output, "must name a file: the card and the truth file are written next to it");
+  }
   if (fs::path(o.output).extension() == ".json") {
     throw InputError("simulate -o " + o.output, "the data file must not end in .json: its card goes next to it as .json");
   }
@@ -95,9 +100,11 @@ int run_simulate_command() {
       !o.truth.empty() ? o.truth : (fs::path(o.output).parent_path() / "truth" / (o.stem + ".truth.json")).string();
   io::check_outputs({}, {{"-o", o.output}, {"the card", card_path}, {"--truth", truth_path}});
   const sim::Simulated out = sim::simulate(*scenario, seed);
-  io::write_output(o.output, out.csv);
-  io::write_output(card_path, sim::card_text(out));
-  io::write_output(truth_path, sim::truth_text(out));
+  io::OutputSet written;
+  written.add(o.output, out.csv);
+  written.add(card_path, sim::card_text(out));
+  written.add(truth_path, sim::truth_text(out));
+  written.commit_all();
   std::cout << "wrote " << o.output << ", " << card_path << " and " << truth_path << " (seed " << seed << ")\n";
   return kExitSuccess;
 }

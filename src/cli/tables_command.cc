@@ -33,9 +33,12 @@ CLI::App* add_tables_command(CLI::App& app) {
 int run_tables_command() {
   const TablesOptions& o = options();
   const auto entries = tables::select_entries(tables::regenerate_tables(), o.selector);
+  io::check_outputs({}, {{"-o", o.output}});
   if (!o.output.empty()) io::write_output(o.output, tables::to_json(entries, o.selector).dump(2) + "\n");
-  std::cout << tables::to_text(entries);
-  if (!o.output.empty()) std::cout << "\nwrote " << o.output << "\n";
+  // With -o - the JSON alone is on standard output; the table goes to standard error.
+  const bool to_stdout = io::is_standard_output(o.output);
+  (to_stdout ? std::cerr : std::cout) << tables::to_text(entries);
+  if (!o.output.empty() && !to_stdout) std::cout << "\nwrote " << o.output << "\n";
   return kExitSuccess;
 }
 

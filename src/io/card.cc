@@ -101,7 +101,14 @@ Card parse_card(const std::string& text, const std::string& card_path, const std
 
   if (!j.contains("model")) r.fail("model", "missing: name the model to fit (see `fitbench models`)");
   card.model = r.string(j.at("model"), "model");
-  if (j.contains("title")) card.title = r.string(j.at("title"), "title");
+  if (j.contains("title")) {
+    card.title = r.string(j.at("title"), "title");
+    for (const char c : card.title) {
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+        r.fail("title", "must be one line of text (it holds a line break or another control character)");
+      }
+    }
+  }
   if (j.contains("notes")) {
     const json& notes = j.at("notes");
     bool ok = notes.is_string() || notes.is_array();

@@ -1,6 +1,7 @@
 #include "fitbench/io/files.h"
 
 #include <cerrno>
+#include <atomic>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -87,6 +88,7 @@ int register_temporary(const std::string& path) {
   for (int k = 0; k < kTemporarySlots; ++k) {
     if (g_temporary_used[k]) continue;
     std::memcpy(g_temporary_paths[k], path.c_str(), path.size() + 1);
+    std::atomic_signal_fence(std::memory_order_seq_cst);  // the path is complete before the flag rises
     g_temporary_used[k] = 1;
     return k;
   }
@@ -108,13 +110,11 @@ extern "C" void remove_temporaries_and_reraise(int signal_number) {
   ::raise(signal_number);
 }
 
-// The permission bits a new file gets under the process's umask.
+// The permission bits a new file gets under the process's umask (read by setting it and putting it
+// back: fitbench writes its outputs from one thread).
 mode_t new_file_mode() {
-  static const mode_t mask = [] {
-    const mode_t m = ::umask(0);
-    ::umask(m);
-    return m;
-  }();
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
   return static_cast<mode_t>(0666 & ~mask);
 }
 
@@ -134,8 +134,28 @@ bool same_file_as_descriptor(const struct stat& st, int fd) {
   return ::fstat(fd, &other) == 0 && other.st_dev == st.st_dev && other.st_ino == st.st_ino;
 }
 
+// The path a chain of symbolic links ends at (the path itself when it is no link), even when the last
+// target does not exist yet: that is the file a shell's `>` would create. At most 40 links.
+std::string follow_links(const std::string& path) {
+  fs::path current = path;
+  for (int hop = 0; hop < 40; ++hop) {
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(current, ec))) return current.string();
+    const fs::path target = fs::read_symlink(current, ec);
+    if (ec) throw InputError(path, "cannot follow the symbolic link: " + ec.message());
+    current = target.is_absolute() ? target : current.parent_path() / target;
+  }
+  throw InputError(path, "too many levels of symbolic links");
+}
+
 ResolvedOutput resolve_output(const std::string& path) {
   check_path_text(path, "output");
+  // An output's name goes into gnuplot's scripts and the reports: no line breaks or other controls.
+  for (const char c : path) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) throw InputError(printable(path), "the path contains a control character: choose another name");
+  }
+  if (path.back() == '/') throw InputError(path, "ends with /, so it names a folder: give a file name for the output");
   ResolvedOutput r;
   r.path = path;
   if (is_standard_output(path)) {
@@ -147,11 +167,11 @@ ResolvedOutput resolve_output(const std::string& path) {
     r.exists = true;
     r.mode = st.st_mode;
     if (S_ISDIR(st.st_mode)) throw InputError(path, "is a folder; give a file name for the output");
-    if (same_file_as_descriptor(st, STDOUT_FILENO) && !S_ISCHR(st.st_mode)) {
+    if (same_file_as_descriptor(st, STDOUT_FILENO)) {
       r.how = Destination::kStandardOutput;
       return r;
     }
-    if (same_file_as_descriptor(st, STDERR_FILENO) && !S_ISCHR(st.st_mode)) {
+    if (same_file_as_descriptor(st, STDERR_FILENO)) {
       r.how = Destination::kStandardError;
       return r;
     }
@@ -164,14 +184,8 @@ ResolvedOutput resolve_output(const std::string& path) {
                                  ": fitbench writes only to regular files, character devices, FIFOs and - (standard output)");
     }
   }
-  struct stat link {};
-  if (::lstat(path.c_str(), &link) == 0 && S_ISLNK(link.st_mode)) {
-    // Replace the file the link names, keep the link.
-    std::error_code ec;
-    const fs::path target = fs::weakly_canonical(fs::absolute(path), ec);
-    if (ec) throw InputError(path, "cannot follow the symbolic link: " + ec.message());
-    r.path = target.string();
-  }
+  // Replace the file a link names (created if the link dangles), keep the link.
+  r.path = follow_links(path);
   return r;
 }
 
@@ -184,6 +198,12 @@ void write_to_stream(std::ostream& stream, const std::string& content, const std
 void write_through(const std::string& path, const std::string& content) {
   Descriptor fd(::open(path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC));
   if (fd.fd < 0) throw InputError(path, "cannot open for writing: " + system_reason(errno));
+  // What was opened must still be the device or FIFO seen before: a regular file put there in between
+  // would be overwritten in place, not replaced.
+  struct stat st {};
+  if (::fstat(fd.fd, &st) != 0 || !(S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode))) {
+    throw InputError(path, "changed while fitbench was writing it (no longer a device or FIFO): nothing written");
+  }
   if (const int error = write_all(fd.fd, content)) throw InputError(path, "write failed: " + system_reason(error));
   if (::close(fd.release()) != 0) throw InputError(path, "write failed: " + system_reason(errno));
 }
@@ -313,8 +333,6 @@ json parse_json(const std::string& text, const std::string& where, bool refuse_r
 
 // ------------------------------------------------------------------ writing
 
-bool is_standard_output(const std::string& path) { return path == "-"; }
-
 void write_output(const std::string& path, const std::string& content) {
   const ResolvedOutput r = resolve_output(path);
   if (r.how != Destination::kReplace) {
@@ -322,12 +340,35 @@ void write_output(const std::string& path, const std::string& content) {
     return;
   }
   TemporaryFile temporary(path);
-  Descriptor fd(::open(temporary.path().c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC));
-  if (fd.fd < 0) throw InputError(path, "cannot write the temporary file: " + system_reason(errno));
-  if (const int error = write_all(fd.fd, content)) throw InputError(path, "write failed: " + system_reason(error));
-  if (::close(fd.release()) != 0) throw InputError(path, "write failed: " + system_reason(errno));
+  temporary.write(content);
   temporary.commit();
 }
+
+bool is_standard_output(const std::string& path) {
+  if (path == "-") return true;
+  struct stat st {};
+  return !path.empty() && path.find('\0') == std::string::npos && ::stat(path.c_str(), &st) == 0 &&
+         same_file_as_descriptor(st, STDOUT_FILENO);
+}
+
+namespace {
+
+// Blocks SIGINT, SIGTERM and SIGHUP for its lifetime: a temporary is created and entered in the
+// handler's list, or removed and taken out of it, with no signal in between.
+struct SignalsHeld {
+  sigset_t previous;
+  SignalsHeld() {
+    sigset_t held;
+    sigemptyset(&held);
+    sigaddset(&held, SIGINT);
+    sigaddset(&held, SIGTERM);
+    sigaddset(&held, SIGHUP);
+    ::sigprocmask(SIG_BLOCK, &held, &previous);
+  }
+  ~SignalsHeld() { ::sigprocmask(SIG_SETMASK, &previous, nullptr); }
+};
+
+}  // namespace
 
 TemporaryFile::TemporaryFile(const std::string& final_path) : final_path_(final_path) {
   const ResolvedOutput r = resolve_output(final_path);
@@ -344,68 +385,105 @@ TemporaryFile::TemporaryFile(const std::string& final_path) : final_path_(final_
     name = "fitbench-output";
   }
   std::string pattern = ((folder.empty() ? fs::path(".") : folder) / (name + ".tmp.XXXXXX")).string();
-  // mkostemp creates the file with O_CREAT|O_EXCL and mode 0600 under a random name: a file or link
-  // already there is never opened.
-  const int fd = ::mkostemp(pattern.data(), O_CLOEXEC);
-  if (fd < 0) {
+  {
+    // mkostemp creates the file with O_CREAT|O_EXCL and mode 0600 under a random name: a file or link
+    // already there is never opened.
+    const SignalsHeld held;
+    fd_ = ::mkostemp(pattern.data(), O_CLOEXEC);
+    if (fd_ >= 0) {
+      path_ = pattern;
+      slot_ = register_temporary(path_);
+    }
+  }
+  if (fd_ < 0) {
     throw InputError(final_path, "cannot write: no temporary file could be created in " +
                                      (folder.empty() ? std::string(".") : folder.string()) + ": " + system_reason(errno));
   }
-  path_ = pattern;
-  slot_ = register_temporary(path_);
-  const mode_t mode = r.how == Destination::kReplace && r.exists ? (r.mode & 07777) : new_file_mode();
-  const int chmod_failed = ::fchmod(fd, mode);
-  const int chmod_error = errno;
-  ::close(fd);
-  if (chmod_failed != 0) {
-    ::unlink(path_.c_str());
-    unregister_temporary(slot_);
-    throw InputError(final_path, "cannot set the permissions of the temporary file: " + system_reason(chmod_error));
-  }
+  // The mode the output gets, set when it is complete (a read-only mode set now would stop the write).
+  mode_ = r.how == Destination::kReplace && r.exists ? (r.mode & 07777) : new_file_mode();
 }
 
 TemporaryFile::TemporaryFile(TemporaryFile&& other) noexcept
-    : final_path_(std::move(other.final_path_)), path_(std::move(other.path_)), slot_(other.slot_) {
+    : final_path_(std::move(other.final_path_)),
+      path_(std::move(other.path_)),
+      fd_(other.fd_),
+      slot_(other.slot_),
+      mode_(other.mode_) {
   other.path_.clear();
+  other.fd_ = -1;
   other.slot_ = -1;
 }
 
 TemporaryFile::~TemporaryFile() {
+  if (fd_ >= 0) ::close(fd_);
   if (path_.empty()) return;
-  unregister_temporary(slot_);
+  const SignalsHeld held;
   ::unlink(path_.c_str());
+  unregister_temporary(slot_);
+}
+
+void TemporaryFile::write(const std::string& content) {
+  if (const int error = write_all(fd_, content)) throw InputError(final_path_, "write failed: " + system_reason(error));
 }
 
 void TemporaryFile::commit() {
   if (path_.empty()) return;
-  Descriptor fd(::open(path_.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC));
-  if (fd.fd < 0) throw InputError(final_path_, "the temporary file " + path_ + " is gone: " + system_reason(errno));
-  if (::fsync(fd.fd) != 0) throw InputError(final_path_, "write failed (flushing to disk): " + system_reason(errno));
+  // Through the descriptor mkostemp returned: the file flushed, read back and given its mode is the one
+  // created exclusively, whatever is now at its name.
+  if (::fsync(fd_) != 0) throw InputError(final_path_, "write failed (flushing to disk): " + system_reason(errno));
   // Resolved again: what is at the destination now decides how the bytes get there.
   const ResolvedOutput r = resolve_output(final_path_);
   if (r.how != Destination::kReplace) {
     std::string content;
     char buffer[1 << 16];
-    for (;;) {
-      const ssize_t n = ::read(fd.fd, buffer, sizeof buffer);
+    for (off_t offset = 0;;) {
+      const ssize_t n = ::pread(fd_, buffer, sizeof buffer, offset);
       if (n < 0 && errno == EINTR) continue;
       if (n < 0) throw InputError(final_path_, "cannot read back the temporary file: " + system_reason(errno));
       if (n == 0) break;
       content.append(buffer, static_cast<std::size_t>(n));
+      offset += n;
     }
     deliver(r, content, final_path_);
-  } else {
-    create_parent_folders(r.path, final_path_);
-    if (::rename(path_.c_str(), r.path.c_str()) != 0) {
-      throw InputError(final_path_, "cannot replace the file: " + system_reason(errno));
-    }
-    unregister_temporary(slot_);
-    path_.clear();
-    return;
+    return;  // the destructor removes the temporary
+  }
+  if (::fchmod(fd_, static_cast<mode_t>(mode_)) != 0) {
+    throw InputError(final_path_, "cannot set the permissions of the output: " + system_reason(errno));
+  }
+  if (::close(fd_) != 0) {
+    fd_ = -1;
+    throw InputError(final_path_, "write failed: " + system_reason(errno));
+  }
+  fd_ = -1;
+  create_parent_folders(r.path, final_path_);
+  const SignalsHeld held;
+  if (::rename(path_.c_str(), r.path.c_str()) != 0) {
+    throw InputError(final_path_, "cannot replace the file: " + system_reason(errno));
   }
   unregister_temporary(slot_);
-  ::unlink(path_.c_str());
   path_.clear();
+}
+
+void OutputSet::add(const std::string& final_path, const std::string& content) {
+  files_.emplace_back(final_path);
+  files_.back().write(content);
+}
+
+std::string OutputSet::rendered(const std::string& final_path) {
+  files_.emplace_back(final_path);
+  return files_.back().path();
+}
+
+void OutputSet::commit_all() {
+  for (auto& f : files_) f.commit();
+  files_.clear();
+}
+
+void OutputSet::rethrow_for_final(const InputError& e) const {
+  for (const auto& f : files_) {
+    if (e.where() == f.path()) throw InputError(f.final_path(), e.problem());
+  }
+  throw e;
 }
 
 void remove_temporaries_on_signals() {
@@ -444,8 +522,9 @@ Identity identify(const std::string& path) {
     id.character_device = S_ISCHR(st.st_mode);
   }
   std::error_code ec;
-  fs::path normal = fs::weakly_canonical(fs::absolute(path, ec), ec);
-  id.normal = (ec ? fs::absolute(path).lexically_normal() : normal.lexically_normal()).string();
+  const fs::path absolute = fs::absolute(id.exists ? fs::path(path) : fs::path(follow_links(path)), ec);
+  const fs::path normal = fs::weakly_canonical(absolute, ec);
+  id.normal = (ec ? absolute.lexically_normal() : normal.lexically_normal()).string();
   return id;
 }
 
@@ -459,10 +538,20 @@ bool same_file(const Identity& a, const Identity& b) {
 void check_outputs(const std::vector<RolePath>& inputs, const std::vector<RolePath>& outputs) {
   std::vector<std::pair<const RolePath*, Identity>> in, out;
   for (const auto& i : inputs) {
-    if (!i.path.empty() && !is_standard_output(i.path)) in.emplace_back(&i, identify(i.path));
+    if (!i.path.empty() && i.path != "-") in.emplace_back(&i, identify(i.path));
   }
+  const RolePath* to_stdout = nullptr;
   for (const auto& o : outputs) {
-    if (o.path.empty() || is_standard_output(o.path)) continue;
+    if (o.path.empty()) continue;
+    resolve_output(o.path);  // refuses a folder, a block device, "x/", ... before anything is written
+    if (is_standard_output(o.path)) {
+      if (to_stdout) {
+        throw InputError(o.path, to_stdout->role + " and " + o.role +
+                                     " both write to standard output: give one of them a file");
+      }
+      to_stdout = &o;
+      continue;
+    }
     const Identity id = identify(o.path);
     if (id.character_device) continue;
     for (const auto& [input, input_id] : in) {
@@ -474,6 +563,14 @@ void check_outputs(const std::vector<RolePath>& inputs, const std::vector<RolePa
     for (const auto& [other, other_id] : out) {
       if (same_file(id, other_id)) {
         throw InputError(o.path, other->role + " and " + o.role + " name the same file: give each output its own path");
+      }
+      // One output inside the other, as if it were a folder (--plots out.json -o out.json).
+      const auto inside = [](const std::string& a, const std::string& b) {
+        return b.size() > a.size() && b.compare(0, a.size(), a) == 0 && b[a.size()] == '/';
+      };
+      if (inside(id.normal, other_id.normal) || inside(other_id.normal, id.normal)) {
+        throw InputError(o.path, other->role + " and " + o.role +
+                                     " clash: one would be a file inside the other as if it were a folder");
       }
     }
     out.emplace_back(&o, id);

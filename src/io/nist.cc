@@ -265,8 +265,15 @@ class Parser {
     p.residual_sd = statistic("Residual Standard Deviation:", from).first;
     const auto [dof, dof_line] = statistic("Degrees of Freedom:", from);
     const auto [n, n_line] = statistic("Number of Observations:", from);
-    if (dof != std::floor(dof) || dof < 1) throw InputError(at(dof_line), "degrees of freedom must be a positive integer");
-    if (n != std::floor(n) || n < 1) throw InputError(at(n_line), "number of observations must be a positive integer");
+    // Bounded by what a file within the size limit can hold (found by the fuzzer: 1.8e128 made the
+    // conversion to int undefined).
+    constexpr double kMaxCount = 1e9;
+    if (dof != std::floor(dof) || dof < 1 || dof > kMaxCount) {
+      throw InputError(at(dof_line), "degrees of freedom must be a positive integer up to 1e9");
+    }
+    if (n != std::floor(n) || n < 1 || n > kMaxCount) {
+      throw InputError(at(n_line), "number of observations must be a positive integer up to 1e9");
+    }
     p.degrees_of_freedom = static_cast<int>(dof);
     p.num_observations = static_cast<std::size_t>(n);
     return n_line;

@@ -238,7 +238,7 @@ UnitConversion Units::to_si(const std::string& unit, const std::string& si_unit,
     std::ostringstream scale;
     scale.precision(6);
     scale << conversion.scale;
-    throw InputError(where, "unit " + single_quoted(unit) + " has a negative scale (1 " + unit + " = " + scale.str() +
+    throw InputError(where, "unit " + single_quoted(unit) + " has a scale that is not positive (1 " + unit + " = " + scale.str() +
                                 " " + si_unit + "): a unit must not flip the sign of the values; give a positive "
                                 "multiple of " + single_quoted(si_unit));
   }

@@ -7,7 +7,8 @@
 
 namespace fitbench::report::detail {
 
-// A string as a gnuplot single-quoted literal ('' inside).
+// A string as a gnuplot single-quoted literal ('' inside; control characters, which could end the
+// command, become spaces).
 std::string quoted(const std::string& s);
 // A number for inline data, with 10 significant digits.
 std::string number(double v);

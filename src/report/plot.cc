@@ -10,10 +10,10 @@
 #include <sstream>
 
 #include <sys/wait.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include "fitbench/errors.h"
+#include "fitbench/io/files.h"
 #include "gnuplot_script.h"
 
 namespace fitbench::report {
@@ -177,8 +177,13 @@ void plot_fit_svg(const models::Model& model, const core::Dataset& ds, const cor
 namespace detail {
 
 std::string quoted(const std::string& s) {
+  // A line break would end gnuplot's command and start another (a card's title could run a shell
+  // command through gnuplot's system()): control characters become spaces.
   std::string out = "'";
-  for (char c : s) out += (c == '\'') ? std::string("''") : std::string(1, c);
+  for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    out += (c == '\'') ? std::string("''") : (u < 0x20 || u == 0x7f) ? std::string(" ") : std::string(1, c);
+  }
   return out + "'";
 }
 
@@ -221,20 +226,16 @@ models::Observations curve_grid(const models::ModelSpec& spec, const models::Obs
 void run_gnuplot(const std::string& script, const std::string& path) {
   // gnuplot's own messages (warnings, errors) go to a scratch file, not to the user's terminal: on
   // failure the first of them becomes part of the error; on success they are dropped.
+  // A temporary never committed: removed on return and on SIGINT/SIGTERM (io/files.h).
   std::error_code ec;
   const std::filesystem::path scratch_folder = std::filesystem::temp_directory_path(ec);
-  std::string messages_path = ((ec ? std::filesystem::path("/tmp") : scratch_folder) / "fitbench-gnuplot.XXXXXX").string();
-  const int messages_fd = ::mkostemp(messages_path.data(), O_CLOEXEC);
-  if (messages_fd < 0) throw InputError(path, "cannot start gnuplot: no scratch file for its messages");
-  ::close(messages_fd);
+  const io::TemporaryFile messages(((ec ? std::filesystem::path("/tmp") : scratch_folder) / "fitbench-gnuplot").string());
+  const std::string& messages_path = messages.path();
   std::string quoted = "'";
   for (char c : messages_path) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
   quoted += "'";
   FILE* pipe = popen(("gnuplot > /dev/null 2>" + quoted).c_str(), "w");
-  if (!pipe) {
-    ::unlink(messages_path.c_str());
-    throw InputError(path, "cannot start gnuplot");
-  }
+  if (!pipe) throw InputError(path, "cannot start gnuplot");
   std::fwrite(script.data(), 1, script.size(), pipe);
   const int status = pclose(pipe);
   std::string first_message;
@@ -248,7 +249,6 @@ void run_gnuplot(const std::string& script, const std::string& path) {
       first_message.erase(0, first_message.find_first_not_of(" ^"));
     }
   }
-  ::unlink(messages_path.c_str());
   if (status != 0) {
     std::remove(path.c_str());
     throw InputError(path, "gnuplot failed (exit status " + std::to_string(WEXITSTATUS(status)) + ")" +

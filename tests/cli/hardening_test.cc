@@ -71,6 +71,8 @@ class Hardening : public CliTest {
   void drag() {
     drag([](json&) {});
   }
+  // Tests of --plot and --plots need gnuplot (fitbench refuses them without it, before any other check).
+  static bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 };
 
 // ------------------------------------------------------------------ 1. crashes
@@ -134,6 +136,7 @@ TEST_F(Hardening, AbsurdCountsAreRefused) {
 // ------------------------------------------------------------------ 3. input errors, not internal ones
 
 TEST_F(Hardening, UnreadableSystemFilesAndUnwritablePlotFoldersAreInputErrors) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed (Debian: apt-get install gnuplot-nox)";
   drag([](json& c) { c["data"] = "/proc/self/mem"; });
   expect_refused({"fit", "d.json", "-o", "out.json"}, "/proc/self/mem: cannot read the data file: Input/output error");
   // The plots folder cannot be created (its parent is a file): exit 2 as for -o and --report.
@@ -145,6 +148,7 @@ TEST_F(Hardening, UnreadableSystemFilesAndUnwritablePlotFoldersAreInputErrors) {
 // ------------------------------------------------------------------ 4. inputs never overwritten
 
 TEST_F(Hardening, NoOutputOfFitMayOverwriteAnInputOrAnotherOutput) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed (Debian: apt-get install gnuplot-nox)";
   drag();
   fs::create_directories(path("sub"));
   expect_refused({"fit", "d.csv", "-o", "d.csv"}, "d.csv: -o would overwrite the data file d.csv, an input of this command");
@@ -262,7 +266,7 @@ TEST_F(Hardening, ATimeSeriesMustBeInTimeOrder) {
 TEST_F(Hardening, AUnitMayNotFlipTheSign) {
   drag([](json& c) { c["columns"]["F"]["unit"] = "-1 mN"; });
   expect_refused({"fit", "d.csv", "-o", "out.json"},
-                 "card d.json: columns.F.unit: unit '-1 mN' has a negative scale (1 -1 mN = -0.001 N)");
+                 "card d.json: columns.F.unit: unit '-1 mN' has a scale that is not positive (1 -1 mN = -0.001 N)");
 }
 
 TEST_F(Hardening, FixedWithoutAValueIsRefused) {
@@ -375,6 +379,65 @@ TEST_F(Hardening, OneCorruptedNistFileDoesNotStopTheOthers) {
   const json j = read_json("nist.json");
   EXPECT_EQ(j.at("total"), 2);
   EXPECT_EQ(j.at("problems")[0].at("file"), "nist/Broken.dat");
+}
+
+}  // namespace
+
+namespace {
+
+// ------------------------------------------------------------------ found in review
+
+TEST_F(Hardening, ACardCannotRunCommandsThroughGnuplot) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed (Debian: apt-get install gnuplot-nox)";
+  // gnuplot reads one command per line: a line break in a title would start a command of the card's
+  // choosing (system('...')). The card refuses it; a data file's name, used when there is no title,
+  // reaches the plot with its line breaks as spaces.
+  drag([](json& c) { c["title"] = "x'\nsystem('touch pwned')\n'"; });
+  expect_refused({"fit", "d.csv", "--plot", "p.svg"}, "card d.json: title: must be one line of text");
+  const std::string name = "a\nsystem('touch pwned')\nb";
+  json card = shipped_card("drag_000_table1");
+  card.erase("title");
+  write_json(name + ".json", card);
+  write(name + ".csv", kDragData);
+  const RunResult r = run({"fit", name + ".csv", "--plot", "p.svg", "-q"});
+  EXPECT_EQ(r.exit_code, 0) << r;
+  EXPECT_FALSE(fs::exists(path("pwned")));
+  EXPECT_TRUE(fs::exists(path("p.svg")));
+}
+
+TEST_F(Hardening, AnOutputThatCannotBeWrittenStopsTheCommandBeforeAnyIsWritten) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed (Debian: apt-get install gnuplot-nox)";
+  drag();
+  fs::create_directories(path("afolder"));
+  expect_refused({"fit", "d.csv", "--plot", "p.svg", "-o", "afolder"}, "afolder: is a folder; give a file name for the output");
+  expect_refused({"fit", "d.csv", "-o", "out/"}, "out/: ends with /, so it names a folder");
+  expect_refused({"fit", "d.csv", "-o", "-", "--plot", "-"}, "-o and --plot both write to standard output");
+  fs::create_directories(path("s.json"));
+  expect_refused({"synth", "drag", "-o", "s.csv"}, "s.json: is a folder");
+  expect_refused({"synth", "drag", "-o", "-"}, "synth -o -: must name a file: the card is written next to it");
+  copy_dataset("decay_100");
+  expect_refused({"refine", "decay_100.csv", "--plots", "r.json", "-o", "r.json"}, "clash: one would be a file inside the other");
+}
+
+TEST_F(Hardening, RunRefusesDatasetsWhoseOutputsWouldCollide) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed (Debian: apt-get install gnuplot-nox)";
+  // Two cards naming one data file would write the same refine plots; a card "x.refine.json" would get
+  // card x's refine JSON; a card "summary.json" would get its report replaced by the summary.
+  copy_dataset("drag_000_table1", path("ds"));
+  fs::copy_file(path("ds/drag_000_table1.json"), path("ds/drag_000_table1.refine.json"));
+  expect_refused({"run", "ds", "-o", "out"}, "the refine JSON of drag_000_table1 and the fit JSON of drag_000_table1.refine name the same file");
+  fs::remove(path("ds/drag_000_table1.refine.json"));
+  fs::copy_file(path("ds/drag_000_table1.json"), path("ds/summary.json"));
+  fs::copy_file(path("ds/drag_000_table1.csv"), path("ds/summary.csv"));
+  expect_refused({"run", "ds", "-o", "out"}, "the report of summary and the summary name the same file");
+}
+
+TEST_F(Hardening, OtherTerminalControlsAreShownEscaped) {
+  // U+009B (a one-byte CSI to many terminals) and U+202E (right-to-left override) in a cell.
+  drag([](json&) {}, "U,F\n0.5,\xc2\x9b" "2J\n1,0.27\n");
+  const RunResult r = expect_refused({"fit", "d.csv", "-o", "out.json"}, "d.csv:2: non-numeric cell '\\xc2\\x9b2J' in column 'F'");
+  drag([](json&) {}, "U,F\n0.5,\xe2\x80\xae" "1\n1,0.27\n");
+  expect_refused({"fit", "d.csv", "-o", "out.json"}, "non-numeric cell '\\xe2\\x80\\xae1'");
 }
 
 }  // namespace

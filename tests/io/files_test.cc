@@ -36,6 +36,16 @@ class FilesTest : public fitbench::testing_support::ScratchFolderTest {
  protected:
 };
 
+// The message check_outputs throws, or "" when it accepts.
+std::string outputs_error(const std::vector<RolePath>& inputs, const std::vector<RolePath>& outputs) {
+  try {
+    check_outputs(inputs, outputs);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 // ---------------------------------------------------------------- write_output
 
 TEST_F(FilesTest, WritesTheExactBytes) {
@@ -250,6 +260,46 @@ TEST_F(FilesTest, AFifoIsWrittenThroughToItsReader) {
   EXPECT_TRUE(fs::is_fifo(fifo));  // still the FIFO, not a regular file
 }
 
+TEST_F(FilesTest, OutputsThatCannotBeWrittenAreRefusedBeforeAnyIsWritten) {
+  fs::create_directories(dir_ / "folder");
+  EXPECT_EQ(outputs_error({}, {{"--plot", (dir_ / "p.svg").string()}, {"-o", (dir_ / "folder").string()}}),
+            (dir_ / "folder").string() + ": is a folder; give a file name for the output");
+  EXPECT_EQ(outputs_error({}, {{"-o", (dir_ / "out").string() + "/"}}),
+            (dir_ / "out").string() + "/: ends with /, so it names a folder: give a file name for the output");
+  EXPECT_EQ(outputs_error({}, {{"-o", (dir_ / "line\nbreak.json").string()}}),
+            (dir_ / "line\\x0abreak.json").string() + ": the path contains a control character: choose another name");
+  EXPECT_EQ(outputs_error({}, {{"-o", (dir_ / "out.json").string()}, {"--plots", (dir_ / "out.json" / "fit.svg").string()}}),
+            (dir_ / "out.json" / "fit.svg").string() +
+                ": -o and --plots clash: one would be a file inside the other as if it were a folder");
+  EXPECT_EQ(entries(dir_), (std::set<std::string>{"folder"}));  // nothing created, not even "out"
+}
+
+TEST_F(FilesTest, ADanglingLinkIsFollowedItsTargetCreatedAndTheLinkKept) {
+  fs::create_symlink("real.json", dir_ / "link.json");
+  write_output((dir_ / "link.json").string(), "new");
+  EXPECT_TRUE(fs::is_symlink(dir_ / "link.json"));
+  EXPECT_EQ(read_bytes(dir_ / "real.json"), "new");
+  // And a clash through it is seen though neither file existed.
+  fs::create_symlink("other.json", dir_ / "link2.json");
+  EXPECT_NE(outputs_error({}, {{"-o", (dir_ / "link2.json").string()}, {"--plot", (dir_ / "other.json").string()}}), "");
+}
+
+TEST_F(FilesTest, ARestrictiveModeIsGivenOnlyOnceTheOutputIsComplete) {
+  // A replaced read-only file keeps its mode, and a umask that leaves no write bit still lets the
+  // write through (the mode is set after the bytes are in; as root the old order also worked).
+  const fs::path kept = dir_ / "readonly.json";
+  write_bytes(kept, "old");
+  fs::permissions(kept, static_cast<fs::perms>(0444));
+  write_output(kept.string(), "new");
+  EXPECT_EQ(read_bytes(kept), "new");
+  EXPECT_EQ(static_cast<int>(fs::status(kept).permissions()), 0444);
+  const mode_t mask = ::umask(0277);
+  write_output((dir_ / "private.json").string(), "secret");
+  ::umask(mask);
+  EXPECT_EQ(read_bytes(dir_ / "private.json"), "secret");
+  EXPECT_EQ(static_cast<int>(fs::status(dir_ / "private.json").permissions()), 0400);
+}
+
 TEST_F(FilesTest, DashIsStandardOutput) {
   EXPECT_TRUE(is_standard_output("-"));
   EXPECT_FALSE(is_standard_output("./-"));
@@ -404,16 +454,6 @@ TEST(ParseJson, SyntaxErrorsAndRepeatedKeys) {
 
 // ---------------------------------------------------------------- check_outputs
 
-// The message check_outputs throws, or "" when it accepts.
-std::string outputs_error(const std::vector<RolePath>& inputs, const std::vector<RolePath>& outputs) {
-  try {
-    check_outputs(inputs, outputs);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST_F(FilesTest, AnOutputNamingAnInputIsRefusedHoweverItIsSpelt) {
   fs::create_directories(dir_ / "sub");
   const std::string data = (dir_ / "data.csv").string();
@@ -435,8 +475,11 @@ TEST_F(FilesTest, TwoOutputsNamingOneFileAreRefused) {
   const std::string x = (dir_ / "x.json").string();
   EXPECT_EQ(outputs_error({}, {{"--plot", x}, {"-o", (dir_ / "sub" / ".." / "x.json").string()}}),
             (dir_ / "sub" / ".." / "x.json").string() + ": --plot and -o name the same file: give each output its own path");
-  // Standard output, a device like /dev/null and options not given may repeat.
-  EXPECT_EQ(outputs_error({}, {{"-o", "-"}, {"--report", "-"}, {"--y", ""}, {"--z", ""}}), "");
+  // Options not given and a device like /dev/null may repeat; standard output may not (the two outputs
+  // would be glued together).
+  EXPECT_EQ(outputs_error({}, {{"-o", "-"}, {"--y", ""}, {"--z", ""}}), "");
+  EXPECT_EQ(outputs_error({}, {{"-o", "-"}, {"--report", "-"}}),
+            "-: -o and --report both write to standard output: give one of them a file");
   const std::string null = (dir_ / "null").string();
   if (fitbench::testing_support::make_character_device(null, 1, 3)) {
     EXPECT_EQ(outputs_error({}, {{"--plot", null}, {"-o", null}}), "");

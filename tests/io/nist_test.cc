@@ -192,6 +192,16 @@ TEST(NistReader, MalformedFilesNameFileAndLine) {
                                 "Degrees of Freedom:                                1.5"),
                         &problem),
             "toy.dat:26");
+  // Found by the fuzzer (tests/fuzz/nist_fuzz.cc): a count beyond int made the conversion undefined.
+  EXPECT_EQ(error_where(replace(kToy, "Degrees of Freedom:                                1",
+                                "Degrees of Freedom:                                1.77778e128"),
+                        &problem),
+            "toy.dat:26");
+  EXPECT_EQ(problem, "degrees of freedom must be a positive integer up to 1e9");
+  EXPECT_EQ(error_where(replace(kToy, "Number of Observations:                            3",
+                                "Number of Observations:                            1e300"),
+                        &problem),
+            "toy.dat:27");
 }
 
 TEST(NistReader, MissingFileIsAnInputError) {

@@ -21,7 +21,8 @@
 //     planted at that name is never followed), flushed to disk (fsync), given the mode a new file gets
 //     (or the mode of the file it replaces), then renamed over the path. A symbolic link at the path is
 //     followed: the file it names is replaced and the link stays. Missing parent folders are created.
-//   - a folder, a block device, a socket, an empty path or a path with a NUL character is refused.
+//   - a folder, a block device, a socket, an empty path, a path ending with "/" and a path with a NUL or
+//     another control character (a line break would reach gnuplot's script) are refused.
 // A temporary file is removed if the write fails, and, once remove_temporaries_on_signals() has been
 // called (the CLI does it first thing), if SIGINT, SIGTERM or SIGHUP ends the process.
 //
@@ -35,6 +36,10 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+namespace fitbench {
+class InputError;
+}
 
 namespace fitbench::io {
 
@@ -72,7 +77,8 @@ nlohmann::json parse_json(const std::string& text, const std::string& where, boo
 // write leaves an existing regular file at `path` untouched and no temporary behind.
 void write_output(const std::string& path, const std::string& content);
 
-// True for "-" (standard output).
+// True for "-" and for a path that names the file behind standard output (/dev/stdout, /proc/self/fd/1,
+// the file the shell redirected stdout to): a command then puts its human report on standard error.
 bool is_standard_output(const std::string& path);
 
 // A temporary file next to `final_path`, for an output rendered by another program (gnuplot): created
@@ -88,12 +94,35 @@ class TemporaryFile {
 
   const std::string& path() const { return path_; }
   const std::string& final_path() const { return final_path_; }
-  // Flushes the temporary to disk and puts it at final_path(). Throws InputError(final_path(), ...).
+  // Appends `content` through the descriptor the exclusive creation returned. Throws InputError.
+  void write(const std::string& content);
+  // Flushes the temporary to disk, gives it its mode (the replaced file's, or a new file's under the
+  // umask) and puts it at final_path(). Throws InputError(final_path(), ...).
   void commit();
 
  private:
   std::string final_path_, path_;
-  int slot_ = -1;  // in the signal handler's list
+  int fd_ = -1;
+  int slot_ = -1;           // in the signal handler's list
+  unsigned int mode_ = 0600;  // permission bits given at commit
+};
+
+// The outputs of one command, written together: each goes to its temporary first (add() with its bytes,
+// or rendered() for a program to write), and commit_all() puts them in place only once every one of
+// them is complete, so a failure on one output leaves every output as it was. The destructor removes
+// what was not committed.
+class OutputSet {
+ public:
+  void add(const std::string& final_path, const std::string& content);
+  // The temporary path for a file another program renders (gnuplot).
+  std::string rendered(const std::string& final_path);
+  void commit_all();
+  // `e`, an error about one of the temporaries (gnuplot failed on it), restated for the file the user
+  // named; other errors unchanged.
+  [[noreturn]] void rethrow_for_final(const InputError& e) const;
+
+ private:
+  std::vector<TemporaryFile> files_;
 };
 
 // Installs SIGINT, SIGTERM and SIGHUP handlers that remove every temporary file still open, then end the
@@ -110,8 +139,10 @@ struct RolePath {
 // choose another output path") when an output names the same file as an input, and InputError(path,
 // "<role> and <role> name the same file: give each output its own path") when two outputs do. Files are
 // compared by identity (device and inode, so symbolic links, hard links and ".." are seen through) and,
-// for outputs not there yet, by their absolute normal form. "-" and character devices (/dev/null) may
-// repeat; empty paths are skipped (an option not given).
+// for outputs not there yet, by their absolute normal form (symbolic links followed). Two outputs to
+// standard output ("-", /dev/stdout) are refused; character devices (/dev/null) may repeat; empty
+// paths are skipped (an option not given). Every output is also resolved as write_output() would
+// (a folder, a block device, a path ending in "/" refused) before the command writes anything.
 void check_outputs(const std::vector<RolePath>& inputs, const std::vector<RolePath>& outputs);
 
 }  // namespace fitbench::io

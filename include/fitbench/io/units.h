@@ -12,7 +12,7 @@
 //       "unit 'mm' has the wrong dimension: expected a unit convertible to 'N'"
 //   - a non-affine conversion (logarithmic units such as "lg(re 1 mW)"):
 //       "unit 'X' is not a linear (affine) unit: ..."
-//   - a negative scale ("-1 mN"): "unit '-1 mN' has a negative scale (1 -1 mN = -0.001 N): ..."
+//   - a scale that is not positive ("-1 mN"): "unit '-1 mN' has a scale that is not positive (1 -1 mN = -0.001 N): ..."
 // Notes: udunits2 treats rad as dimensionless; si_unit_for() tells angles from pure numbers by their
 // exact base units. "deg" is registered as an alias of the arc degree. Unit strings must not have
 // spaces next to brackets ("(s)" parses, "( s )" does not).
