@@ -3,6 +3,7 @@
 # UndefinedBehaviorSanitizer; the readers' sources only) in build-fuzz/, then runs each target
 #   tools/fuzz.sh [SECONDS]          for SECONDS seconds each (default 60), or
 #   FUZZ_RUNS=N tools/fuzz.sh        for N executions each (e.g. 1000000).
+# libFuzzer's random seed is FUZZ_SEED (default 1), so a run can be repeated.
 # Seeds: the shipped data files and cards (datasets/), the fit JSONs (fits/), the NIST problems
 # (../shared/nist, when present). The corpus grows in build-fuzz/corpus/ (never in the repository).
 # A crash, hang (10 s), leak or sanitizer report stops that target, leaves the input that caused it
@@ -46,7 +47,7 @@ for target in csv card nist fit_json; do
   log="build-fuzz/$target.log"
   start=$(date +%s)
   if ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    "build-fuzz/${target}_fuzz" "$limit" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    "build-fuzz/${target}_fuzz" "$limit" -seed="${FUZZ_SEED:-1}" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$findings/${target}-" "$corpus/$target" >"$log" 2>&1; then
     result="no finding"
   else
