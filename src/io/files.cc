@@ -74,6 +74,21 @@ int write_all(int fd, const std::string& content) {
   return 0;
 }
 
+// Appends the bytes of `fd` from offset 0 to its end to `out`, stopping once `out` holds more than
+// `limit` bytes; returns 0 or the errno of the failure.
+int read_to_end(int fd, std::string& out, std::uintmax_t limit) {
+  char buffer[1 << 16];
+  for (off_t offset = 0; out.size() <= limit;) {
+    const ssize_t n = ::pread(fd, buffer, sizeof buffer, offset);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return errno;
+    if (n == 0) break;
+    out.append(buffer, static_cast<std::size_t>(n));
+    offset += n;
+  }
+  return 0;
+}
+
 // ------------------------------------------------------------------ temporaries and signals
 
 // Paths of the temporary files not yet committed or removed, for the signal handler: fixed buffers,
@@ -264,17 +279,10 @@ InputFile read_input_file(const std::string& path, const std::string& kind, std:
   file.path = path;
   file.bytes.reserve(static_cast<std::size_t>(st.st_size));
   // Read to the end, not to st_size: the size of a file under /proc is 0, and a file may grow.
-  char buffer[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(fd.fd, buffer, sizeof buffer);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw InputError(path, "cannot read the " + kind + ": " + system_reason(errno));
-    }
-    if (n == 0) break;
-    file.bytes.append(buffer, static_cast<std::size_t>(n));
-    if (file.bytes.size() > max_bytes) throw too_large(file.bytes.size());
+  if (const int error = read_to_end(fd.fd, file.bytes, max_bytes)) {
+    throw InputError(path, "cannot read the " + kind + ": " + system_reason(error));
   }
+  if (file.bytes.size() > max_bytes) throw too_large(file.bytes.size());
   file.sha256 = sha256_hex(file.bytes);
   return file;
 }
@@ -435,14 +443,8 @@ void TemporaryFile::commit() {
   const ResolvedOutput r = resolve_output(final_path_);
   if (r.how != Destination::kReplace) {
     std::string content;
-    char buffer[1 << 16];
-    for (off_t offset = 0;;) {
-      const ssize_t n = ::pread(fd_, buffer, sizeof buffer, offset);
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0) throw InputError(final_path_, "cannot read back the temporary file: " + system_reason(errno));
-      if (n == 0) break;
-      content.append(buffer, static_cast<std::size_t>(n));
-      offset += n;
+    if (const int error = read_to_end(fd_, content, UINTMAX_MAX)) {
+      throw InputError(final_path_, "cannot read back the temporary file: " + system_reason(error));
     }
     deliver(r, content, final_path_);
     return;  // the destructor removes the temporary
