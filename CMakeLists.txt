@@ -28,6 +28,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(UDUNITS2 REQUIRED)
 find_package(OpenSSL REQUIRED)   # SHA-256 of datasets for provenance
+find_package(Threads REQUIRED)   # rows of a batch residual block split over threads (--threads)
 find_package(GTest REQUIRED)
 
 configure_file(include/fitbench/version.h.in
@@ -74,7 +75,7 @@ add_library(fitbench::core ALIAS fitbench_core)
 target_include_directories(fitbench_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(fitbench_core PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json
+target_link_libraries(fitbench_core PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
                       PRIVATE UDUNITS2::UDUNITS2 OpenSSL::Crypto NLopt::nlopt)
 target_compile_options(fitbench_core PRIVATE -Wall -Wextra)
 

@@ -268,7 +268,12 @@ def main():
     ap.add_argument("--repeat", type=int, default=20)
     ap.add_argument("--seeds", type=int, default=50)
     ap.add_argument("--markdown", default="")
+    ap.add_argument("--whole-process", action="store_true",
+                    help="also run tools/whole_process_benchmark.py (10^3..10^6 samples, whole process, against scipy)")
     args = ap.parse_args()
+    if args.whole_process:
+        argv = [sys.executable, os.path.join(here, "whole_process_benchmark.py"), "--fitbench", args.fitbench]
+        subprocess.run(argv + (["--markdown", args.markdown] if args.markdown else []), check=True)
 
     bench = json.loads(subprocess.run(
         [args.fitbench, "bench", "--nist", args.nist, "--datasets", args.datasets, "--repeat", str(args.repeat),
@@ -382,8 +387,10 @@ def cpu_model():
     return "%d cores" % os.cpu_count()
 
 
-def write_markdown(path, table):
-    begin, end = "<!-- peer-benchmark:begin -->", "<!-- peer-benchmark:end -->"
+def write_markdown(path, table, marker="peer-benchmark"):
+    """Replaces the block between <!-- MARKER:begin --> and <!-- MARKER:end --> in path (appends it
+    when absent), atomically."""
+    begin, end = "<!-- %s:begin -->" % marker, "<!-- %s:end -->" % marker
     old = open(path).read() if os.path.exists(path) else ""
     block = begin + "\n" + table + "\n" + end
     if begin in old and end in old:

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include <csignal>
 #include <unistd.h>
@@ -29,6 +30,7 @@
 #include "fitbench/io/nist.h"
 #include "fitbench/io/units.h"
 #include "fitbench/models/registry.h"
+#include "fitbench/models/row_threads.h"
 #include "fitbench/refine/refine.h"
 #include "fitbench/report/refine_report.h"
 #include "fitbench/report/plot.h"
@@ -892,6 +894,16 @@ int main(int argc, char** argv) {
   auto* hydro = fitbench::cli::add_hydro_command(app);
   auto* predict = fitbench::cli::add_predict_command(app);
 
+  // Every command evaluates its rows on all cores unless told otherwise; the values do not depend
+  // on the thread count (models/row_threads.h).
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  for (auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    sub->add_option("--threads", threads,
+                    "threads that evaluate the rows of a fit (default: all cores); the results do not depend on it")
+        ->capture_default_str()
+        ->check(fitbench::cli::whole_number(1, 1024));
+  }
+
   // A misspelt command deserves better than CLI11's "A subcommand is required".
   if (argc > 1 && argv[1][0] != '-') {
     const std::string command = argv[1];
@@ -915,6 +927,7 @@ int main(int argc, char** argv) {
     return fitbench::kExitBadInput;
   }
 
+  fitbench::models::set_row_threads(threads);
   try {
     fitbench::cli::refuse_empty_paths(app);
     if (*fit) {

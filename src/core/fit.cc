@@ -11,6 +11,7 @@
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
 #include <ceres/ceres.h>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "fitbench/core/ambient.h"
@@ -62,50 +63,113 @@ class RowScaledCost final : public ceres::CostFunction {
   std::vector<double> sigma_;
 };
 
-// Weighted Jacobian (n × free, row i × √w_i) and the unweighted residuals, evaluated from the
-// model's batch residual block.
-void evaluate(const models::Model& model, const Dataset& ds, const std::vector<double>& p,
-              const std::vector<int>& free_index, Eigen::MatrixXd* jacobian, std::vector<double>* residuals) {
-  const std::size_t n = ds.size(), P = p.size();
-  jacobian->resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(free_index.size()));
-  residuals->assign(n, 0.0);
-  std::vector<double> full(n * P);  // row-major n × P
-  const double* blocks[] = {p.data()};
-  double* jacobians[] = {full.data()};
+// The rows at one parameter vector: unweighted residuals and the Jacobian of every parameter
+// (row-major n × P), from the model's batch residual block, evaluated once and shared by the plateau
+// check, the statistics and the covariance. `usable`: the block accepted the point and every entry
+// is finite.
+struct RowsAt {
+  std::vector<double> p;
+  std::vector<double> residuals;
+  std::vector<double> jacobian;
+  bool usable = false;
+};
+
+RowsAt evaluate_rows(const models::Model& model, const Dataset& ds, const std::vector<double>& p) {
+  RowsAt rows;
+  rows.p = p;
+  const std::size_t n = ds.size();
+  rows.residuals.assign(n, 0.0);
+  rows.jacobian.assign(n * p.size(), 0.0);
+  const double* blocks[] = {rows.p.data()};
+  double* jacobians[] = {rows.jacobian.data()};
   std::unique_ptr<ceres::CostFunction> cost(model.make_batch_cost(ds.data));
-  if (!cost->Evaluate(blocks, residuals->data(), jacobians)) {
-    std::fill(residuals->begin(), residuals->end(), std::numeric_limits<double>::quiet_NaN());
-    std::fill(full.begin(), full.end(), std::numeric_limits<double>::quiet_NaN());
+  if (!cost->Evaluate(blocks, rows.residuals.data(), jacobians)) {
+    std::fill(rows.residuals.begin(), rows.residuals.end(), std::numeric_limits<double>::quiet_NaN());
+    std::fill(rows.jacobian.begin(), rows.jacobian.end(), std::numeric_limits<double>::quiet_NaN());
+    return rows;
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const double weight_sqrt = ds.sqrt_weight(i);
-    for (std::size_t c = 0; c < free_index.size(); ++c) {
-      (*jacobian)(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) =
-          weight_sqrt * full[i * P + static_cast<std::size_t>(free_index[c])];
-    }
-  }
+  const auto finite = [](double v) { return std::isfinite(v); };
+  rows.usable = std::all_of(rows.residuals.begin(), rows.residuals.end(), finite) &&
+                std::all_of(rows.jacobian.begin(), rows.jacobian.end(), finite);
+  return rows;
 }
 
-// Free parameters (indices into p) without influence at p: |p_k| ‖J_k‖ < kDeadParameterInfluence ‖r‖
+// The weighted Jacobian of the free parameters (row i × √w_i, column c = parameter free_index[c]),
+// reduced to what the statistics need without storing it: R of its thin QR (free × free, upper
+// triangular, JᵀWJ = RᵀR), accumulated over blocks of rows (the QR of [R; next block] each time),
+// and its column norms.
+struct WeightedJacobianFactor {
+  Eigen::MatrixXd R;
+  Eigen::VectorXd column_norms;
+};
+
+WeightedJacobianFactor factor_weighted_jacobian(const RowsAt& rows, const Dataset& ds, const std::vector<int>& free_index) {
+  constexpr Eigen::Index kBlockRows = 256;
+  const Eigen::Index F = static_cast<Eigen::Index>(free_index.size());
+  const std::size_t n = rows.residuals.size(), P = rows.p.size();
+  WeightedJacobianFactor f;
+  f.R = Eigen::MatrixXd::Zero(F, F);
+  f.column_norms = Eigen::VectorXd::Zero(F);
+  if (F == 0) return f;
+  Eigen::VectorXd sum_squares = Eigen::VectorXd::Zero(F);
+  Eigen::MatrixXd stack(F + kBlockRows, F);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr;
+  for (std::size_t start = 0; start < n; start += static_cast<std::size_t>(kBlockRows)) {
+    const Eigen::Index m = static_cast<Eigen::Index>(std::min<std::size_t>(kBlockRows, n - start));
+    stack.topRows(F) = f.R;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const std::size_t row = start + static_cast<std::size_t>(i);
+      const double weight_sqrt = ds.sqrt_weight(row);
+      for (Eigen::Index c = 0; c < F; ++c) {
+        const double v = weight_sqrt * rows.jacobian[row * P + static_cast<std::size_t>(free_index[static_cast<std::size_t>(c)])];
+        stack(F + i, c) = v;
+        sum_squares(c) += v * v;
+      }
+    }
+    qr.compute(stack.topRows(F + m));
+    f.R = qr.matrixQR().topRows(F).triangularView<Eigen::Upper>();
+  }
+  f.column_norms = sum_squares.cwiseSqrt();
+  return f;
+}
+
+// Free parameters (indices into p) without influence at rows.p: |p_k| ‖J_k‖ < kDeadParameterInfluence ‖r‖
 // with the weighted Jacobian column J_k and weighted residuals r. Parameters at a bound or exactly
 // zero, and non-finite evaluations, are not judged.
-std::vector<int> dead_parameters(const models::Model& model, const Dataset& ds, const std::vector<double>& p,
+std::vector<int> dead_parameters(const RowsAt& rows, const WeightedJacobianFactor& factor, const Dataset& ds,
                                  const std::vector<int>& free_index, const ParameterTable& table) {
-  Eigen::MatrixXd J;
-  std::vector<double> r;
-  evaluate(model, ds, p, free_index, &J, &r);
-  double r_norm = 0.0;
-  for (std::size_t i = 0; i < r.size(); ++i) r_norm += ds.sqrt_weight(i) * r[i] * ds.sqrt_weight(i) * r[i];
-  r_norm = std::sqrt(r_norm);
   std::vector<int> dead;
-  if (!J.allFinite() || !std::isfinite(r_norm) || r_norm == 0.0) return dead;
+  if (!rows.usable) return dead;
+  double r_norm = 0.0;
+  for (std::size_t i = 0; i < rows.residuals.size(); ++i) {
+    const double r = ds.sqrt_weight(i) * rows.residuals[i];
+    r_norm += r * r;
+  }
+  r_norm = std::sqrt(r_norm);
+  if (!std::isfinite(r_norm) || r_norm == 0.0) return dead;
   for (std::size_t c = 0; c < free_index.size(); ++c) {
     const int k = free_index[c];
-    const double v = p[static_cast<std::size_t>(k)];
+    const double v = rows.p[static_cast<std::size_t>(k)];
     if (v == 0.0 || v <= table[k].lower || v >= table[k].upper) continue;
-    if (std::abs(v) * J.col(static_cast<Eigen::Index>(c)).norm() < kDeadParameterInfluence * r_norm) dead.push_back(k);
+    if (std::abs(v) * factor.column_norms(static_cast<Eigen::Index>(c)) < kDeadParameterInfluence * r_norm) dead.push_back(k);
   }
   return dead;
+}
+
+// The rows and factor at p, reusing `cached` when it was evaluated at exactly p.
+struct PointAnalysis {
+  RowsAt rows;
+  WeightedJacobianFactor factor;
+};
+
+const PointAnalysis& analyse_point(std::optional<PointAnalysis>& cached, const models::Model& model, const Dataset& ds,
+                                   const std::vector<double>& p, const std::vector<int>& free_index) {
+  if (!cached || cached->rows.p != p) {
+    cached.emplace();
+    cached->rows = evaluate_rows(model, ds, p);
+    if (cached->rows.usable) cached->factor = factor_weighted_jacobian(cached->rows, ds, free_index);
+  }
+  return *cached;
 }
 
 // Two-sided 95% quantile: Student t with `dof` degrees of freedom when the noise variance was
@@ -204,6 +268,7 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   double best_cost = std::numeric_limits<double>::infinity();
   int best_run = 0;
   std::vector<std::string> notes;
+  std::optional<PointAnalysis> analysis;  // the rows at the last point analysed (one evaluation per point)
   for (int run = 0; run <= std::max(0, options.max_restarts); ++run) {
     std::copy(start.begin(), start.end(), p.begin());  // p's storage is the parameter block
     ceres::Solver::Summary summary;
@@ -231,7 +296,8 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
       continue;
     }
     if (summary.termination_type == ceres::CONVERGENCE) {
-      const std::vector<int> dead = dead_parameters(model, ds, p, free_index, table);
+      const PointAnalysis& at = analyse_point(analysis, model, ds, p, free_index);
+      const std::vector<int> dead = dead_parameters(at.rows, at.factor, ds, free_index, table);
       if (!dead.empty()) {
         std::string names;
         start = p;
@@ -268,7 +334,8 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   }
   if (!std::isfinite(summary.final_cost)) result.status = FitStatus::kFailed;
   if (result.status == FitStatus::kConverged) {
-    const std::vector<int> dead = dead_parameters(model, ds, p, free_index, table);
+    const PointAnalysis& at = analyse_point(analysis, model, ds, p, free_index);
+    const std::vector<int> dead = dead_parameters(at.rows, at.factor, ds, free_index, table);
     if (!dead.empty()) {
       std::string names;
       for (int k : dead) names += (names.empty() ? "" : ", ") + table[k].name;
@@ -281,8 +348,11 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   if (model.canonicalize) model.canonicalize(p);
 
   // Residuals, Jacobian, statistics.
-  Eigen::MatrixXd J;
-  evaluate(model, ds, p, free_index, &J, &result.residuals);
+  analyse_point(analysis, model, ds, p, free_index);
+  const bool jacobian_usable = analysis->rows.usable;
+  const WeightedJacobianFactor factor = std::move(analysis->factor);
+  result.residuals = std::move(analysis->rows.residuals);
+  analysis.reset();
   FitMetrics& m = result.metrics;
   m.n = ds.size();
   m.k = free_index.size();
@@ -349,14 +419,17 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   for (int kf : free_index) result.free_names.push_back(table[kf].name);
 
   // Identifiability from the column-normalised Jacobian.
-  if (result.status != FitStatus::kFailed && J.allFinite()) {
-    Eigen::MatrixXd Js = J;
+  if (result.status != FitStatus::kFailed && jacobian_usable) {
+    // The singular values and right singular vectors of the column-normalised weighted Jacobian
+    // Js = J D⁻¹ (D = column norms) are those of R D⁻¹ (J = QR), a free × free matrix.
+    const Eigen::Index F = factor.R.cols();
+    Eigen::MatrixXd Rs = factor.R;
     std::vector<int> dead;
-    for (Eigen::Index c = 0; c < Js.cols(); ++c) {
-      const double norm = Js.col(c).norm();
-      if (norm > 0.0) Js.col(c) /= norm; else dead.push_back(static_cast<int>(c));
+    for (Eigen::Index c = 0; c < F; ++c) {
+      const double norm = factor.column_norms(c);
+      if (norm > 0.0) Rs.col(c) /= norm; else dead.push_back(static_cast<int>(c));
     }
-    Eigen::BDCSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeThinV);
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Rs, Eigen::ComputeFullV);
     const auto& s = svd.singularValues();
     result.reciprocal_condition = (s.size() > 0 && s(0) > 0.0) ? s(s.size() - 1) / s(0) : 0.0;
     std::vector<bool> flagged(free_index.size(), false);
@@ -381,12 +454,11 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
       result.covariance_message = "covariance not reported: no degrees of freedom left (n = k) and no sigma in the card";
       result.warnings.push_back(result.covariance_message);
     } else {
-      // C = (JᵀWJ)⁻¹ from the SVD of the column-normalised weighted Jacobian Js = J D⁻¹ (D = column
-      // norms): C = D⁻¹ V S⁻² Vᵀ D⁻¹, well conditioned whenever the parameters are identifiable, however
-      // differently they are scaled (Ceres' covariance works on the unscaled JᵀJ and refuses those).
-      // × the residual variance s² = ssr/dof when there is no sigma (J is then unweighted).
-      Eigen::VectorXd norms(Js.cols());
-      for (Eigen::Index c = 0; c < J.cols(); ++c) norms(c) = J.col(c).norm();
+      // C = (JᵀWJ)⁻¹ = D⁻¹ V S⁻² Vᵀ D⁻¹ from that SVD: well conditioned whenever the parameters are
+      // identifiable, however differently they are scaled (Ceres' covariance works on the unscaled
+      // JᵀJ and refuses those). × the residual variance s² = ssr/dof when there is no sigma (J is
+      // then unweighted).
+      const Eigen::VectorXd& norms = factor.column_norms;
       const Eigen::VectorXd inv_s2 = s.array().square().inverse();
       const Eigen::MatrixXd Vs = norms.cwiseInverse().asDiagonal() * svd.matrixV();
       const double scale = m.weighted ? 1.0 : m.reduced_chi2;

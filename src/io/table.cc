@@ -42,32 +42,46 @@ struct Line {
   std::string_view text;
 };
 
-// Splits `content` into lines. "\n", "\r\n" and a lone "\r" each end a line; a last line without
-// terminator counts, an empty remainder after the last terminator does not.
-std::vector<Line> split_lines(std::string_view content) {
-  std::vector<Line> lines;
-  std::size_t start = 0;
-  int number = 1;
-  for (std::size_t i = 0; i < content.size(); ++i) {
-    if (content[i] != '\n' && content[i] != '\r') continue;
-    lines.push_back({number++, content.substr(start, i - start)});
-    if (content[i] == '\r' && i + 1 < content.size() && content[i + 1] == '\n') ++i;
-    start = i + 1;
+// The lines of `content` in order, each with its 1-based number, without building a list of them
+// (a data file may hold millions). "\n", "\r\n" and a lone "\r" each end a line; a last line
+// without terminator counts, an empty remainder after the last terminator does not.
+class LineReader {
+ public:
+  explicit LineReader(std::string_view content) : content_(content) {}
+
+  bool next(Line& line) {
+    if (start_ >= content_.size()) return false;
+    std::size_t i = start_;
+    while (i < content_.size() && content_[i] != '\n' && content_[i] != '\r') ++i;
+    line = {number_++, content_.substr(start_, i - start_)};
+    if (i < content_.size() && content_[i] == '\r' && i + 1 < content_.size() && content_[i + 1] == '\n') ++i;
+    start_ = i + 1;
+    return true;
   }
-  if (start < content.size()) lines.push_back({number, content.substr(start)});
-  return lines;
-}
+
+  // Lines still to come, about: the "\n" in what is left (or the "\r", in a file of lone "\r").
+  std::size_t lines_left() const {
+    const std::string_view rest = content_.substr(std::min(start_, content_.size()));
+    const auto newlines = static_cast<std::size_t>(std::count(rest.begin(), rest.end(), '\n'));
+    return newlines > 0 ? newlines + 1 : static_cast<std::size_t>(std::count(rest.begin(), rest.end(), '\r')) + 1;
+  }
+
+ private:
+  std::string_view content_;
+  std::size_t start_ = 0;
+  int number_ = 1;
+};
 
 bool is_blank_or_comment(std::string_view line) {
   const std::string_view t = trim(line);
   return t.empty() || t.front() == '#';
 }
 
-// Splits a line into cells (untrimmed). delimiter ' ' means runs of spaces/tabs, with leading and
+// Splits a line into `cells` (untrimmed; the vector is reused from row to row). delimiter ' ' means runs of spaces/tabs, with leading and
 // trailing whitespace ignored; any other delimiter separates cells one by one, so "1,,2" has an
 // empty middle cell and "1,2," has three cells.
-std::vector<std::string_view> split_cells(std::string_view line, char delimiter) {
-  std::vector<std::string_view> cells;
+void split_cells(std::string_view line, char delimiter, std::vector<std::string_view>& cells) {
+  cells.clear();
   if (delimiter == ' ') {
     std::size_t i = 0;
     while (true) {
@@ -77,14 +91,14 @@ std::vector<std::string_view> split_cells(std::string_view line, char delimiter)
       while (i < line.size() && !is_blank_char(line[i])) ++i;
       cells.push_back(line.substr(start, i - start));
     }
-    return cells;
+    return;
   }
   std::size_t start = 0;
   while (true) {
     const std::size_t end = line.find(delimiter, start);
     if (end == std::string_view::npos) {
       cells.push_back(line.substr(start));
-      return cells;
+      return;
     }
     cells.push_back(line.substr(start, end - start));
     start = end + 1;
@@ -188,24 +202,34 @@ Table parse_table(std::string_view content, const std::string& path, const CsvOp
   if (view.substr(0, 3) == "\xEF\xBB\xBF") view.remove_prefix(3);  // UTF-8 byte-order mark
   if (view.empty()) throw InputError(path, "file is empty");
 
-  const std::vector<Line> lines = split_lines(view);
-  std::size_t next = std::min(lines.size(), static_cast<std::size_t>(options.skip_rows));
-  while (next < lines.size() && is_blank_or_comment(lines[next].text)) ++next;
-  if (next == lines.size()) {
+  LineReader reader(view);
+  Line header{0, {}};
+  int skipped = 0;
+  bool found = false;
+  while (reader.next(header)) {
+    if (skipped < options.skip_rows) {
+      ++skipped;
+      continue;
+    }
+    if (!is_blank_or_comment(header.text)) {
+      found = true;
+      break;
+    }
+  }
+  if (!found) {
     throw InputError(path, "no header line: after skip_rows (" + std::to_string(options.skip_rows) +
                                ") the file has only blank lines and comments");
   }
 
   Table table;
   table.path = path;
-  const Line& header = lines[next++];
   table.header_line = header.number;
   const std::string header_where = at_line(path, header.number);
   const char delimiter =
       options.delimiter == '\0' ? detect_delimiter(header.text) : options.delimiter;
-  for (std::string_view cell : split_cells(header.text, delimiter)) {
-    table.headers.push_back(header_name(cell));
-  }
+  std::vector<std::string_view> cells;
+  split_cells(header.text, delimiter, cells);
+  for (std::string_view cell : cells) table.headers.push_back(header_name(cell));
   for (std::size_t j = 0; j < table.headers.size(); ++j) {
     const std::string& name = table.headers[j];
     if (name.empty()) {
@@ -222,30 +246,36 @@ Table parse_table(std::string_view content, const std::string& path, const CsvOp
 
   const std::size_t width = table.headers.size();
   table.columns.assign(width, {});
-  for (; next < lines.size(); ++next) {
-    const Line& line = lines[next];
+  // Room for a row per line left, so that the columns do not move while they grow.
+  const std::size_t capacity = reader.lines_left();
+  for (auto& column : table.columns) column.reserve(capacity);
+  table.line_numbers.reserve(capacity);
+  Line line{0, {}};
+  while (reader.next(line)) {
     if (is_blank_or_comment(line.text)) continue;
-    const std::string where = at_line(path, line.number);
-    const std::vector<std::string_view> cells = split_cells(line.text, delimiter);
+    split_cells(line.text, delimiter, cells);
     if (cells.size() != width) {
-      throw InputError(where, "ragged row: " + std::to_string(cells.size()) +
-                                  (cells.size() == 1 ? " cell" : " cells") + ", the header has " +
-                                  std::to_string(width));
+      throw InputError(at_line(path, line.number), "ragged row: " + std::to_string(cells.size()) +
+                                                      (cells.size() == 1 ? " cell" : " cells") + ", the header has " +
+                                                      std::to_string(width));
     }
     for (std::size_t j = 0; j < width; ++j) {
       const std::string_view cell = trim(cells[j]);
+      double value = 0.0;
+      const CellStatus status = parse_cell(cell, value);
+      if (status == CellStatus::kOk) {
+        table.columns[j].push_back(value);
+        continue;
+      }
+      const std::string where = at_line(path, line.number);
       const std::string column =
           "column " + single_quoted(table.headers[j]) + " (column " + std::to_string(j + 1) + ")";
-      double value = 0.0;
-      switch (parse_cell(cell, value)) {
-        case CellStatus::kOk:
-          table.columns[j].push_back(value);
-          break;
+      switch (status) {
         case CellStatus::kEmpty:
           throw InputError(where, "empty cell in " + column);
         case CellStatus::kNonNumeric:
           throw InputError(where, "non-numeric cell " + single_quoted(cell) + " in " + column);
-        case CellStatus::kNonFinite:
+        default:
           throw InputError(where, "NaN or Inf cell " + single_quoted(cell) + " in " + column +
                                       ": remove the row or give a number");
       }

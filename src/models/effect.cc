@@ -92,6 +92,7 @@ Model compose(const Model& base, const std::vector<const Effect*>& effects) {
   // the registry, or outlive the model by the caller's contract).
   const auto base_copy = std::make_shared<const Model>(base);
   const std::vector<const Effect*> list = effects;
+  m.closed_form_jacobian = false;  // the batch block below differentiates with Jets
   m.make_batch_cost = [base_copy, list, num_parameters](const Observations& data) {
     return make_composite_cost(*base_copy, list, data, num_parameters);
   };

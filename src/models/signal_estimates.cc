@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <complex>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 
@@ -65,36 +66,96 @@ bool constant_to_rounding(const std::vector<double>& y) {
   return *hi - *lo <= 64.0 * std::numeric_limits<double>::epsilon() * scale;
 }
 
+// The periodogram |Σ_m (y_m − ȳ) e^{−2πi f m/N}|² on the grid of the record zero-padded to
+// N = 8M (M the power of two ≥ n: eight points per bin of the unpadded spectrum), searched in two
+// steps so that the work is one FFT of length M plus O(n) per fine point: the largest bin k_c of the
+// FFT of the record padded to M (every 8th point of the fine grid) above one cycle per record,
+// then the fine points 8(k_c − 1) … 8(k_c + 1) by direct sums; the peak is refined by a parabola
+// through the log-power of the largest fine point and its two neighbours.
 double spectral_peak_frequency(const std::vector<double>& y, double dt) {
+  constexpr std::size_t kFine = 8;  // fine points per coarse bin
+  const std::size_t n = y.size();
   const double m = mean(y);
-  std::size_t nfft = 1;
-  while (nfft < 8 * y.size() && nfft < (std::size_t{1} << 22)) nfft <<= 1;
-  if (nfft < y.size()) nfft = y.size();
-  std::vector<double> padded(nfft, 0.0);
-  for (std::size_t i = 0; i < y.size(); ++i) padded[i] = y[i] - m;
-  Eigen::FFT<double> fft;
-  std::vector<std::complex<double>> spectrum;
-  fft.fwd(spectrum, padded);
-  // Skip frequencies below one cycle per record: they are the trend, not an oscillation.
-  const double record = dt * static_cast<double>(y.size());
-  const std::size_t k_min = std::max<std::size_t>(
-      1, static_cast<std::size_t>(std::ceil(static_cast<double>(nfft) * dt / record)));
-  const std::size_t k_max = nfft / 2;
+  std::size_t coarse_size = 1;
+  while (coarse_size < n) coarse_size <<= 1;
+  const std::size_t fine_size = kFine * coarse_size;
+  // Fine bins below one cycle per record are the trend, not an oscillation; the search stops below Nyquist.
+  const double record = dt * static_cast<double>(n);
+  const std::size_t k_min = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(static_cast<double>(fine_size) * dt / record)));
+  const std::size_t k_max = fine_size / 2;
   if (k_min + 1 >= k_max) return 0.0;
-  std::size_t best = k_min;
-  for (std::size_t k = k_min; k < k_max; ++k) {
-    if (std::norm(spectrum[k]) > std::norm(spectrum[best])) best = k;
+
+  std::vector<double> centred(coarse_size, 0.0);
+  for (std::size_t i = 0; i < n; ++i) centred[i] = y[i] - m;
+  std::vector<std::complex<double>> spectrum;
+  {
+    Eigen::FFT<double> fft;
+    fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);
+    fft.fwd(spectrum, centred);
   }
-  if (!(std::norm(spectrum[best]) > 0.0)) return 0.0;  // a constant signal: no oscillation
-  double k_refined = static_cast<double>(best);
-  if (best > k_min && best + 1 < k_max) {
-    const double a = std::log(std::norm(spectrum[best - 1]) + 1e-300);
-    const double b = std::log(std::norm(spectrum[best]) + 1e-300);
-    const double c = std::log(std::norm(spectrum[best + 1]) + 1e-300);
+  std::size_t coarse_best = 0;
+  double coarse_power = -1.0;
+  for (std::size_t k = (k_min + kFine - 1) / kFine; k < spectrum.size() && k * kFine < k_max; ++k) {
+    if (std::norm(spectrum[k]) > coarse_power) {
+      coarse_power = std::norm(spectrum[k]);
+      coarse_best = k;
+    }
+  }
+  if (!(coarse_power > 0.0)) return 0.0;  // a constant signal: no oscillation
+
+  // Fine points 8(k_c − 1) − 1 … 8(k_c + 1) + 1 (the outermost two only as neighbours), within
+  // [k_min − 1, k_max]: one pass over the record for all of them, each phase factor advanced by
+  // multiplication and re-seeded exactly every kReseed samples (integer phase f·m mod N).
+  constexpr std::size_t kReseed = 512;
+  const std::size_t first = std::max(k_min - 1, coarse_best * kFine - std::min(coarse_best * kFine, kFine + 1));
+  const std::size_t last = std::min(k_max, (coarse_best + 1) * kFine + 1);
+  const std::size_t count = last - first + 1;
+  // Real and imaginary parts apart: std::complex's product checks for infinities on every call.
+  std::vector<double> sum_re(count, 0.0), sum_im(count, 0.0), step_re(count), step_im(count), re(count), im(count);
+  const double angle = -2.0 * kPi / static_cast<double>(fine_size);
+  for (std::size_t j = 0; j < count; ++j) {
+    step_re[j] = std::cos(angle * static_cast<double>(first + j));
+    step_im[j] = std::sin(angle * static_cast<double>(first + j));
+  }
+  for (std::size_t start = 0; start < n; start += kReseed) {
+    for (std::size_t j = 0; j < count; ++j) {
+      const std::uint64_t turns = (static_cast<std::uint64_t>(first + j) * start) % fine_size;
+      re[j] = std::cos(angle * static_cast<double>(turns));
+      im[j] = std::sin(angle * static_cast<double>(turns));
+    }
+    const std::size_t end = std::min(n, start + kReseed);
+    for (std::size_t i = start; i < end; ++i) {
+      const double v = centred[i];
+      for (std::size_t j = 0; j < count; ++j) {
+        sum_re[j] += v * re[j];
+        sum_im[j] += v * im[j];
+        const double next_re = re[j] * step_re[j] - im[j] * step_im[j];
+        im[j] = re[j] * step_im[j] + im[j] * step_re[j];
+        re[j] = next_re;
+      }
+    }
+  }
+  const auto power = [&](std::size_t j) { return sum_re[j] * sum_re[j] + sum_im[j] * sum_im[j]; };
+  std::size_t best = 0;  // index into sum; the largest among the fine points proper
+  double best_power = -1.0;
+  for (std::size_t j = 0; j < count; ++j) {
+    const std::size_t f = first + j;
+    if (f < k_min || f >= k_max || j == 0 || j + 1 == count) continue;
+    if (power(j) > best_power) {
+      best_power = power(j);
+      best = j;
+    }
+  }
+  if (!(best_power > 0.0)) return 0.0;
+  double k_refined = static_cast<double>(first + best);
+  if (first + best > k_min && first + best + 1 < k_max) {
+    const double a = std::log(power(best - 1) + 1e-300);
+    const double b = std::log(power(best) + 1e-300);
+    const double c = std::log(power(best + 1) + 1e-300);
     const double denom = a - 2.0 * b + c;
     if (denom < 0.0) k_refined += 0.5 * (a - c) / denom;
   }
-  return 2.0 * kPi * k_refined / (static_cast<double>(nfft) * dt);
+  return 2.0 * kPi * k_refined / (static_cast<double>(fine_size) * dt);
 }
 
 // Linear least squares of y on [e^{−στ} cos ω τ, e^{−στ} sin ω τ, 1]; returns the SSR.

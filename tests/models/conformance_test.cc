@@ -174,6 +174,12 @@ TEST_P(ModelConformance, BatchCostEqualsTheRowCostsRowByRow) {
   double* jac[] = {J.data()};
   ASSERT_TRUE(batch->Evaluate(blocks, r.data(), jac));
   ASSERT_TRUE(batch->Evaluate(blocks, r_only.data(), nullptr));
+  // A model with a closed-form Jacobian row (model.h: residual_and_jacobian): its derivatives are
+  // held to the Jets to 1e-12 of each column's largest magnitude over the rows.
+  std::vector<double> largest(P, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t k = 0; k < P; ++k) largest[k] = std::max(largest[k], std::abs(J[i * P + k]));
+  }
   for (std::size_t i = 0; i < n; ++i) {
     std::unique_ptr<ceres::CostFunction> row(m.make_cost(d, i));
     double ri = 0.0, ri_only = 0.0;
@@ -181,11 +187,19 @@ TEST_P(ModelConformance, BatchCostEqualsTheRowCostsRowByRow) {
     double* jr[] = {Ji.data()};
     ASSERT_TRUE(row->Evaluate(blocks, &ri, jr));
     ASSERT_TRUE(row->Evaluate(blocks, &ri_only, nullptr));
-    // Like with like, bit for bit: with the Jacobian both evaluate the functor with Jets, without
-    // it with doubles.
-    EXPECT_EQ(r[i], ri) << "row " << i;
     EXPECT_EQ(r_only[i], ri_only) << "row " << i;
-    for (std::size_t k = 0; k < P; ++k) EXPECT_EQ(J[i * P + k], Ji[k]) << "row " << i << ", parameter " << k;
+    if (m.closed_form_jacobian) {
+      // Its residual is the functor's with doubles, bit for bit.
+      EXPECT_EQ(r[i], ri_only) << "row " << i;
+      for (std::size_t k = 0; k < P; ++k) {
+        EXPECT_NEAR(J[i * P + k], Ji[k], 1e-12 * largest[k]) << "row " << i << ", parameter " << k;
+      }
+    } else {
+      // Like with like, bit for bit: with the Jacobian both evaluate the functor with Jets, without
+      // it with doubles.
+      EXPECT_EQ(r[i], ri) << "row " << i;
+      for (std::size_t k = 0; k < P; ++k) EXPECT_EQ(J[i * P + k], Ji[k]) << "row " << i << ", parameter " << k;
+    }
     // The two paths agree to rounding: Ceres' Jet divides by multiplying with the reciprocal, so a
     // model that divides by a parameter-dependent value may differ in the last bits, amplified by
     // its own cancellations (ipmc_fin's 2×2 solve: up to 2e-14 measured on ln|H| ≈ −7).

@@ -154,6 +154,39 @@ TEST(Decay, JacobianMatchesFiniteDifferencesThroughCriticalDamping) {
   }
 }
 
+TEST(Decay, ClosedFormJacobianEqualsTheJetsInEveryBranch) {
+  // residual_and_jacobian (what the batch block uses) against the Jets of operator(), over every
+  // branch of the basis: the series (|λ|t² < 1, t = 0 included), the underdamped and overdamped
+  // closed forms, exact critical damping and both sides of it, and far past it (ζ = 50, where the
+  // two rates are 1e4 apart). The residual is operator()'s to the bit; each derivative agrees to
+  // 1e-12 of its largest magnitude over the record (so that an entry that cancels to about zero is
+  // judged by the rounding of the terms it is made of).
+  const std::vector<double> times = {0.0, 1e-4, 0.003, 0.0185, 0.0186, 0.02, 0.07, 0.15, 0.3, 0.6, 2.0, -0.01};
+  double worst = 0.0;
+  for (double zeta : {0.0, 0.14, 0.9, 0.999, 1.0, 1.001, 1.4, 7.0, 50.0}) {
+    const std::vector<double> p = {1.1e-3, zeta, 54.0, -0.03, 2e-4};
+    std::vector<double> largest(5, 0.0);
+    for (double t : times) {
+      const auto g = predict_with_gradient(t, p);
+      for (int k = 0; k < 5; ++k) largest[k] = std::max(largest[k], std::abs(g[1 + k]));
+    }
+    for (double t : times) {
+      const Decay row{t, 3e-4};
+      double r_double = 0.0, r = 0.0, J[5];
+      ASSERT_TRUE(row(p.data(), &r_double));
+      ASSERT_TRUE(row.residual_and_jacobian(p.data(), &r, J));
+      EXPECT_EQ(r, r_double) << "zeta " << zeta << " t " << t;
+      const auto g = predict_with_gradient(t, p);
+      for (int k = 0; k < 5; ++k) {
+        ASSERT_TRUE(std::isfinite(J[k])) << "zeta " << zeta << " t " << t << " d/dp" << k;
+        worst = std::max(worst, std::abs(J[k] - g[1 + k]) / largest[k]);
+        EXPECT_NEAR(J[k], g[1 + k], 1e-12 * largest[k]) << "zeta " << zeta << " t " << t << " d/dp" << k;
+      }
+    }
+  }
+  std::printf("decay: closed-form Jacobian vs Jets, largest difference %.2e of the derivative's size\n", worst);
+}
+
 TEST(Decay, DerivedQuantitiesOfThe000Paper) {
   // 000 Table II: W = 15 mm, L = 23 mm, h = 115 µm (half thickness), μ_v = 0.2 kg/m; ω1 = 54 rad/s,
   // ξ1 = 0.14. Checked in ../shared/notes/models.md §2: eq. 18 needs Y ≈ 8.7e8 Pa for ω1 = 54 rad/s.

@@ -54,6 +54,7 @@
 // smaller residual wins, converted to x0, v0 at t = 0. Real ring-downs and overdamped releases then
 // converge without hand-tuned starts.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <string>
@@ -72,6 +73,18 @@ inline constexpr double kClampedFreeC1 = 1.8751;
 // Upper bound of decay's zeta (see the header comment).
 inline constexpr double kDecayZetaMax = 50.0;
 
+// a_j = (j+1)/(2j+3)!, j = 0..12: the series of ∂S/∂λ = −t³ Σ_j a_j (−λt²)^j used where |λ|t² < 1
+// (a_13 < 1e-28 a_0). Built by a_{j+1} = a_j (j+2) / ((j+1)(2j+4)(2j+5)), a_0 = 1/6.
+inline constexpr std::array<double, 13> kDecaySLambdaSeries = [] {
+  std::array<double, 13> a{};
+  a[0] = 1.0 / 6.0;
+  for (std::size_t j = 0; j + 1 < a.size(); ++j) {
+    const double k = static_cast<double>(j);
+    a[j + 1] = a[j] * (k + 2.0) / ((k + 1.0) * (2.0 * k + 4.0) * (2.0 * k + 5.0));
+  }
+  return a;
+}();
+
 struct Decay {
   static constexpr int kNumParameters = 5;
 
@@ -89,6 +102,41 @@ struct Decay {
     T ec, es;
     basis(sigma, omega * omega * ((1.0 - zeta) * (1.0 + zeta)), omega, t_s, &ec, &es);
     residual[0] = offset + x0 * ec + (v0 + sigma * x0) * es - y;
+    return true;
+  }
+
+  // The same residual and its Jacobian row (∂r/∂p in the block's order) in closed form, for the
+  // batch residual block (BatchCost uses it instead of Jets: about 5× less work per row). The
+  // residual is operator()'s to the bit; the conformance test checks the row against the Jets.
+  // With b = v0 + σ x0 and the basis as functions of σ and λ:
+  //   ∂ec/∂σ = −t ec,  ∂es/∂σ = −t es,  ∂ec/∂λ = −t es/2,  ∂es/∂λ = e^{−σt} ∂S/∂λ = (t ec − es)/(2λ)
+  // (C and S entire in λ with ∂C/∂λ = −tS/2, ∂S/∂λ = (tC − S)/(2λ)); where |λ| t² < 1 the last is
+  // −e^{−σt} t³ Σ_j a_j (−λt²)^j (kDecaySLambdaSeries: no division by a small λ); then σ = ζω,
+  // λ = ω²(1 − ζ²) by the chain rule.
+  bool residual_and_jacobian(const double* p, double* residual, double* jacobian) const {
+    const double x0 = p[0], zeta = p[1], omega = p[2], v0 = p[3], offset = p[4];
+    const double sigma = zeta * omega;
+    const double lambda = omega * omega * ((1.0 - zeta) * (1.0 + zeta));
+    double ec = 0.0, es = 0.0;
+    basis(sigma, lambda, omega, t_s, &ec, &es);
+    const double b = v0 + sigma * x0;
+    *residual = offset + x0 * ec + b * es - y;
+    const double u = lambda * (t_s * t_s);
+    double es_lambda = 0.0;
+    if (std::abs(u) < 1.0) {
+      double d = 0.0;  // Σ_j a_j (−u)^j by Horner
+      for (std::size_t j = kDecaySLambdaSeries.size(); j-- > 0;) d = kDecaySLambdaSeries[j] - u * d;
+      es_lambda = -std::exp(-sigma * t_s) * (t_s * t_s * t_s) * d;
+    } else {
+      es_lambda = (t_s * ec - es) / (2.0 * lambda);
+    }
+    const double d_sigma = x0 * es - t_s * (x0 * ec + b * es);
+    const double d_lambda = b * es_lambda - 0.5 * t_s * x0 * es;
+    jacobian[0] = ec + sigma * es;
+    jacobian[1] = omega * d_sigma - 2.0 * zeta * omega * omega * d_lambda;
+    jacobian[2] = zeta * d_sigma + 2.0 * omega * ((1.0 - zeta) * (1.0 + zeta)) * d_lambda;
+    jacobian[3] = es;
+    jacobian[4] = 1.0;
     return true;
   }
 

@@ -10,6 +10,7 @@
 
 #include "fitbench/models/model.h"
 #include "fitbench/models/residual_rows.h"
+#include "fitbench/models/row_threads.h"
 
 namespace fitbench::models {
 
@@ -31,11 +32,18 @@ struct has_canonicalize : std::false_type {};
 template <typename M>
 struct has_canonicalize<M, std::void_t<decltype(M::canonicalize(std::declval<std::vector<double>&>()))>>
     : std::true_type {};
+template <typename M, typename = void>
+struct has_residual_and_jacobian : std::false_type {};
+template <typename M>
+struct has_residual_and_jacobian<M, std::void_t<decltype(std::declval<const M&>().residual_and_jacobian(
+                                         std::declval<const double*>(), std::declval<double*>(), std::declval<double*>()))>>
+    : std::true_type {};
 }  // namespace detail
 
 // All rows of a dataset as ONE residual block: residual i is row i's functor, its Jacobian row
 // comes from the same functor evaluated with ceres::Jet (forward-mode autodiff, as
-// AutoDiffCostFunction does per row). One block instead of one per row saves Ceres' per-block
+// AutoDiffCostFunction does per row), or from the model's residual_and_jacobian where it has one
+// (model.h). One block instead of one per row saves Ceres' per-block
 // bookkeeping and memory: the rows are stored once, as the model's own observation structs.
 template <typename M>
 class BatchCost final : public ceres::CostFunction {
@@ -47,26 +55,40 @@ class BatchCost final : public ceres::CostFunction {
     mutable_parameter_block_sizes()->push_back(M::kNumParameters);
   }
 
+  // Rows are split over models::row_threads() threads (row_threads.h): each row's values are the
+  // same whatever the split.
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     constexpr int P = M::kNumParameters;
     const double* p = parameters[0];
     if (jacobians == nullptr || jacobians[0] == nullptr) {
-      for (std::size_t i = 0; i < rows_.size(); ++i) {
-        if (!rows_[i](p, &residuals[i])) return false;
-      }
-      return true;
+      return for_row_chunks(rows_.size(), [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+          if (!rows_[i](p, &residuals[i])) return false;
+        }
+        return true;
+      });
+    }
+    double* J = jacobians[0];  // row-major: num_residuals × P
+    if constexpr (detail::has_residual_and_jacobian<M>::value) {  // the model's closed-form row
+      return for_row_chunks(rows_.size(), [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+          if (!rows_[i].residual_and_jacobian(p, &residuals[i], &J[i * P])) return false;
+        }
+        return true;
+      });
     }
     using Jet = ceres::Jet<double, P>;
-    Jet q[P];
-    for (int k = 0; k < P; ++k) q[k] = Jet(p[k], k);
-    double* J = jacobians[0];  // row-major: num_residuals × P
-    for (std::size_t i = 0; i < rows_.size(); ++i) {
-      Jet r;
-      if (!rows_[i](q, &r)) return false;
-      residuals[i] = r.a;
-      for (int k = 0; k < P; ++k) J[i * P + k] = r.v[k];
-    }
-    return true;
+    return for_row_chunks(rows_.size(), [&](std::size_t begin, std::size_t end) {
+      Jet q[P];
+      for (int k = 0; k < P; ++k) q[k] = Jet(p[k], k);
+      for (std::size_t i = begin; i < end; ++i) {
+        Jet r;
+        if (!rows_[i](q, &r)) return false;
+        residuals[i] = r.a;
+        for (int k = 0; k < P; ++k) J[i * P + k] = r.v[k];
+      }
+      return true;
+    });
   }
 
  private:
@@ -82,6 +104,7 @@ Model make_model() {
     return new ceres::AutoDiffCostFunction<M, 1, M::kNumParameters>(new M(M::observation(data, i)));
   };
   model.make_batch_cost = [](const Observations& data) -> ceres::CostFunction* { return new BatchCost<M>(data); };
+  model.closed_form_jacobian = detail::has_residual_and_jacobian<M>::value;
   model.make_rows = [](const Observations& data) -> std::unique_ptr<ResidualRows> {
     return std::make_unique<ModelRows<M>>(data);
   };

@@ -14,6 +14,10 @@
 //                                                                      // (empty: no estimate found)
 //     static void canonicalize(std::vector<double>& p);               // e.g. wrap a phase
 //     static std::vector<DerivedValue> derived(const std::vector<double>& p, const Observations&);
+//     bool residual_and_jacobian(const double* p, double* residual, double* jacobian_row) const;
+//         // the residual (equal to operator()'s with doubles) and its Jacobian row in closed form,
+//         // which the batch residual block then uses instead of Jets where speed matters (decay);
+//         // the conformance test holds it to the Jets
 // One line in src/models/registry.cc registers it (`registry.add<Drag>()`); the conformance test
 // then covers it automatically.
 //
@@ -159,6 +163,9 @@ struct Model {
   // Maps parameters to their canonical representative (e.g. a phase into (−π, π]) without
   // changing any prediction; empty function when the model has no such symmetry.
   std::function<void(std::vector<double>&)> canonicalize;
+
+  // True when the batch block's Jacobian comes from the struct's residual_and_jacobian, not Jets.
+  bool closed_form_jacobian = false;
 
   std::size_t num_parameters() const { return spec.parameters.size(); }
   // The model's prediction for row i (residual + observed output, or observed · e^{residual} on a

@@ -9,6 +9,7 @@
 #include <ceres/jet.h>
 
 #include "fitbench/models/model.h"
+#include "fitbench/models/row_threads.h"
 
 namespace fitbench::models {
 
@@ -42,11 +43,13 @@ class ModelRows final : public ResidualRows {
 
  private:
   template <typename T>
-  bool run(const T* p, T* r) const {
-    for (std::size_t i = 0; i < rows_.size(); ++i) {
-      if (!rows_[i](p, &r[i])) return false;
-    }
-    return true;
+  bool run(const T* p, T* r) const {  // rows split over threads (row_threads.h), values unchanged
+    return for_row_chunks(rows_.size(), [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) {
+        if (!rows_[i](p, &r[i])) return false;
+      }
+      return true;
+    });
   }
   std::vector<M> rows_;
 };

@@ -1,0 +1,129 @@
+#!/usr/bin/python3
+"""Whole-process benchmark: `fitbench fit` against a Python + scipy script (tools/peer_decay_fit.py)
+on free-decay records of 10^3 to 10^6 samples, run as a user runs them (one process per fit, reading
+the CSV, writing the result), alternating the programs, with medians and peak memory.
+
+    tools/whole_process_benchmark.py [--fitbench build/fitbench] [--before OLD_BINARY]
+                                     [--sizes 1000,10000,100000,1000000] [--repeat 5]
+                                     [--markdown BENCHMARKS.md]
+
+The records are written by `fitbench synth decay` (seed 1, noise 5 um, the model's example:
+x0 = 1 mm, zeta = 0.14, omega = 54 rad/s over 0.6 s) into a temporary folder, with y in mm and the
+card's sigma. fitbench runs with one thread and with every core (--threads); --before adds an older
+fitbench binary (one thread and every core) so that a speed-up is measured in the same run.
+Time: wall clock of the whole process (median of --repeat runs); memory: the process's peak
+resident set (wait4's ru_maxrss). The fitted values of every fitbench run are compared with
+scipy's (largest relative difference over the five parameters).
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+from peer_benchmark import cpu_model, write_markdown  # same folder
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+NAMES = ("x0", "zeta", "omega", "v0", "offset")
+
+
+def run_measured(argv, env=None):
+    """Like run, with the child's peak resident set from wait4 (MB)."""
+    start = time.perf_counter()
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    # Read the pipes to the end, then reap the child ourselves to get its own rusage.
+    out = proc.stdout.read()
+    err = proc.stderr.read()
+    _, status, usage = os.wait4(proc.pid, 0)
+    seconds = time.perf_counter() - start
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode != 0:
+        sys.exit("%s failed (%d): %s" % (" ".join(argv), proc.returncode, err.decode(errors="replace")))
+    return seconds, usage.ru_maxrss / 1024.0, out
+
+
+def fitted_values(json_path):
+    fit = json.load(open(json_path))
+    return [fit["parameters"][k]["value"] for k in NAMES]
+
+
+def max_relative_difference(a, b):
+    return max(abs(x - y) / max(abs(y), 1e-300) for x, y in zip(a, b))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--fitbench", default=os.path.join(ROOT, "build", "fitbench"))
+    ap.add_argument("--before", default="", help="an older fitbench binary, measured alongside")
+    ap.add_argument("--sizes", default="1000,10000,100000,1000000")
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--markdown", default="")
+    args = ap.parse_args()
+    cores = os.cpu_count() or 1
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    peer = [sys.executable if sys.executable.startswith("/usr/bin/") else "/usr/bin/python3",
+            os.path.join(ROOT, "tools", "peer_decay_fit.py")]
+    programs = [("fitbench, 1 thread", [args.fitbench], ["--threads", "1"]),
+                ("fitbench, %d threads" % cores, [args.fitbench], ["--threads", str(cores)])]
+    if args.before:
+        help_text = subprocess.run([args.before, "fit", "--help"], capture_output=True, text=True).stdout
+        if "--threads" in help_text:
+            programs += [("before, 1 thread", [args.before], ["--threads", "1"]),
+                         ("before, %d threads" % cores, [args.before], ["--threads", str(cores)])]
+        else:  # from before --threads: one thread
+            programs += [("before", [args.before], [])]
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="fitbench-wp-") as tmp:
+        for n in [int(s) for s in args.sizes.split(",")]:
+            csv = os.path.join(tmp, "decay_%d.csv" % n)
+            card = os.path.join(tmp, "decay_%d.json" % n)
+            subprocess.run([args.fitbench, "synth", "decay", "-o", csv, "--points", str(n), "--noise", "5e-6",
+                            "--seed", "1", "--unit", "y=mm"], check=True, stdout=subprocess.DEVNULL)
+            times = {name: [] for name, _, _ in programs}
+            times["scipy"] = []
+            memory = {name: 0.0 for name in times}
+            values = {}
+            for rep in range(args.repeat):
+                # Alternate the programs, and their order from one repetition to the next.
+                order = list(programs) + [("scipy", None, None)]
+                if rep % 2:
+                    order.reverse()
+                for name, binary, extra in order:
+                    if binary is None:
+                        s, mb, out = run_measured(peer + [csv, card], env)
+                        values["scipy"] = json.loads(out)["x"]
+                    else:
+                        out_json = os.path.join(tmp, "fit.json")
+                        argv = binary + ["fit", csv, "-o", out_json] + extra
+                        s, mb, _ = run_measured(argv, env)
+                        values[name] = fitted_values(out_json)
+                    times[name].append(s)
+                    memory[name] = max(memory[name], mb)
+                print("n = %d, repetition %d of %d done" % (n, rep + 1, args.repeat), file=sys.stderr)
+            rows.append((n, {k: statistics.median(v) for k, v in times.items()}, memory,
+                         {k: max_relative_difference(v, values["scipy"]) for k, v in values.items() if k != "scipy"}))
+    names = [name for name, _, _ in programs]
+    lines = ["Machine: %s. Command: `tools/whole_process_benchmark.py --repeat %d%s`." %
+             (cpu_model(), args.repeat, " --before OLD" if args.before else ""), "",
+             "Whole process, wall clock, median of %d alternating runs (s); peak resident memory (MB); "
+             "ratio = fitbench time / scipy time; difference = largest relative difference of the fitted "
+             "values from scipy's." % args.repeat, "",
+             "| samples | scipy s | scipy MB | " + " | ".join("%s s | ratio | MB | difference" % n for n in names) + " |",
+             "|---" * (3 + 4 * len(names)) + "|"]
+    for n, t, mem, diff in rows:
+        cells = ["%d" % n, "%.3f" % t["scipy"], "%.0f" % mem["scipy"]]
+        for name in names:
+            cells += ["%.3f" % t[name], "%.2f" % (t[name] / t["scipy"]), "%.0f" % mem[name], "%.1e" % diff[name]]
+        lines.append("| " + " | ".join(cells) + " |")
+    text = "\n".join(lines)
+    print(text)
+    if args.markdown:
+        write_markdown(args.markdown, text, "whole-process")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
