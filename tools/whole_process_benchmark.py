@@ -9,15 +9,18 @@ the CSV, writing the result), alternating the programs, with medians and peak me
 
 The records are written by `fitbench synth decay` (seed 1, noise 5 um, the model's example:
 x0 = 1 mm, zeta = 0.14, omega = 54 rad/s over 0.6 s) into a temporary folder, with y in mm and the
-card's sigma. fitbench runs with one thread and with every core (--threads); --before adds an older
+card's sigma. fitbench runs with one thread and with every core (--threads), each with the QR and
+the Cholesky step (--linear-solver); --before adds an older
 fitbench binary (one thread and every core) so that a speed-up is measured in the same run.
-Time: wall clock of the whole process (median of --repeat runs); memory: the process's peak
-resident set (wait4's ru_maxrss). The fitted values of every fitbench run are compared with
+Time: wall clock of the whole process (median of --repeat runs; GNU time's own start-up, about a
+millisecond, included for every program alike); memory: the process's peak resident set (GNU time's
+%M). The fitted values of every fitbench run are compared with
 scipy's (largest relative difference over the five parameters).
 """
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -30,28 +33,40 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 NAMES = ("x0", "zeta", "omega", "v0", "offset")
 
 
+GNU_TIME = "/usr/bin/time"  # Debian's `time` package
+
+
 def run_measured(argv, env=None):
-    """Like run, with the child's peak resident set from wait4 (MB)."""
-    start = time.perf_counter()
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
-    # Read the pipes to the end, then reap the child ourselves to get its own rusage.
-    out = proc.stdout.read()
-    err = proc.stderr.read()
-    _, status, usage = os.wait4(proc.pid, 0)
-    seconds = time.perf_counter() - start
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    if proc.returncode != 0:
-        sys.exit("%s failed (%d): %s" % (" ".join(argv), proc.returncode, err.decode(errors="replace")))
-    return seconds, usage.ru_maxrss / 1024.0, out
+    """Runs argv to completion; returns (wall seconds, peak resident set in MB, stdout). The peak comes
+    from GNU time (-f %M) where it is installed: a child forked from this Python process would count
+    Python's own pages until it execs; otherwise from getrusage of the children (the largest so far: an upper bound)."""
+    with tempfile.NamedTemporaryFile(prefix="fitbench-wp-rss-") as rss:
+        timed = [GNU_TIME, "-f", "%M", "-o", rss.name] + argv if os.path.exists(GNU_TIME) else argv
+        start = time.perf_counter()
+        proc = subprocess.Popen(timed, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+        out, err = proc.communicate()
+        seconds = time.perf_counter() - start
+        if proc.returncode != 0:
+            sys.exit("%s failed (%d): %s" % (" ".join(argv), proc.returncode, err.decode(errors="replace")))
+        if timed is argv:
+            return seconds, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0, out
+        return seconds, int(open(rss.name).read().split()[-1]) / 1024.0, out
 
 
 def fitted_values(json_path):
+    """(values, standard errors) of the fit JSON, in NAMES order."""
     fit = json.load(open(json_path))
-    return [fit["parameters"][k]["value"] for k in NAMES]
+    return ([fit["parameters"][k]["value"] for k in NAMES], [fit["parameters"][k]["stderr"] for k in NAMES])
 
 
-def max_relative_difference(a, b):
-    return max(abs(x - y) / max(abs(y), 1e-300) for x, y in zip(a, b))
+def differences(fitted, reference):
+    """Largest relative difference of the values from the reference's, and largest difference in units
+    of fitbench's standard error (a parameter near zero, such as the offset, has a large relative
+    difference at any precision the data support)."""
+    values, errors = fitted
+    relative = max(abs(x - y) / max(abs(y), 1e-300) for x, y in zip(values, reference))
+    in_errors = max(abs(x - y) / e for x, y, e in zip(values, reference, errors))
+    return relative, in_errors
 
 
 def main():
@@ -67,7 +82,10 @@ def main():
     peer = [sys.executable if sys.executable.startswith("/usr/bin/") else "/usr/bin/python3",
             os.path.join(ROOT, "tools", "peer_decay_fit.py")]
     programs = [("fitbench, 1 thread", [args.fitbench], ["--threads", "1"]),
-                ("fitbench, %d threads" % cores, [args.fitbench], ["--threads", str(cores)])]
+                ("fitbench, %d threads" % cores, [args.fitbench], ["--threads", str(cores)]),
+                ("fitbench cholesky, 1 thread", [args.fitbench], ["--threads", "1", "--linear-solver", "cholesky"]),
+                ("fitbench cholesky, %d threads" % cores, [args.fitbench],
+                 ["--threads", str(cores), "--linear-solver", "cholesky"])]
     if args.before:
         help_text = subprocess.run([args.before, "fit", "--help"], capture_output=True, text=True).stdout
         if "--threads" in help_text:
@@ -104,20 +122,23 @@ def main():
                     memory[name] = max(memory[name], mb)
                 print("n = %d, repetition %d of %d done" % (n, rep + 1, args.repeat), file=sys.stderr)
             rows.append((n, {k: statistics.median(v) for k, v in times.items()}, memory,
-                         {k: max_relative_difference(v, values["scipy"]) for k, v in values.items() if k != "scipy"}))
+                         {k: differences(v, values["scipy"]) for k, v in values.items() if k != "scipy"}))
     names = [name for name, _, _ in programs]
     lines = ["Machine: %s. Command: `tools/whole_process_benchmark.py --repeat %d%s`." %
              (cpu_model(), args.repeat, " --before OLD" if args.before else ""), "",
              "Whole process, wall clock, median of %d alternating runs (s); peak resident memory (MB); "
-             "ratio = fitbench time / scipy time; difference = largest relative difference of the fitted "
-             "values from scipy's." % args.repeat, "",
-             "| samples | scipy s | scipy MB | " + " | ".join("%s s | ratio | MB | difference" % n for n in names) + " |",
-             "|---" * (3 + 4 * len(names)) + "|"]
-    for n, t, mem, diff in rows:
-        cells = ["%d" % n, "%.3f" % t["scipy"], "%.0f" % mem["scipy"]]
-        for name in names:
-            cells += ["%.3f" % t[name], "%.2f" % (t[name] / t["scipy"]), "%.0f" % mem[name], "%.1e" % diff[name]]
-        lines.append("| " + " | ".join(cells) + " |")
+             "ratio = fitbench time / scipy time; difference = largest difference of the fitted values "
+             "from scipy's, relative and in standard errors." % args.repeat, ""]
+    # One table per program against scipy: rows are sizes.
+    for name in names:
+        lines += ["**%s** against scipy" % name, "",
+                  "| samples | scipy s | %s s | ratio | scipy MB | %s MB | difference (relative; in standard errors) |"
+                  % (name, name), "|---|---|---|---|---|---|---|"]
+        for n, t, mem, diff in rows:
+            relative, in_errors = diff[name]
+            lines.append("| %d | %.3f | %.3f | %.2f | %.0f | %.0f | %.1e; %.1e |" %
+                         (n, t["scipy"], t[name], t[name] / t["scipy"], mem["scipy"], mem[name], relative, in_errors))
+        lines.append("")
     text = "\n".join(lines)
     print(text)
     if args.markdown:

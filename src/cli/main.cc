@@ -771,6 +771,12 @@ int main(int argc, char** argv) {
     sub->add_option("--max-iterations", fit_options.max_iterations, "Ceres iteration budget")
         ->capture_default_str()
         ->check(fitbench::cli::whole_number(1, 100000000));
+    sub->add_option("--linear-solver", fit_options.linear_solver,
+                    "how each step is solved: qr (dense QR of the Jacobian), cholesky (normal equations: less "
+                    "memory and time on long records) or auto (qr up to 100000 rows, cholesky above)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({fitbench::core::kLinearSolverAuto, fitbench::core::kLinearSolverQr,
+                               fitbench::core::kLinearSolverCholesky}));
   };
 
   std::string data, card, output, plot;

@@ -63,112 +63,138 @@ class RowScaledCost final : public ceres::CostFunction {
   std::vector<double> sigma_;
 };
 
-// The rows at one parameter vector: unweighted residuals and the Jacobian of every parameter
-// (row-major n × P), from the model's batch residual block, evaluated once and shared by the plateau
-// check, the statistics and the covariance. `usable`: the block accepted the point and every entry
-// is finite.
-struct RowsAt {
-  std::vector<double> p;
-  std::vector<double> residuals;
-  std::vector<double> jacobian;
-  bool usable = false;
-};
-
-RowsAt evaluate_rows(const models::Model& model, const Dataset& ds, const std::vector<double>& p) {
-  RowsAt rows;
-  rows.p = p;
-  const std::size_t n = ds.size();
-  rows.residuals.assign(n, 0.0);
-  rows.jacobian.assign(n * p.size(), 0.0);
-  const double* blocks[] = {rows.p.data()};
-  double* jacobians[] = {rows.jacobian.data()};
-  std::unique_ptr<ceres::CostFunction> cost(model.make_batch_cost(ds.data));
-  if (!cost->Evaluate(blocks, rows.residuals.data(), jacobians)) {
-    std::fill(rows.residuals.begin(), rows.residuals.end(), std::numeric_limits<double>::quiet_NaN());
-    std::fill(rows.jacobian.begin(), rows.jacobian.end(), std::numeric_limits<double>::quiet_NaN());
-    return rows;
-  }
-  const auto finite = [](double v) { return std::isfinite(v); };
-  rows.usable = std::all_of(rows.residuals.begin(), rows.residuals.end(), finite) &&
-                std::all_of(rows.jacobian.begin(), rows.jacobian.end(), finite);
-  return rows;
+// The row ranges the model's rows are evaluated in: one block of every row, or, for a model whose
+// rows are independent (Model::rows_independent), consecutive blocks of kRowsPerBlock rows. Ceres
+// then keeps one block's Jacobian scratch instead of the whole record's (it copies each block's
+// Jacobian into its own matrix), and the analysis below never holds an n × p Jacobian.
+std::vector<std::pair<std::size_t, std::size_t>> row_blocks(const models::Model& model, std::size_t n) {
+  std::vector<std::pair<std::size_t, std::size_t>> blocks;
+  if (!model.rows_independent || n <= kRowsPerBlock) return {{0, n}};
+  for (std::size_t begin = 0; begin < n; begin += kRowsPerBlock) blocks.emplace_back(begin, std::min(n, begin + kRowsPerBlock));
+  return blocks;
 }
 
 // The weighted Jacobian of the free parameters (row i × √w_i, column c = parameter free_index[c]),
 // reduced to what the statistics need without storing it: R of its thin QR (free × free, upper
-// triangular, JᵀWJ = RᵀR), accumulated over blocks of rows (the QR of [R; next block] each time),
-// and its column norms.
+// triangular, JᵀWJ = RᵀR), accumulated over chunks of kChunkRows rows (the QR of [R; next chunk]
+// each time; row blocks are whole chunks, so the chunks do not depend on them), and its column norms.
 struct WeightedJacobianFactor {
   Eigen::MatrixXd R;
   Eigen::VectorXd column_norms;
 };
 
-WeightedJacobianFactor factor_weighted_jacobian(const RowsAt& rows, const Dataset& ds, const std::vector<int>& free_index) {
-  constexpr Eigen::Index kBlockRows = 256;
-  const Eigen::Index F = static_cast<Eigen::Index>(free_index.size());
-  const std::size_t n = rows.residuals.size(), P = rows.p.size();
-  WeightedJacobianFactor f;
-  f.R = Eigen::MatrixXd::Zero(F, F);
-  f.column_norms = Eigen::VectorXd::Zero(F);
-  if (F == 0) return f;
-  Eigen::VectorXd sum_squares = Eigen::VectorXd::Zero(F);
-  Eigen::MatrixXd stack(F + kBlockRows, F);
-  Eigen::HouseholderQR<Eigen::MatrixXd> qr;
-  for (std::size_t start = 0; start < n; start += static_cast<std::size_t>(kBlockRows)) {
-    const Eigen::Index m = static_cast<Eigen::Index>(std::min<std::size_t>(kBlockRows, n - start));
-    stack.topRows(F) = f.R;
-    for (Eigen::Index i = 0; i < m; ++i) {
-      const std::size_t row = start + static_cast<std::size_t>(i);
-      const double weight_sqrt = ds.sqrt_weight(row);
-      for (Eigen::Index c = 0; c < F; ++c) {
-        const double v = weight_sqrt * rows.jacobian[row * P + static_cast<std::size_t>(free_index[static_cast<std::size_t>(c)])];
-        stack(F + i, c) = v;
-        sum_squares(c) += v * v;
+class WeightedJacobianFactorizer {
+ public:
+  static constexpr Eigen::Index kChunkRows = 256;
+  static_assert(kRowsPerBlock % static_cast<std::size_t>(kChunkRows) == 0, "row blocks must be whole chunks");
+
+  WeightedJacobianFactorizer(const Dataset& ds, const std::vector<int>& free_index)
+      : ds_(ds), free_index_(free_index), F_(static_cast<Eigen::Index>(free_index.size())),
+        R_(Eigen::MatrixXd::Zero(F_, F_)), sum_squares_(Eigen::VectorXd::Zero(F_)), stack_(F_ + kChunkRows, F_) {}
+
+  // Rows first_row … first_row + m − 1 of the dataset: `jacobian` row-major m × P (all parameters).
+  void add(const double* jacobian, std::size_t m, std::size_t P, std::size_t first_row) {
+    if (F_ == 0) return;
+    for (std::size_t start = 0; start < m; start += static_cast<std::size_t>(kChunkRows)) {
+      const Eigen::Index rows = static_cast<Eigen::Index>(std::min<std::size_t>(kChunkRows, m - start));
+      stack_.topRows(F_) = R_;
+      for (Eigen::Index i = 0; i < rows; ++i) {
+        const std::size_t row = start + static_cast<std::size_t>(i);
+        const double weight_sqrt = ds_.sqrt_weight(first_row + row);
+        for (Eigen::Index c = 0; c < F_; ++c) {
+          const double v = weight_sqrt * jacobian[row * P + static_cast<std::size_t>(free_index_[static_cast<std::size_t>(c)])];
+          stack_(F_ + i, c) = v;
+          sum_squares_(c) += v * v;
+        }
       }
+      qr_.compute(stack_.topRows(F_ + rows));
+      R_ = qr_.matrixQR().topRows(F_).triangularView<Eigen::Upper>();
     }
-    qr.compute(stack.topRows(F + m));
-    f.R = qr.matrixQR().topRows(F).triangularView<Eigen::Upper>();
   }
-  f.column_norms = sum_squares.cwiseSqrt();
-  return f;
+
+  WeightedJacobianFactor result() const { return {R_, sum_squares_.cwiseSqrt()}; }
+
+ private:
+  const Dataset& ds_;
+  const std::vector<int>& free_index_;
+  Eigen::Index F_;
+  Eigen::MatrixXd R_;
+  Eigen::VectorXd sum_squares_;
+  Eigen::MatrixXd stack_;
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr_;
+};
+
+// The rows at one parameter vector: the unweighted residuals and the factor of the weighted
+// Jacobian, from the model's batch residual blocks, evaluated once and shared by the plateau check,
+// the statistics and the covariance. `usable`: the blocks accepted the point and every residual and
+// Jacobian entry is finite (else the factor is not formed; when a block refuses the point the
+// residuals are NaN).
+struct PointAnalysis {
+  std::vector<double> p;
+  std::vector<double> residuals;
+  WeightedJacobianFactor factor;
+  bool usable = false;
+};
+
+PointAnalysis analyse(const models::Model& model, const Dataset& ds, const std::vector<double>& p,
+                      const std::vector<int>& free_index) {
+  PointAnalysis at;
+  at.p = p;
+  const std::size_t n = ds.size(), P = p.size();
+  at.residuals.assign(n, 0.0);
+  at.usable = true;
+  WeightedJacobianFactorizer factorizer(ds, free_index);
+  const auto blocks = row_blocks(model, n);
+  std::vector<double> jacobian;
+  const auto finite = [](double v) { return std::isfinite(v); };
+  for (const auto& [begin, end] : blocks) {
+    const std::size_t m = end - begin;
+    jacobian.assign(m * P, 0.0);
+    const double* parameter_blocks[] = {at.p.data()};
+    double* jacobians[] = {jacobian.data()};
+    std::unique_ptr<ceres::CostFunction> cost(
+        model.make_batch_cost(blocks.size() == 1 ? ds.data : ds.data.rows(begin, end)));
+    if (!cost->Evaluate(parameter_blocks, at.residuals.data() + begin, jacobians)) {
+      std::fill(at.residuals.begin(), at.residuals.end(), std::numeric_limits<double>::quiet_NaN());
+      at.usable = false;
+      return at;
+    }
+    at.usable = at.usable && std::all_of(at.residuals.begin() + static_cast<std::ptrdiff_t>(begin),
+                                         at.residuals.begin() + static_cast<std::ptrdiff_t>(end), finite) &&
+                std::all_of(jacobian.begin(), jacobian.end(), finite);
+    if (at.usable) factorizer.add(jacobian.data(), m, P, begin);
+  }
+  if (at.usable) at.factor = factorizer.result();
+  return at;
 }
 
-// Free parameters (indices into p) without influence at rows.p: |p_k| ‖J_k‖ < kDeadParameterInfluence ‖r‖
+// Free parameters (indices into p) without influence at at.p: |p_k| ‖J_k‖ < kDeadParameterInfluence ‖r‖
 // with the weighted Jacobian column J_k and weighted residuals r. Parameters at a bound or exactly
 // zero, and non-finite evaluations, are not judged.
-std::vector<int> dead_parameters(const RowsAt& rows, const WeightedJacobianFactor& factor, const Dataset& ds,
-                                 const std::vector<int>& free_index, const ParameterTable& table) {
+std::vector<int> dead_parameters(const PointAnalysis& at, const Dataset& ds, const std::vector<int>& free_index,
+                                 const ParameterTable& table) {
   std::vector<int> dead;
-  if (!rows.usable) return dead;
+  if (!at.usable) return dead;
   double r_norm = 0.0;
-  for (std::size_t i = 0; i < rows.residuals.size(); ++i) {
-    const double r = ds.sqrt_weight(i) * rows.residuals[i];
+  for (std::size_t i = 0; i < at.residuals.size(); ++i) {
+    const double r = ds.sqrt_weight(i) * at.residuals[i];
     r_norm += r * r;
   }
   r_norm = std::sqrt(r_norm);
   if (!std::isfinite(r_norm) || r_norm == 0.0) return dead;
   for (std::size_t c = 0; c < free_index.size(); ++c) {
     const int k = free_index[c];
-    const double v = rows.p[static_cast<std::size_t>(k)];
+    const double v = at.p[static_cast<std::size_t>(k)];
     if (v == 0.0 || v <= table[k].lower || v >= table[k].upper) continue;
-    if (std::abs(v) * factor.column_norms(static_cast<Eigen::Index>(c)) < kDeadParameterInfluence * r_norm) dead.push_back(k);
+    if (std::abs(v) * at.factor.column_norms(static_cast<Eigen::Index>(c)) < kDeadParameterInfluence * r_norm) dead.push_back(k);
   }
   return dead;
 }
 
-// The rows and factor at p, reusing `cached` when it was evaluated at exactly p.
-struct PointAnalysis {
-  RowsAt rows;
-  WeightedJacobianFactor factor;
-};
-
+// The analysis at p, reusing `cached` when it was made at exactly p.
 const PointAnalysis& analyse_point(std::optional<PointAnalysis>& cached, const models::Model& model, const Dataset& ds,
                                    const std::vector<double>& p, const std::vector<int>& free_index) {
-  if (!cached || cached->rows.p != p) {
-    cached.emplace();
-    cached->rows = evaluate_rows(model, ds, p);
-    if (cached->rows.usable) cached->factor = factor_weighted_jacobian(cached->rows, ds, free_index);
-  }
+  if (!cached || cached->p != p) cached = analyse(model, ds, p, free_index);
   return *cached;
 }
 
@@ -192,8 +218,14 @@ const char* to_string(FitStatus status) {
 }
 
 nlohmann::json FitOptions::to_json() const {
-  return {{"method", "ceres trust region, Levenberg-Marquardt, dense QR, Jacobi scaling; restarts from the last "
-                     "iterate after a budget stop, a failure or a plateau, keeping the lowest cost"},
+  const std::string step = linear_solver == kLinearSolverCholesky ? "dense normal equations (Cholesky)"
+                           : linear_solver == kLinearSolverQr     ? "dense QR"
+                                                                  : "dense QR up to " + std::to_string(kQrMaxRows) +
+                                                                        " rows, normal equations (Cholesky) above";
+  return {{"method", "ceres trust region, Levenberg-Marquardt, " + step +
+                         ", Jacobi scaling; restarts from the last iterate after a budget stop, a failure or a "
+                         "plateau, keeping the lowest cost"},
+          {"linear_solver", linear_solver},
           {"max_iterations", max_iterations},
           {"function_tolerance", function_tolerance},
           {"gradient_tolerance", gradient_tolerance},
@@ -236,9 +268,16 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   // problem (so its absolute tolerances do not depend on the unit of sigma), and the weight enters
   // the statistics and the covariance below (C = σ² (JᵀJ)⁻¹). Per-row sigmas (Dataset::row_sigma)
   // do move it: Ceres then solves for the residuals r_i/σ_i.
-  ceres::CostFunction* cost = model.make_batch_cost(ds.data);
-  if (!ds.row_sigma.empty()) cost = new RowScaledCost(cost, ds.row_sigma);
-  problem.AddResidualBlock(cost, nullptr, p.data());
+  // A long record of independent rows goes in as several blocks of consecutive rows (row_blocks).
+  const auto blocks = row_blocks(model, ds.size());
+  for (const auto& [begin, end] : blocks) {
+    ceres::CostFunction* cost = model.make_batch_cost(blocks.size() == 1 ? ds.data : ds.data.rows(begin, end));
+    if (!ds.row_sigma.empty()) {
+      cost = new RowScaledCost(cost, std::vector<double>(ds.row_sigma.begin() + static_cast<std::ptrdiff_t>(begin),
+                                                         ds.row_sigma.begin() + static_cast<std::ptrdiff_t>(end)));
+    }
+    problem.AddResidualBlock(cost, nullptr, p.data());
+  }
   if (!fixed_index.empty()) problem.SetManifold(p.data(), new ceres::SubsetManifold(static_cast<int>(P), fixed_index));
   for (int k : free_index) {
     if (std::isfinite(table[k].lower)) problem.SetParameterLowerBound(p.data(), k, table[k].lower);
@@ -248,7 +287,13 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   ceres::Solver::Options so;
   so.minimizer_type = ceres::TRUST_REGION;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.linear_solver_type = ceres::DENSE_QR;
+  assert(options.linear_solver == kLinearSolverAuto || options.linear_solver == kLinearSolverQr ||
+         options.linear_solver == kLinearSolverCholesky);
+  result.options.linear_solver = options.linear_solver != kLinearSolverAuto ? options.linear_solver
+                                 : ds.size() <= kQrMaxRows                  ? kLinearSolverQr
+                                                                            : kLinearSolverCholesky;
+  so.linear_solver_type =
+      result.options.linear_solver == kLinearSolverCholesky ? ceres::DENSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
   so.jacobi_scaling = true;
   so.initial_trust_region_radius = options.initial_trust_region_radius;
   so.max_num_iterations = options.max_iterations;
@@ -297,7 +342,7 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
     }
     if (summary.termination_type == ceres::CONVERGENCE) {
       const PointAnalysis& at = analyse_point(analysis, model, ds, p, free_index);
-      const std::vector<int> dead = dead_parameters(at.rows, at.factor, ds, free_index, table);
+      const std::vector<int> dead = dead_parameters(at, ds, free_index, table);
       if (!dead.empty()) {
         std::string names;
         start = p;
@@ -335,7 +380,7 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   if (!std::isfinite(summary.final_cost)) result.status = FitStatus::kFailed;
   if (result.status == FitStatus::kConverged) {
     const PointAnalysis& at = analyse_point(analysis, model, ds, p, free_index);
-    const std::vector<int> dead = dead_parameters(at.rows, at.factor, ds, free_index, table);
+    const std::vector<int> dead = dead_parameters(at, ds, free_index, table);
     if (!dead.empty()) {
       std::string names;
       for (int k : dead) names += (names.empty() ? "" : ", ") + table[k].name;
@@ -349,9 +394,9 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
 
   // Residuals, Jacobian, statistics.
   analyse_point(analysis, model, ds, p, free_index);
-  const bool jacobian_usable = analysis->rows.usable;
+  const bool jacobian_usable = analysis->usable;
   const WeightedJacobianFactor factor = std::move(analysis->factor);
-  result.residuals = std::move(analysis->rows.residuals);
+  result.residuals = std::move(analysis->residuals);
   analysis.reset();
   FitMetrics& m = result.metrics;
   m.n = ds.size();
@@ -537,6 +582,7 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
 // model's own parameters.
 models::Model whitened_model(const models::Model& model, const NoiseModel& noise) {
   models::Model w = model;
+  w.rows_independent = false;  // an innovation depends on the rows before it
   const std::size_t P = model.num_parameters();
   const std::string t_name = model.spec.inputs.front().name;
   const auto [zeta_index, omega_index] = oscillator_indices(model);

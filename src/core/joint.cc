@@ -376,6 +376,7 @@ models::Model make_composite(const JointProblem& problem) {
 
   const std::shared_ptr<const JointState> shared_state = state;
   m.closed_form_jacobian = false;  // the batch block below differentiates with Jets
+  m.rows_independent = false;      // and its rows are evaluated together
   m.make_batch_cost = [shared_state](const models::Observations& data) -> ceres::CostFunction* {
     return new JointCost(shared_state, data, {});
   };

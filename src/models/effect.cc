@@ -93,6 +93,7 @@ Model compose(const Model& base, const std::vector<const Effect*>& effects) {
   const auto base_copy = std::make_shared<const Model>(base);
   const std::vector<const Effect*> list = effects;
   m.closed_form_jacobian = false;  // the batch block below differentiates with Jets
+  m.rows_independent = false;      // and its rows are evaluated together
   m.make_batch_cost = [base_copy, list, num_parameters](const Observations& data) {
     return make_composite_cost(*base_copy, list, data, num_parameters);
   };

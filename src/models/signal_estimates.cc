@@ -158,15 +158,35 @@ double spectral_peak_frequency(const std::vector<double>& y, double dt) {
   return 2.0 * kPi * k_refined / (static_cast<double>(fine_size) * dt);
 }
 
-// Linear least squares of y on [e^{−στ} cos ω τ, e^{−στ} sin ω τ, 1]; returns the SSR.
-double project(const std::vector<double>& tau, const std::vector<double>& y, double sigma, double omega,
+// e^{−σ τ_i} over the rows, and cos ω τ_i, sin ω τ_i: computed once per σ and once per ω of a search
+// grid and shared by all its pairs (the same values as computing them for each pair).
+std::vector<double> decay_factors(const std::vector<double>& tau, double sigma) {
+  std::vector<double> e(tau.size());
+  for (std::size_t i = 0; i < tau.size(); ++i) e[i] = std::exp(-sigma * tau[i]);
+  return e;
+}
+
+struct Oscillation {
+  std::vector<double> cos, sin;
+};
+
+Oscillation oscillation(const std::vector<double>& tau, double omega) {
+  Oscillation o{std::vector<double>(tau.size()), std::vector<double>(tau.size())};
+  for (std::size_t i = 0; i < tau.size(); ++i) {
+    o.cos[i] = std::cos(omega * tau[i]);
+    o.sin[i] = std::sin(omega * tau[i]);
+  }
+  return o;
+}
+
+// Linear least squares of y on [e^{−στ} cos ω τ, e^{−στ} sin ω τ, 1] (the factors above); returns the SSR.
+double project(const std::vector<double>& e, const Oscillation& w, const std::vector<double>& y,
                Eigen::Vector3d* coefficients) {
   Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
   Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
   double yy = 0.0;
-  for (std::size_t i = 0; i < tau.size(); ++i) {
-    const double e = std::exp(-sigma * tau[i]);
-    const Eigen::Vector3d row(e * std::cos(omega * tau[i]), e * std::sin(omega * tau[i]), 1.0);
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    const Eigen::Vector3d row(e[i] * w.cos[i], e[i] * w.sin[i], 1.0);
     normal.noalias() += row * row.transpose();
     rhs.noalias() += row * y[i];
     yy += y[i] * y[i];
@@ -215,8 +235,8 @@ DampedCosineEstimate estimate_damped_cosine(const std::vector<double>& t, const 
   double best_ssr = std::numeric_limits<double>::infinity();
   double best_sigma = 0.0, best_omega = omega0;
   Eigen::Vector3d best_x = Eigen::Vector3d::Zero(), x;
-  auto consider = [&](double sigma, double omega) {
-    const double ssr = project(tau, ys, sigma, omega, &x);
+  auto consider = [&](double sigma, double omega, const std::vector<double>& e, const Oscillation& w) {
+    const double ssr = project(e, w, ys, &x);
     if (ssr < best_ssr) {
       best_ssr = ssr;
       best_sigma = sigma;
@@ -224,15 +244,29 @@ DampedCosineEstimate estimate_damped_cosine(const std::vector<double>& t, const 
       best_x = x;
     }
   };
+  // Each grid's factors once per σ and per ω, the pairs in the same order as a plain double loop.
+  std::vector<double> omegas;
+  for (int j = -10; j <= 10; ++j) omegas.push_back(omega0 * (1.0 + 0.005 * j));
+  std::vector<Oscillation> waves;
+  for (double omega : omegas) waves.push_back(oscillation(tau, omega));
   for (double sigma : sigmas) {
-    for (int j = -10; j <= 10; ++j) consider(sigma, omega0 * (1.0 + 0.005 * j));
+    const std::vector<double> e = decay_factors(tau, sigma);
+    for (std::size_t j = 0; j < omegas.size(); ++j) consider(sigma, omegas[j], e, waves[j]);
   }
   // Local refinement around the winner.
   for (int pass = 0; pass < 3; ++pass) {
     const double s0 = best_sigma, w0 = best_omega;
     const double ds = std::max(0.2 * s0, sigma_lo) / (pass + 1), dw = 0.0025 * w0 / (pass + 1);
+    omegas.clear();
+    waves.clear();
+    for (int b = -4; b <= 4; ++b) {
+      omegas.push_back(w0 + 0.25 * b * dw);
+      waves.push_back(oscillation(tau, omegas.back()));
+    }
     for (int a = -4; a <= 4; ++a) {
-      for (int b = -4; b <= 4; ++b) consider(std::max(0.0, s0 + 0.25 * a * ds), w0 + 0.25 * b * dw);
+      const double sigma = std::max(0.0, s0 + 0.25 * a * ds);
+      const std::vector<double> e = decay_factors(tau, sigma);
+      for (std::size_t j = 0; j < omegas.size(); ++j) consider(sigma, omegas[j], e, waves[j]);
     }
   }
   if (!std::isfinite(best_ssr)) return estimate;
@@ -264,13 +298,14 @@ OverdampedEstimate estimate_overdamped(const std::vector<double>& t, const std::
   if (!(r_hi > r_lo)) return estimate;
 
   // Linear least squares of y on [e^{−r_s τ}, (e^{−r_s τ} − e^{−r_f τ})/(r_f − r_s), 1]; returns the SSR.
-  const auto project_rates = [&](double rs, double rf, Eigen::Vector3d* coefficients) {
+  // es_rows: e^{−r_s τ} (decay_factors, once per r_s of a grid).
+  const auto project_rates = [&](double rs, double rf, const std::vector<double>& es_rows, Eigen::Vector3d* coefficients) {
     Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
     Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
     double yy = 0.0;
     const double gap = rf - rs;
     for (std::size_t i = 0; i < tau.size(); ++i) {
-      const double es = std::exp(-rs * tau[i]);
+      const double es = es_rows[i];
       // (e^{−r_s τ} − e^{−r_f τ})/(r_f − r_s) = τ e^{−r_s τ} E(gap τ), E(u) = (1 − e^{−u})/u (→ 1 at u = 0)
       const double u = gap * tau[i];
       const double shape = tau[i] * es * (std::abs(u) < 1e-8 ? 1.0 - 0.5 * u : -std::expm1(-u) / u);
@@ -287,9 +322,9 @@ OverdampedEstimate estimate_overdamped(const std::vector<double>& t, const std::
 
   double best_ssr = std::numeric_limits<double>::infinity(), best_rs = 0.0, best_ratio = 1.0;
   Eigen::Vector3d best_x = Eigen::Vector3d::Zero(), x;
-  const auto consider = [&](double rs, double ratio) {
+  const auto consider = [&](double rs, double ratio, const std::vector<double>& es_rows) {
     if (!(rs >= r_lo) || !(ratio >= 1.0)) return;
-    const double ssr = project_rates(rs, rs * ratio, &x);
+    const double ssr = project_rates(rs, rs * ratio, es_rows, &x);
     if (ssr < best_ssr) {
       best_ssr = ssr;
       best_rs = rs;
@@ -300,13 +335,17 @@ OverdampedEstimate estimate_overdamped(const std::vector<double>& t, const std::
   constexpr int kRates = 30, kRatios = 16;
   for (int k = 0; k <= kRates; ++k) {
     const double rs = r_lo * std::pow(r_hi / r_lo, static_cast<double>(k) / kRates);
-    for (int j = 0; j <= kRatios; ++j) consider(rs, std::pow(1e4, static_cast<double>(j) / kRatios));
+    const std::vector<double> es_rows = decay_factors(tau, rs);
+    for (int j = 0; j <= kRatios; ++j) consider(rs, std::pow(1e4, static_cast<double>(j) / kRatios), es_rows);
   }
   for (int pass = 0; pass < 3; ++pass) {
     const double s0 = best_rs, q0 = best_ratio;
     const double ds = std::pow(r_hi / r_lo, 1.0 / kRates / (pass + 1)), dq = std::pow(1e4, 1.0 / kRatios / (pass + 1));
     for (int a = -4; a <= 4; ++a) {
-      for (int b = -4; b <= 4; ++b) consider(s0 * std::pow(ds, 0.25 * a), std::max(1.0, q0 * std::pow(dq, 0.25 * b)));
+      const double rs = s0 * std::pow(ds, 0.25 * a);
+      if (!(rs >= r_lo)) continue;  // consider() would skip every ratio
+      const std::vector<double> es_rows = decay_factors(tau, rs);
+      for (int b = -4; b <= 4; ++b) consider(rs, std::max(1.0, q0 * std::pow(dq, 0.25 * b)), es_rows);
     }
   }
   // No decay towards a rest level within the record (the best slow rate is the slowest tried: a ramp,

@@ -532,6 +532,37 @@ TEST_F(CliTest, BadInputNegativeIterationBudgetIsAUsageError) {
   EXPECT_EQ(files(), before);
 }
 
+TEST_F(CliTest, BadInputUnknownLinearSolverOrThreadCountIsAUsageError) {
+  copy_dataset("drag_000_table1");
+  const std::set<std::string> before = files();
+  for (const std::vector<std::string>& extra :
+       {std::vector<std::string>{"--linear-solver", "lu"}, {"--threads", "0"}, {"--threads", "two"}}) {
+    std::vector<std::string> args = {"fit", "drag_000_table1.csv", "-o", "out.json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const RunResult r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << r;
+    EXPECT_CONTAINS(r.err, extra[0]);
+    EXPECT_EQ(files(), before);
+  }
+}
+
+TEST_F(CliTest, ThreadCountAndLinearSolverReachTheFit) {
+  // The same bytes on one thread and on three (a record long enough to be split: 3 × 16384 rows at
+  // least, models/row_threads.h); the JSON records the linear solver used.
+  ASSERT_EQ(run({"synth", "decay", "-o", "long.csv", "--points", "60000", "--noise", "5e-6", "--seed", "2"}).exit_code, 0);
+  ASSERT_EQ(run({"fit", "long.csv", "-q", "--threads", "1", "-o", "one.json"}).exit_code, 0);
+  ASSERT_EQ(run({"fit", "long.csv", "-q", "--threads", "3", "-o", "two.json"}).exit_code, 0);
+  EXPECT_EQ(read_bytes(path("one.json")), read_bytes(path("two.json")));
+  ASSERT_EQ(run({"fit", "long.csv", "-q", "--linear-solver", "cholesky", "-o", "chol.json"}).exit_code, 0);
+  const json one = json::parse(read_bytes(path("one.json")));
+  const json chol = json::parse(read_bytes(path("chol.json")));
+  // Requested (provenance.solver) and run (solver.settings): auto is QR on 60000 rows.
+  EXPECT_EQ(one["provenance"]["solver"]["linear_solver"], "auto");
+  EXPECT_EQ(one["solver"]["settings"]["linear_solver"], "qr");
+  EXPECT_EQ(chol["provenance"]["solver"]["linear_solver"], "cholesky");
+  EXPECT_EQ(chol["solver"]["settings"]["linear_solver"], "cholesky");
+}
+
 TEST_F(CliTest, BadInputMissingCardGivenWithCardOption) {
   // The card was given explicitly: the message names it and does not claim it was expected next to
   // the data file nor suggest the --card option that was used.

@@ -2,7 +2,9 @@
 #include "fitbench/core/fit.h"
 
 #include <cmath>
+#include <memory>
 
+#include <ceres/cost_function.h>
 #include <gtest/gtest.h>
 
 #include "fitbench/core/synth.h"
@@ -178,6 +180,70 @@ TEST(Fit, DerivedUncertaintyFollowsTheDeltaMethod) {
   ASSERT_NE(T, nullptr);
   EXPECT_NEAR(T->value, 2 * M_PI / (w * s), 1e-12);
   EXPECT_NEAR(*T->stderr_value, std::sqrt(var), 1e-4 * std::sqrt(var));
+}
+
+// The covariance comes from the R of a thin QR accumulated over chunks of rows; here it is held to
+// (JᵀWJ)⁻¹ formed directly from the per-row autodiff Jacobian: on a record of several chunks, and on
+// one long enough to be given to Ceres in several row blocks and solved by the normal equations
+// (linear_solver auto above kQrMaxRows).
+TEST(Fit, CovarianceFromTheBlockedQrEqualsTheInverseNormalMatrix) {
+  for (std::size_t points : {std::size_t{1500}, 2 * kRowsPerBlock + kQrMaxRows / 3}) {
+    const auto& m = model("decay");
+    SynthOptions o;
+    o.points = points;
+    o.noise_sigma = 5e-6;
+    o.seed = 3;
+    Dataset ds;
+    ds.data = synthesize_observations(m, o);
+    ds.output_sigma = o.noise_sigma;
+    const FitResult r = fit(m, ds, table_from_guess(m, ds));
+    ASSERT_TRUE(r.converged()) << r.solver_message;
+    EXPECT_EQ(r.options.linear_solver, points <= kQrMaxRows ? "qr" : "cholesky");
+    ASSERT_TRUE(r.covariance_available);
+    const std::vector<double> p = r.values();
+    Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(5, 5);
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+      std::unique_ptr<ceres::CostFunction> row(m.make_cost(ds.data, i));
+      double ri = 0.0, Ji[5];
+      const double* blocks[] = {p.data()};
+      double* jac[] = {Ji};
+      ASSERT_TRUE(row->Evaluate(blocks, &ri, jac));
+      const Eigen::Map<const Eigen::Matrix<double, 5, 1>> g(Ji);
+      normal += g * g.transpose() / (o.noise_sigma * o.noise_sigma);
+    }
+    const Eigen::MatrixXd expected = normal.inverse();
+    for (int a = 0; a < 5; ++a) {
+      for (int b = 0; b < 5; ++b) {
+        EXPECT_NEAR(r.covariance(a, b), expected(a, b), 1e-8 * std::sqrt(expected(a, a) * expected(b, b)))
+            << m.spec.parameters[a].name << ", " << m.spec.parameters[b].name << ", " << points << " rows";
+      }
+    }
+  }
+}
+
+// The normal-equations step reaches the same minimum as the QR step, and the options say which ran.
+TEST(Fit, CholeskyStepReachesTheMinimumTheQrStepReaches) {
+  const auto& m = model("decay");
+  SynthOptions o;
+  o.points = 20000;
+  o.noise_sigma = 5e-6;
+  o.seed = 4;
+  Dataset ds;
+  ds.data = synthesize_observations(m, o);
+  ds.output_sigma = o.noise_sigma;
+  const ParameterTable table = table_from_guess(m, ds);
+  FitOptions cholesky;
+  cholesky.linear_solver = kLinearSolverCholesky;
+  const FitResult a = fit(m, ds, table), b = fit(m, ds, table, cholesky);
+  ASSERT_TRUE(a.converged() && b.converged()) << a.solver_message << " / " << b.solver_message;
+  for (std::size_t k = 0; k < a.parameters.size(); ++k) {
+    EXPECT_NEAR(b.parameters[k].parameter.value, a.parameters[k].parameter.value, 1e-6 * *a.parameters[k].stderr_value)
+        << a.parameters[k].parameter.name;
+  }
+  // What the JSON's provenance.solver records (make_provenance).
+  EXPECT_EQ(a.options.to_json()["linear_solver"], "qr");
+  EXPECT_EQ(b.options.to_json()["linear_solver"], "cholesky");
+  EXPECT_NE(b.options.to_json()["method"].get<std::string>().find("normal equations (Cholesky)"), std::string::npos);
 }
 
 }  // namespace

@@ -134,6 +134,22 @@ TEST(NistSuite, DefaultFitReachesSixCertifiedDigitsFromBothStarts) {
   std::cout << table.str();
 }
 
+// The normal-equations step (--linear-solver cholesky, for long records) keeps the same bar.
+TEST(NistSuite, CholeskyStepReachesSixCertifiedDigitsFromBothStarts) {
+  SKIP_WITHOUT_NIST();
+  std::ostringstream table;
+  FitOptions cholesky;
+  cholesky.linear_solver = kLinearSolverCholesky;
+  const auto outcomes = run_suite(cholesky, "linear_solver cholesky", table);
+  for (const auto& o : outcomes) {
+    EXPECT_GE(o.lre_params, 6.0) << o.name << " start " << o.start << ": " << to_json(o).dump();
+    if (scores_ssr(o)) EXPECT_GE(o.lre_ssr, 6.0) << o.name << " start " << o.start << ": " << to_json(o).dump();
+    EXPECT_EQ(o.status, FitStatus::kConverged) << o.name << " start " << o.start << ": " << o.result.solver_message;
+  }
+  EXPECT_EQ(outcomes.size(), 54u);
+  std::cout << table.str();
+}
+
 // For comparison only (nothing asserted): the options fitbench used before the NIST tuning
 // (tolerances 1e-14 / 1e-16 / 1e-12 on cost / gradient / step, no restarts).
 TEST(NistSuite, FormerDefaultsForComparison) {

@@ -207,6 +207,34 @@ TEST_P(ModelConformance, BatchCostEqualsTheRowCostsRowByRow) {
   }
 }
 
+// A model that declares its rows independent (Model::rows_independent: the fitting layer then hands a
+// long record to Ceres as several blocks) gives, block by block, the whole block's residuals and
+// Jacobian rows to the bit.
+TEST_P(ModelConformance, RowBlocksEqualTheWholeBlock) {
+  const Model& m = model();
+  if (m.spec.name.find('+') != std::string::npos) {  // a model with an effect: rows evaluated together
+    EXPECT_FALSE(m.rows_independent);
+    return;
+  }
+  ASSERT_TRUE(m.rows_independent) << "a registered model's rows are independent";
+  const auto d = example_data(m);
+  const std::size_t P = m.num_parameters(), n = d.size(), split = n / 3;
+  std::vector<double> p = m.spec.example.parameters;
+  const double* blocks[] = {p.data()};
+  std::vector<double> r(n), J(n * P), r_parts(n), J_parts(n * P);
+  double* jac[] = {J.data()};
+  std::unique_ptr<ceres::CostFunction> whole(m.make_batch_cost(d));
+  ASSERT_TRUE(whole->Evaluate(blocks, r.data(), jac));
+  for (const auto& [begin, end] : {std::pair<std::size_t, std::size_t>{0, split}, {split, n}}) {
+    std::unique_ptr<ceres::CostFunction> part(m.make_batch_cost(d.rows(begin, end)));
+    ASSERT_EQ(part->num_residuals(), static_cast<int>(end - begin));
+    double* part_jac[] = {J_parts.data() + begin * P};
+    ASSERT_TRUE(part->Evaluate(blocks, r_parts.data() + begin, part_jac));
+  }
+  EXPECT_EQ(r, r_parts);
+  EXPECT_EQ(J, J_parts);
+}
+
 INSTANTIATE_TEST_SUITE_P(EveryRegisteredModel, ModelConformance, testing::ValuesIn([] {
                            std::vector<std::string> names;
                            for (const auto& m : models::Registry::instance().all()) names.push_back(m.spec.name);
@@ -258,6 +286,10 @@ TEST_P(EffectConformance, SpecIsCompleteAndTheNullIsInsideTheBounds) {
 TEST_P(EffectConformance, NestsTheBaseModelAtItsNullValues) {
   const Model& b = base();
   const Model extended = models::compose(b, {&effect()});
+  // A composite's rows are evaluated together (an effect may integrate along the record): never
+  // split into row blocks, and its Jacobian is the Jets'.
+  EXPECT_FALSE(extended.rows_independent);
+  EXPECT_FALSE(extended.closed_form_jacobian);
   const auto d = example_data(b);
   for (double scale : {1.0, 1.1, 0.8}) {
     std::vector<double> pb = b.spec.example.parameters;

@@ -93,6 +93,15 @@ inline constexpr double kMinReciprocalCondition = 1e-10;
 // of their norm has no influence on the fit at that point (a plateau; see the header comment).
 inline constexpr double kDeadParameterInfluence = 1e-8;
 
+// FitOptions::linear_solver's values, and the longest record "auto" solves by QR.
+inline constexpr const char* kLinearSolverAuto = "auto";
+inline constexpr const char* kLinearSolverQr = "qr";
+inline constexpr const char* kLinearSolverCholesky = "cholesky";
+inline constexpr std::size_t kQrMaxRows = 100000;
+// A record of independent rows (models::Model::rows_independent) longer than this is given to Ceres
+// as blocks of this many consecutive rows (the same residuals and Jacobian; one block's scratch).
+inline constexpr std::size_t kRowsPerBlock = 65536;
+
 struct FitOptions {
   int max_iterations = 500;  // per Ceres run
   double function_tolerance = std::numeric_limits<double>::epsilon();
@@ -100,6 +109,16 @@ struct FitOptions {
   double parameter_tolerance = std::numeric_limits<double>::epsilon();
   double initial_trust_region_radius = 1e4;
   int max_restarts = 2;      // extra runs after the first (see the header comment); 0: none
+  // How each Levenberg–Marquardt step is solved: "qr", a dense QR of the (n × p) Jacobian, or
+  // "cholesky", the normal equations (p × p; Ceres' DENSE_NORMAL_CHOLESKY): no copy of the Jacobian
+  // and a fraction of the work on long records, at the price of squaring the condition number in
+  // the step (not in the result: the residuals, the convergence test and the covariance are the
+  // same). Both fit the 27 NIST StRD problems from both starts to 6 certified digits or more
+  // (tests/core/nist_run_test.cc). "auto" (the default) follows Ceres' own guidance, QR for small
+  // problems and the normal equations for many more residuals than parameters: QR up to kQrMaxRows
+  // rows, Cholesky above. The request is recorded in provenance.solver, the solver that ran in the
+  // result's solver.settings (FitResult::options).
+  std::string linear_solver = kLinearSolverAuto;
   nlohmann::json to_json() const;
 };
 

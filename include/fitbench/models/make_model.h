@@ -105,6 +105,7 @@ Model make_model() {
   };
   model.make_batch_cost = [](const Observations& data) -> ceres::CostFunction* { return new BatchCost<M>(data); };
   model.closed_form_jacobian = detail::has_residual_and_jacobian<M>::value;
+  model.rows_independent = true;
   model.make_rows = [](const Observations& data) -> std::unique_ptr<ResidualRows> {
     return std::make_unique<ModelRows<M>>(data);
   };

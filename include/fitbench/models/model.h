@@ -133,6 +133,17 @@ struct Observations {
   const std::vector<double>& variable(const std::string& name) const { return variables.at(name); }
   double constant(const std::string& name) const { return constants.at(name); }
   bool has_constant(const std::string& name) const { return constants.count(name) != 0; }
+  // Rows [begin, end) of every variable, with all constants and units.
+  Observations rows(std::size_t begin, std::size_t end) const {
+    Observations slice;
+    slice.constants = constants;
+    slice.units = units;
+    for (const auto& [name, values] : variables) {
+      slice.variables[name].assign(values.begin() + static_cast<std::ptrdiff_t>(begin),
+                                   values.begin() + static_cast<std::ptrdiff_t>(end));
+    }
+    return slice;
+  }
 };
 
 // A quantity derived from the fitted parameters (and constants). Uncertainty is propagated by the
@@ -166,6 +177,12 @@ struct Model {
 
   // True when the batch block's Jacobian comes from the struct's residual_and_jacobian, not Jets.
   bool closed_form_jacobian = false;
+  // True when row i's residual depends on row i alone (a model struct's rows; not an effect
+  // integrated along the record, a noise model's innovations or a joint fit): the fitting layer may
+  // then give Ceres a long record as several batch blocks of consecutive rows, whose residuals and
+  // Jacobian rows equal the whole block's (the conformance test checks it). Whoever replaces
+  // make_batch_cost with one whose rows depend on each other sets it false.
+  bool rows_independent = false;
 
   std::size_t num_parameters() const { return spec.parameters.size(); }
   // The model's prediction for row i (residual + observed output, or observed · e^{residual} on a
