@@ -9,8 +9,9 @@ the CSV, writing the result), alternating the programs, with medians and peak me
 
 The records are written by `fitbench synth decay` (seed 1, noise 5 um, the model's example:
 x0 = 1 mm, zeta = 0.14, omega = 54 rad/s over 0.6 s) into a temporary folder, with y in mm and the
-card's sigma. fitbench runs with one thread and with every core (--threads), each with the QR and
-the Cholesky step (--linear-solver); --before adds an older
+card's sigma. fitbench runs with its defaults on one thread and on every core (--threads), and with
+the QR step forced (--linear-solver qr; the default, auto, takes the normal equations above 10^5
+rows); --before adds an older
 fitbench binary (one thread and every core) so that a speed-up is measured in the same run.
 Time: wall clock of the whole process (median of --repeat runs; GNU time's own start-up, about a
 millisecond, included for every program alike); memory: the process's peak resident set (GNU time's
@@ -83,9 +84,8 @@ def main():
             os.path.join(ROOT, "tools", "peer_decay_fit.py")]
     programs = [("fitbench, 1 thread", [args.fitbench], ["--threads", "1"]),
                 ("fitbench, %d threads" % cores, [args.fitbench], ["--threads", str(cores)]),
-                ("fitbench cholesky, 1 thread", [args.fitbench], ["--threads", "1", "--linear-solver", "cholesky"]),
-                ("fitbench cholesky, %d threads" % cores, [args.fitbench],
-                 ["--threads", str(cores), "--linear-solver", "cholesky"])]
+                ("fitbench --linear-solver qr, %d threads" % cores, [args.fitbench],
+                 ["--threads", str(cores), "--linear-solver", "qr"])]
     if args.before:
         help_text = subprocess.run([args.before, "fit", "--help"], capture_output=True, text=True).stdout
         if "--threads" in help_text:
