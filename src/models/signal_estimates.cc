@@ -1,4 +1,5 @@
 #include "fitbench/models/signal_estimates.h"
+#include "fitbench/models/sin_cos.h"
 
 #include <algorithm>
 #include <cassert>
@@ -172,10 +173,7 @@ struct Oscillation {
 
 Oscillation oscillation(const std::vector<double>& tau, double omega) {
   Oscillation o{std::vector<double>(tau.size()), std::vector<double>(tau.size())};
-  for (std::size_t i = 0; i < tau.size(); ++i) {
-    o.cos[i] = std::cos(omega * tau[i]);
-    o.sin[i] = std::sin(omega * tau[i]);
-  }
+  for (std::size_t i = 0; i < tau.size(); ++i) sin_cos(omega * tau[i], &o.sin[i], &o.cos[i]);
   return o;
 }
 

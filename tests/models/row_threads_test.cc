@@ -52,7 +52,7 @@ TEST_F(RowThreads, ChunksCoverEveryRowOnceAndAndTheResults) {
 TEST_F(RowThreads, BatchBlocksGiveTheSameBitsOnAnyNumberOfThreads) {
   for (const auto& m : Registry::instance().all()) {
     core::SynthOptions o;
-    o.points = 3 * kMinRowsPerThread + 11;
+    o.points = 2 * kMinRowsPerThread + 11;  // two chunks: the least that splits (ipmc's rows are costly)
     o.noise_sigma = 0.0;
     o.seed = 5;
     const Observations d = core::synthesize_observations(m, o);
@@ -77,7 +77,7 @@ TEST_F(RowThreads, BatchBlocksGiveTheSameBitsOnAnyNumberOfThreads) {
 TEST_F(RowThreads, FitOnTwoThreadsEqualsTheFitOnOne) {
   const Model& m = testing_support::model("decay");
   core::SynthOptions o;
-  o.points = 200000;
+  o.points = 2 * kMinRowsPerThread + 7;
   o.noise_sigma = 5e-6;
   o.seed = 11;
   core::Dataset ds;

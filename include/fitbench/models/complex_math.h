@@ -26,6 +26,8 @@
 
 #include <ceres/jet.h>
 
+#include "fitbench/models/sin_cos.h"
+
 namespace fitbench::models {
 
 // The double value of a real scalar: x itself. Used only to choose branches.
@@ -184,11 +186,11 @@ T norm(const Complex<T>& z) {
 // e^z = e^{re} (cos im + i sin im); overflows like std::exp for re > 709.78.
 template <typename T>
 Complex<T> exp(const Complex<T>& z) {
-  using std::cos;
   using std::exp;
-  using std::sin;
   const T m = exp(z.re);
-  return {m * cos(z.im), m * sin(z.im)};
+  T s, c;
+  sin_cos(z.im, &s, &c);  // the bits of cos and sin, in one call (sin_cos.h)
+  return {m * c, m * s};
 }
 
 // Principal log z = ln|z| + i arg z, arg ∈ (−π, π]. ln|z| is formed from the scaled |z|, so its
@@ -217,21 +219,21 @@ Complex<T> sqrt(const Complex<T>& z) {
 // sinh z = sinh re cos im + i cosh re sin im; overflows like std for |re| > 710.
 template <typename T>
 Complex<T> sinh(const Complex<T>& z) {
-  using std::cos;
   using std::cosh;
-  using std::sin;
   using std::sinh;
-  return {sinh(z.re) * cos(z.im), cosh(z.re) * sin(z.im)};
+  T s, c;
+  sin_cos(z.im, &s, &c);
+  return {sinh(z.re) * c, cosh(z.re) * s};
 }
 
 // cosh z = cosh re cos im + i sinh re sin im; overflows like std for |re| > 710.
 template <typename T>
 Complex<T> cosh(const Complex<T>& z) {
-  using std::cos;
   using std::cosh;
-  using std::sin;
   using std::sinh;
-  return {cosh(z.re) * cos(z.im), sinh(z.re) * sin(z.im)};
+  T s, c;
+  sin_cos(z.im, &s, &c);
+  return {cosh(z.re) * c, sinh(z.re) * s};
 }
 
 // tanh z for any z (finite for every |re|: tanh(±1500 + iy) = ±1 + 0i). With x = |re|,
@@ -241,16 +243,14 @@ Complex<T> cosh(const Complex<T>& z) {
 // and the denominator (1 − e)² + 4e cos² im have no cancellation. Poles at re = 0, im = π/2 + kπ.
 template <typename T>
 Complex<T> tanh(const Complex<T>& z) {
-  using std::cos;
   using std::exp;
   using std::expm1;
-  using std::sin;
   const bool negative = value_of(z.re) < 0.0;
   const T x = negative ? T(-z.re) : z.re;
   const T e = exp(-2.0 * x);
   const T m = expm1(-2.0 * x);
-  const T c = cos(z.im);
-  const T s = sin(z.im);
+  T s, c;
+  sin_cos(z.im, &s, &c);
   const T den = m * m + 4.0 * e * c * c;
   const T re_abs = -(m * (1.0 + e)) / den;
   return {negative ? T(-re_abs) : re_abs, 4.0 * e * s * c / den};

@@ -64,6 +64,7 @@
 
 #include "fitbench/models/model.h"
 #include "fitbench/models/signal_estimates.h"
+#include "fitbench/models/sin_cos.h"
 
 namespace fitbench::models {
 
@@ -170,8 +171,10 @@ struct Decay {
     if (scalar(lambda) > 0.0) {
       const T w = sqrt(lambda);
       const T e = exp(-sigma * t);
-      *ec = e * cos(w * t);
-      *es = e * sin(w * t) * (1.0 / w);
+      T s, c;
+      sin_cos(w * t, &s, &c);  // the bits of sin and cos, in one call (sin_cos.h)
+      *ec = e * c;
+      *es = e * s * (1.0 / w);
       return;
     }
     const T kappa = sqrt(-lambda);
