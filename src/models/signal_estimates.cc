@@ -232,7 +232,7 @@ DampedCosineEstimate estimate_damped_cosine(const std::vector<double>& t, const 
 
   double best_ssr = std::numeric_limits<double>::infinity();
   double best_sigma = 0.0, best_omega = omega0;
-  Eigen::Vector3d best_x = Eigen::Vector3d::Zero(), x;
+  Eigen::Vector3d best_x = Eigen::Vector3d::Zero(), x = Eigen::Vector3d::Zero();
   auto consider = [&](double sigma, double omega, const std::vector<double>& e, const Oscillation& w) {
     const double ssr = project(e, w, ys, &x);
     if (ssr < best_ssr) {
@@ -319,7 +319,7 @@ OverdampedEstimate estimate_overdamped(const std::vector<double>& t, const std::
   };
 
   double best_ssr = std::numeric_limits<double>::infinity(), best_rs = 0.0, best_ratio = 1.0;
-  Eigen::Vector3d best_x = Eigen::Vector3d::Zero(), x;
+  Eigen::Vector3d best_x = Eigen::Vector3d::Zero(), x = Eigen::Vector3d::Zero();
   const auto consider = [&](double rs, double ratio, const std::vector<double>& es_rows) {
     if (!(rs >= r_lo) || !(ratio >= 1.0)) return;
     const double ssr = project_rates(rs, rs * ratio, es_rows, &x);
