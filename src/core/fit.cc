@@ -74,6 +74,14 @@ std::vector<std::pair<std::size_t, std::size_t>> row_blocks(const models::Model&
   return blocks;
 }
 
+// The model's batch residual block over rows [begin, end) of ds, one of `blocks` (row_blocks): the
+// dataset itself when it is the only block, else a copy of those rows.
+ceres::CostFunction* block_cost(const models::Model& model, const Dataset& ds,
+                                const std::vector<std::pair<std::size_t, std::size_t>>& blocks, std::size_t begin,
+                                std::size_t end) {
+  return model.make_batch_cost(blocks.size() == 1 ? ds.data : ds.data.rows(begin, end));
+}
+
 // The weighted Jacobian of the free parameters (row i × √w_i, column c = parameter free_index[c]),
 // reduced to what the statistics need without storing it: R of its thin QR (free × free, upper
 // triangular, JᵀWJ = RᵀR), accumulated over chunks of kChunkRows rows (the QR of [R; next chunk]
@@ -152,8 +160,7 @@ PointAnalysis analyse(const models::Model& model, const Dataset& ds, const std::
     jacobian.assign(m * P, 0.0);
     const double* parameter_blocks[] = {at.p.data()};
     double* jacobians[] = {jacobian.data()};
-    std::unique_ptr<ceres::CostFunction> cost(
-        model.make_batch_cost(blocks.size() == 1 ? ds.data : ds.data.rows(begin, end)));
+    std::unique_ptr<ceres::CostFunction> cost(block_cost(model, ds, blocks, begin, end));
     if (!cost->Evaluate(parameter_blocks, at.residuals.data() + begin, jacobians)) {
       std::fill(at.residuals.begin(), at.residuals.end(), std::numeric_limits<double>::quiet_NaN());
       at.usable = false;
@@ -271,7 +278,7 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   // A long record of independent rows goes in as several blocks of consecutive rows (row_blocks).
   const auto blocks = row_blocks(model, ds.size());
   for (const auto& [begin, end] : blocks) {
-    ceres::CostFunction* cost = model.make_batch_cost(blocks.size() == 1 ? ds.data : ds.data.rows(begin, end));
+    ceres::CostFunction* cost = block_cost(model, ds, blocks, begin, end);
     if (!ds.row_sigma.empty()) {
       cost = new RowScaledCost(cost, std::vector<double>(ds.row_sigma.begin() + static_cast<std::ptrdiff_t>(begin),
                                                          ds.row_sigma.begin() + static_cast<std::ptrdiff_t>(end)));
@@ -361,6 +368,10 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   }
   std::copy(best_p.begin(), best_p.end(), p.begin());
   const ceres::Solver::Summary& summary = best;
+  // The step solver as Ceres reports having used it (so the JSON says what ran, not only what was
+  // asked); the request resolved above stands if Ceres refused the problem before choosing one.
+  if (summary.linear_solver_type_used == ceres::DENSE_NORMAL_CHOLESKY) result.options.linear_solver = kLinearSolverCholesky;
+  if (summary.linear_solver_type_used == ceres::DENSE_QR) result.options.linear_solver = kLinearSolverQr;
 
   result.solver_message = without_addresses(summary.message);
   if (!notes.empty()) {
