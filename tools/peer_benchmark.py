@@ -9,9 +9,9 @@ parameters for the synthetic datasets) and in-process time per fit, and the time
 fitbench/peer. fitbench is timed inside its own process by `fitbench bench` (no process start-up);
 the peers are timed in this process with time.perf_counter over the same number of repeats.
 
-Also compares the global stage with scipy.optimize.differential_evolution on the multimodal
-shipped problem (the decay ring-down with a wide frequency bound): success rate over 50 seeds,
-evaluations and time to reach the global minimum.
+With --global it also runs tools/global_benchmark.py: the global stage against
+scipy.optimize.differential_evolution on multimodal problems from far starts (success over seeds,
+evaluations, time); with --whole-process, tools/whole_process_benchmark.py.
 
 Usage: tools/peer_benchmark.py [--fitbench build/fitbench] [--nist ../shared/nist] [--repeat 20]
                                [--markdown BENCHMARKS.md]
@@ -29,7 +29,7 @@ import sys
 import time
 
 import numpy as np
-from scipy.optimize import differential_evolution, least_squares
+from scipy.optimize import least_squares
 
 try:
     import lmfit
@@ -266,7 +266,9 @@ def main():
     ap.add_argument("--nist", default=os.path.join(root, "..", "shared", "nist"))
     ap.add_argument("--datasets", default=os.path.join(root, "datasets"))
     ap.add_argument("--repeat", type=int, default=20)
-    ap.add_argument("--seeds", type=int, default=50)
+    ap.add_argument("--seeds", type=int, default=50, help="seeds of the global-stage comparison (--global)")
+    ap.add_argument("--global", dest="global_stage", action="store_true",
+                    help="also run tools/global_benchmark.py (the global stage against differential_evolution)")
     ap.add_argument("--markdown", default="")
     ap.add_argument("--whole-process", action="store_true",
                     help="also run tools/whole_process_benchmark.py (10^3..10^6 samples, whole process, against scipy)")
@@ -275,14 +277,19 @@ def main():
         argv = [sys.executable, os.path.join(here, "whole_process_benchmark.py"), "--fitbench", args.fitbench]
         subprocess.run(argv + (["--markdown", args.markdown] if args.markdown else []), check=True)
 
+    if args.global_stage:
+        argv = [sys.executable, os.path.join(here, "global_benchmark.py"), "--fitbench", args.fitbench,
+                "--datasets", args.datasets, "--nist", args.nist, "--seeds", str(args.seeds)]
+        subprocess.run(argv + (["--markdown", args.markdown] if args.markdown else []), check=True)
+
     bench = json.loads(subprocess.run(
-        [args.fitbench, "bench", "--nist", args.nist, "--datasets", args.datasets, "--repeat", str(args.repeat),
-         "--seeds", str(args.seeds)], check=True, capture_output=True, text=True).stdout)
+        [args.fitbench, "bench", "--nist", args.nist, "--datasets", args.datasets, "--repeat", str(args.repeat)],
+        check=True, capture_output=True, text=True).stdout)
 
     out = []
-    out.append("Machine: %s, %s, Python %s, scipy %s, lmfit %s. Command: `tools/peer_benchmark.py --repeat %d --seeds %d`."
+    out.append("Machine: %s, %s, Python %s, scipy %s, lmfit %s. Command: `tools/peer_benchmark.py --repeat %d`."
                % (platform.processor() or platform.machine(), cpu_model(), platform.python_version(),
-                  __import__("scipy").__version__, lmfit.__version__ if lmfit else "absent", args.repeat, args.seeds))
+                  __import__("scipy").__version__, lmfit.__version__ if lmfit else "absent", args.repeat))
     out.append("")
     out.append("Times are medians over %d fits inside one process (fitbench: `fitbench bench`, C++; peers: this "
                "script, Python), in milliseconds; ratio = fitbench time / peer time (below 1: fitbench faster)." % args.repeat)
@@ -345,31 +352,6 @@ def main():
         out.append(row)
     out.append("")
 
-    # Global stage against differential evolution.
-    g = bench["global"]
-    prob = dataset_problem(os.path.join(args.datasets, g["dataset"] + ".csv"), g["fit"])
-    lo, hi = np.array(g["lower"]), np.array(g["upper"])
-    target = g["global_cost"]
-    de = {"success": 0, "evaluations": [], "seconds": []}
-    for seed in range(args.seeds):
-        t0 = time.perf_counter()
-        res = differential_evolution(lambda b: 0.5 * float(np.sum((prob["model"](b) - prob["y"]) ** 2)),
-                                     list(zip(lo, hi)), seed=seed, polish=True, tol=1e-10)
-        seconds = time.perf_counter() - t0
-        if res.fun <= target * (1 + 1e-6):
-            de["success"] += 1
-        de["evaluations"].append(res.nfev)
-        de["seconds"].append(seconds)
-    out.append("### Global stage on the multimodal decay problem (%s, bounds %s)" % (g["dataset"], g["bounds_text"]))
-    out.append("")
-    out.append("| method | success over %d seeds | median evaluations | median ms |" % args.seeds)
-    out.append("|---|---|---|---|")
-    for m in g["methods"]:
-        out.append("| fitbench --global %s | %d/%d | %d | %.1f |" % (m["method"], m["success"], args.seeds,
-                                                                  m["median_evaluations"], m["median_seconds"] * 1e3))
-    out.append("| scipy differential_evolution (polish) | %d/%d | %d | %.1f |" % (
-        de["success"], args.seeds, statistics.median(de["evaluations"]), statistics.median(de["seconds"]) * 1e3))
-    out.append("")
     text = "\n".join(out)
     print(text)
     if args.markdown:

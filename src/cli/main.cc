@@ -35,6 +35,7 @@
 #include "fitbench/report/refine_report.h"
 #include "fitbench/report/plot.h"
 #include "fitbench/version.h"
+#include "global_bench_command.h"
 #include "hydro_command.h"
 #include "joint_command.h"
 #include "option_checks.h"
@@ -73,8 +74,8 @@ struct FitOutcome {
 // The basin catalogue of a global search, for the human report.
 std::string basin_report(const fitbench::core::GlobalResult& g, const fitbench::models::Model& model) {
   std::ostringstream o;
-  o << "\nGlobal stage: " << g.method << ", seed " << g.seed << ", " << g.evaluations << " of " << g.max_evaluations
-    << " evaluations\n  " << g.message << "\n";
+  o << "\nGlobal stage: " << g.method << ", seed " << g.seed << ", " << g.evaluations << " evaluations (budget "
+    << g.max_evaluations << "), " << (g.converged ? "converged" : "not converged") << "\n  " << g.message << "\n";
   o << "  Basins (distinct local minima after polishing, by cost):\n";
   std::size_t k = 0;
   for (const auto& b : g.basins) {
@@ -550,7 +551,7 @@ double median_seconds(int repeat, F&& f) {
 }
 
 // In-process timings for tools/peer_benchmark.py (JSON on stdout).
-int cmd_bench(const std::string& nist_dir, const std::string& datasets_dir, int repeat, int seeds,
+int cmd_bench(const std::string& nist_dir, const std::string& datasets_dir, int repeat,
               const fitbench::core::FitOptions& options) {
   nlohmann::json out;
   out["repeat"] = repeat;
@@ -583,51 +584,6 @@ int cmd_bench(const std::string& nist_dir, const std::string& datasets_dir, int 
     out["datasets"].push_back({{"name", csv.stem().string()}, {"seconds", seconds}, {"fit", result.to_json()}});
   }
 
-  // The multimodal problem: the IPMC ring-down with a frequency bound wide enough to hold other minima.
-  const std::string name = "decay_000_ipmc_water";
-  const fs::path csv = fs::path(datasets_dir) / (name + ".csv");
-  if (fs::exists(csv)) {
-    const auto card = fitbench::io::read_card(fitbench::io::default_card_path(csv.string()), csv.string());
-    const auto& model = find_model(card.model, "card " + card.path + ": model");
-    fitbench::core::Dataset ds = fitbench::core::load_dataset(card, model);
-    ds.output_sigma.reset();  // cost ½ Σ r², as the peers compute it
-    auto table = fitbench::core::make_parameter_table(model, ds);
-    // x0 within ±10 mm (the 1 mm tap ten times over), v0 within ±ω_max · 10 mm = ±5 m/s.
-    const std::vector<std::pair<double, double>> bounds = {{-0.01, 0.01}, {0, 0.9}, {1, 500}, {-5, 5}, {-1e-4, 1e-4}};
-    for (std::size_t k = 0; k < table.size(); ++k) {
-      table[k].lower = bounds[k].first;
-      table[k].upper = bounds[k].second;
-    }
-    const auto local = fitbench::core::fit(model, ds, table, options);
-    const double global_cost = 0.5 * local.metrics.ssr;
-    nlohmann::json g = {{"dataset", name},
-                        {"fit", local.to_json()},
-                        {"global_cost", global_cost},
-                        {"bounds_text", "x0 [-0.01, 0.01] m, zeta [0, 0.9], omega [1, 500] rad/s, v0 [-5, 5] m/s, offset [-1e-4, 1e-4] m"}};
-    for (const auto& b : bounds) {
-      g["lower"].push_back(b.first);
-      g["upper"].push_back(b.second);
-    }
-    for (const std::string method : {"crs2", "mlsl", "isres"}) {
-      int success = 0;
-      std::vector<double> evaluations, times;
-      for (int seed = 0; seed < seeds; ++seed) {
-        fitbench::core::GlobalOptions go;
-        go.method = method;
-        go.seed = static_cast<std::uint64_t>(seed);
-        go.progress = false;
-        fitbench::core::GlobalResult r;
-        times.push_back(median_seconds(1, [&] { r = fitbench::core::fit_global(model, ds, table, go, options); }));
-        evaluations.push_back(r.evaluations + r.best.residual_evaluations);
-        if (0.5 * r.best.metrics.ssr <= global_cost * (1 + 1e-6)) ++success;
-      }
-      g["methods"].push_back({{"method", method},
-                              {"success", success},
-                              {"median_evaluations", median(evaluations)},
-                              {"median_seconds", median(times)}});
-    }
-    out["global"] = g;
-  }
   std::cout << out.dump(2) << "\n";
   return fitbench::kExitSuccess;
 }
@@ -803,14 +759,21 @@ int main(int argc, char** argv) {
       ->excludes(data_option)
       ->excludes(card_option)
       ->excludes(global_flag);
-  fit->add_option("--method", global_options.method, "global method: crs2 (controlled random search, DE-like), isres, mlsl")
+  fit->add_option("--method", global_options.method,
+                  "global method: multistart (Ceres polishes from scrambled Sobol starts, stops when the lowest basin "
+                  "is reached by --basin-hits starts), crs2 (controlled random search, DE-like), isres, mlsl")
       ->capture_default_str();
+  fit->add_option("--basin-hits", global_options.basin_hits,
+                  "multistart: polished starts in the lowest basin that end the search")
+      ->capture_default_str()
+      ->check(fitbench::cli::whole_number(1, 1000));
   fit->add_option("--seed", global_options.seed, "seed of the global stage (recorded in the JSON)")
       ->capture_default_str()
       ->check(fitbench::cli::whole_number(0, UINT64_MAX));
-  fit->add_option("--max-evaluations", global_options.max_evaluations, "evaluation budget of the global stage")
+  fit->add_option("--max-evaluations", global_options.max_evaluations,
+                  "evaluation budget of the global stage (0: 2000 x (free parameters + 1))")
       ->capture_default_str()
-      ->check(fitbench::cli::whole_number(10, 100000000));
+      ->check(fitbench::cli::whole_number(0, 100000000));
   fit->add_flag("-q,--quiet", quiet, "no report on stdout");
   add_solver_options(fit);
 
@@ -829,14 +792,11 @@ int main(int argc, char** argv) {
   add_solver_options(nist);
 
   std::string bench_nist, bench_datasets = "datasets";
-  int bench_repeat = 20, bench_seeds = 50;
+  int bench_repeat = 20;
   auto* bench = app.add_subcommand("bench", "in-process timings for tools/peer_benchmark.py (JSON on stdout)");
   bench->add_option("--nist", bench_nist, "folder of NIST .dat files");
   bench->add_option("--datasets", bench_datasets, "folder of shipped datasets")->capture_default_str();
   bench->add_option("--repeat", bench_repeat, "fits per problem (median time)")
-      ->capture_default_str()
-      ->check(fitbench::cli::whole_number(1, 100000));
-  bench->add_option("--seeds", bench_seeds, "seeds of the global-stage comparison")
       ->capture_default_str()
       ->check(fitbench::cli::whole_number(1, 100000));
 
@@ -897,6 +857,7 @@ int main(int argc, char** argv) {
 
   auto* simulate = fitbench::cli::add_simulate_command(app);
   auto* tables = fitbench::cli::add_tables_command(app);
+  auto* bench_global = fitbench::cli::add_global_bench_command(app);
   auto* hydro = fitbench::cli::add_hydro_command(app);
   auto* predict = fitbench::cli::add_predict_command(app);
 
@@ -955,10 +916,11 @@ int main(int argc, char** argv) {
     if (*models) return cmd_models(models_json);
     if (*simulate) return fitbench::cli::run_simulate_command();
     if (*tables) return fitbench::cli::run_tables_command();
+    if (*bench_global) return fitbench::cli::run_global_bench_command();
     if (*hydro) return fitbench::cli::run_hydro_command();
     if (*predict) return fitbench::cli::run_predict_command();
     if (*nist) return cmd_nist(nist_dir, nist_out, fit_options);
-    if (*bench) return cmd_bench(bench_nist, bench_datasets, bench_repeat, bench_seeds, fit_options);
+    if (*bench) return cmd_bench(bench_nist, bench_datasets, bench_repeat, fit_options);
     if (*synth) {
       const auto& model = find_model(synth_model, "synth MODEL");
       for (const auto& s : synth_params) {

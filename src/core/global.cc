@@ -4,9 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <random>
 #include <set>
 #include <sstream>
 
+#include <boost/random/sobol.hpp>
 #include <ceres/cost_function.h>
 #include <nlopt.hpp>
 
@@ -126,6 +128,15 @@ struct Search {
   std::ostream* progress = nullptr;
   int last_reported = -1;
 
+  // The convergence rule: no improvement of the best cost by more than `tolerance` (relative) over
+  // `window` evaluations (window <= 0: never).
+  nlopt::opt* opt = nullptr;
+  int window = 0;
+  double tolerance = 0.0;
+  double reference_cost = std::numeric_limits<double>::infinity();
+  int reference_evaluation = 0;
+  bool converged = false;
+
   void to_full(const double* u) {
     for (std::size_t c = 0; c < searched.size(); ++c) full[static_cast<std::size_t>(searched[c])] = lower[c] + width[c] * u[c];
   }
@@ -177,6 +188,15 @@ struct Search {
     } else {
       archive.offer(point, cost);
     }
+    if (std::isfinite(cost) && (!std::isfinite(reference_cost) ||
+                                reference_cost - cost > tolerance * std::abs(reference_cost))) {
+      reference_cost = cost;
+      reference_evaluation = evaluations;
+    }
+    if (window > 0 && !converged && evaluations - reference_evaluation >= window && opt) {
+      converged = true;
+      opt->force_stop();  // NLopt ends the search after this evaluation
+    }
     if (evaluations % kProgressEvery == 0) report(evaluations);
     return std::isfinite(cost) ? cost : HUGE_VAL;
   }
@@ -198,15 +218,133 @@ bool same_basin(const Basin& a, double cost, const ParameterTable& table, const 
   return true;
 }
 
+
+// A polished end point and its cost ½ Σ w r².
+struct Polished {
+  FitResult fit;
+  double cost;
+};
+
+bool unusable(const Polished& p) { return p.fit.status == FitStatus::kFailed || !std::isfinite(p.cost); }
+
+// What a fit spent, in cost evaluations: a Jacobian counts 1 + free parameters.
+int spent(const FitResult& r, std::size_t free) {
+  return r.total_residual_evaluations + static_cast<int>(1 + free) * r.total_jacobian_evaluations;
+}
+
+// A polish from the unit-box point u (search coordinates) or from the full vector x.
+FitResult polish_from(const models::Model& model, const Dataset& ds, const ParameterTable& table,
+                      const std::vector<double>& x, const FitOptions& options) {
+  ParameterTable start = table;
+  for (std::size_t k = 0; k < start.size(); ++k) {
+    if (start[k].fixed) continue;
+    start[k].initial = start[k].value = x[k];
+    start[k].initial_source = "global";
+  }
+  return fit(model, ds, start, options);
+}
+
+// The basins, grown one polished end point at a time. An end point joins the first basin whose
+// representative it matches (same_basin); the representative is the basin's lowest-cost end point.
+class Catalogue {
+ public:
+  explicit Catalogue(const ParameterTable& table) : table_(table) {}
+
+  void add(const std::vector<Polished>& polished, std::size_t i) {
+    const Polished& p = polished[i];
+    const std::vector<double> values = p.fit.values();
+    for (std::size_t b = 0; b < basins_.size(); ++b) {
+      if (!same_basin(basins_[b], p.cost, table_, values)) continue;
+      ++basins_[b].hits;
+      if (p.cost < basins_[b].cost) {
+        basins_[b] = Basin{p.cost, values, basins_[b].hits, p.fit.status};
+        representative_[b] = i;
+      }
+      return;
+    }
+    basins_.push_back(Basin{p.cost, values, 1, p.fit.status});
+    representative_.push_back(i);
+    failed_.push_back(unusable(p));
+  }
+
+  // The hits of the lowest-cost usable basin (0 when there is none).
+  std::size_t best_hits() const {
+    const std::size_t b = best();
+    return b < basins_.size() ? basins_[b].hits : 0;
+  }
+  double best_cost() const {
+    const std::size_t b = best();
+    return b < basins_.size() ? basins_[b].cost : std::numeric_limits<double>::infinity();
+  }
+
+  // Sorted by cost (unusable last); the index into `polished` of each basin's representative.
+  std::pair<std::vector<Basin>, std::vector<std::size_t>> sorted() const {
+    std::vector<std::size_t> order(basins_.size());
+    for (std::size_t b = 0; b < order.size(); ++b) order[b] = b;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      if (failed_[a] != failed_[b]) return failed_[b];
+      if (failed_[a]) return false;
+      return basins_[a].cost < basins_[b].cost;
+    });
+    std::pair<std::vector<Basin>, std::vector<std::size_t>> out;
+    for (std::size_t b : order) {
+      out.first.push_back(basins_[b]);
+      out.second.push_back(representative_[b]);
+    }
+    return out;
+  }
+
+ private:
+  std::size_t best() const {
+    std::size_t at = basins_.size();
+    for (std::size_t b = 0; b < basins_.size(); ++b) {
+      if (!failed_[b] && (at == basins_.size() || basins_[b].cost < basins_[at].cost)) at = b;
+    }
+    return at;
+  }
+  const ParameterTable& table_;
+  std::vector<Basin> basins_;
+  std::vector<std::size_t> representative_;
+  std::vector<bool> failed_;
+};
+
+// The points of a Sobol sequence in the unit box, every coordinate shifted by a seeded uniform
+// offset modulo 1 (a Cranley–Patterson rotation).
+class ScrambledSobol {
+ public:
+  ScrambledSobol(unsigned dimension, std::uint64_t seed) : sobol_(dimension), shift_(dimension) {
+    std::mt19937_64 rng(seed);
+    for (double& s : shift_) s = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  }
+  std::vector<double> next() {
+    std::vector<double> u(shift_.size());
+    for (std::size_t c = 0; c < u.size(); ++c) {
+      const double x = static_cast<double>(sobol_() >> 11) * 0x1.0p-53 + shift_[c];
+      u[c] = x >= 1.0 ? x - 1.0 : x;
+    }
+    return u;
+  }
+
+ private:
+  boost::random::sobol sobol_;
+  std::vector<double> shift_;
+};
+
 }  // namespace
 
 nlohmann::json GlobalOptions::to_json() const {
-  nlohmann::json j = {{"method", method},
-                      {"seed", seed},
-                      {"max_evaluations", max_evaluations},
-                      {"population", population},
-                      {"polish", polish},
-                      {"min_distance", min_distance}};
+  nlohmann::json j = {{"method", method}, {"seed", seed}, {"max_evaluations", max_evaluations}};
+  if (method == "multistart") {
+    j["basin_hits"] = basin_hits;
+    j["screen_iterations"] = screen_iterations;
+    j["batch"] = batch;
+  } else {
+    j["population"] = population;
+    j["polish"] = polish;
+    j["min_distance"] = min_distance;
+    j["convergence_window"] = convergence_window;
+    j["convergence_tolerance"] = convergence_tolerance;
+  }
   if (method == "mlsl") j["local_method"] = local_method;
   return j;
 }
@@ -224,16 +362,108 @@ nlohmann::json GlobalResult::to_json() const {
                           {"hits", b.hits},
                           {"status", to_string(b.status)}});
   }
-  return {{"method", method},         {"seed", seed},         {"evaluations", evaluations},
-          {"max_evaluations", max_evaluations}, {"basins", basin_list}, {"message", message}};
+  return {{"method", method},
+          {"seed", seed},
+          {"evaluations", evaluations},
+          {"search_evaluations", search_evaluations},
+          {"polish_evaluations", polish_evaluations},
+          {"max_evaluations", max_evaluations},
+          {"starts", starts},
+          {"converged", converged},
+          {"stop", stop},
+          {"basins", basin_list},
+          {"message", message}};
 }
+
+namespace {
+
+// multistart (see the header): screened Sobol starts continued in order of their screened cost,
+// until the lowest basin has options.basin_hits end points or the budget is spent.
+void multistart(const models::Model& model, const Dataset& ds, const ParameterTable& table,
+                const GlobalOptions& options, const FitOptions& fit_options, const std::vector<int>& searched,
+                const std::vector<double>& lower, const std::vector<double>& width, const std::vector<double>& u0,
+                std::vector<double> full, std::size_t free, GlobalResult& result, std::vector<Polished>& polished,
+                Catalogue& catalogue) {
+  const unsigned n = static_cast<unsigned>(searched.size());
+  const std::size_t batch = options.batch > 0 ? options.batch : 2 * options.basin_hits + n;
+  FitOptions screen = fit_options;
+  screen.max_iterations = options.screen_iterations;
+  screen.max_restarts = 0;
+  ScrambledSobol sobol(n, options.seed);
+  std::ostream* progress = options.progress ? options.progress_stream : nullptr;
+  int reported = 0;
+  const auto report = [&](bool last) {
+    if (!progress || (!last && result.polish_evaluations / kProgressEvery == reported / kProgressEvery)) return;
+    const double best = catalogue.best_cost();
+    *progress << "global: " << result.polish_evaluations << " evaluations, best cost "
+              << format_cost(best) << "\n";
+    progress->flush();
+    reported = result.polish_evaluations;
+  };
+  const auto to_full = [&](const std::vector<double>& u) {
+    for (std::size_t c = 0; c < n; ++c) full[static_cast<std::size_t>(searched[c])] = lower[c] + width[c] * u[c];
+    return full;
+  };
+  bool first = true;
+  while (true) {
+    // Screen a batch of starts.
+    std::vector<Polished> screened;
+    for (std::size_t b = 0; b < batch; ++b) {
+      if (result.polish_evaluations >= result.max_evaluations && (!polished.empty() || !screened.empty())) break;
+      const std::vector<double> u = first ? u0 : sobol.next();
+      first = false;
+      FitResult r = polish_from(model, ds, table, to_full(u), screen);
+      result.polish_evaluations += spent(r, free);
+      ++result.starts;
+      const double cost = 0.5 * r.metrics.chi2;
+      screened.push_back({std::move(r), cost});
+    }
+    if (screened.empty()) {
+      result.stop = "evaluation budget spent";
+      return;
+    }
+    std::stable_sort(screened.begin(), screened.end(), [](const Polished& a, const Polished& b) {
+      if (unusable(a) != unusable(b)) return unusable(b);
+      if (unusable(a)) return false;
+      return a.cost < b.cost;
+    });
+    // Continue them to convergence, lowest screened cost first.
+    for (const Polished& s : screened) {
+      if (result.polish_evaluations >= result.max_evaluations && !polished.empty()) {
+        result.stop = "evaluation budget spent";
+        return;
+      }
+      FitResult r = polish_from(model, ds, table, s.fit.values(), fit_options);
+      result.polish_evaluations += spent(r, free);
+      const double cost = 0.5 * r.metrics.chi2;
+      polished.push_back({std::move(r), cost});
+      catalogue.add(polished, polished.size() - 1);
+      report(false);
+      if (catalogue.best_hits() >= options.basin_hits) {
+        result.converged = true;
+        result.stop = "converged: the lowest basin was reached by " + std::to_string(options.basin_hits) +
+                      (options.basin_hits == 1 ? " polished start" : " polished starts");
+        return;
+      }
+    }
+    if (result.polish_evaluations >= result.max_evaluations) {
+      result.stop = "evaluation budget spent";
+      return;
+    }
+  }
+}
+
+}  // namespace
 
 GlobalResult fit_global(const models::Model& model, const Dataset& ds, const ParameterTable& table,
                         const GlobalOptions& options, const FitOptions& fit_options) {
   // Settings first, then the bounds.
-  nlopt::algorithm algorithm;
+  nlopt::algorithm algorithm = nlopt::GN_CRS2_LM;
   std::string algorithm_name;
-  if (options.method == "crs2") {
+  const bool multi = options.method == "multistart";
+  if (multi) {
+    algorithm_name = "Ceres polishes from scrambled Sobol starts";
+  } else if (options.method == "crs2") {
     algorithm = nlopt::GN_CRS2_LM;
     algorithm_name = "NLopt GN_CRS2_LM";
   } else if (options.method == "isres") {
@@ -243,17 +473,24 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
     algorithm = nlopt::G_MLSL_LDS;
     algorithm_name = "NLopt G_MLSL_LDS";
   } else {
-    throw InputError("global.method", "unknown global method '" + options.method + "' (use crs2, isres or mlsl)");
+    throw InputError("global.method",
+                     "unknown global method '" + options.method + "' (use multistart, crs2, isres or mlsl)");
   }
   const bool mlsl = options.method == "mlsl";
   if (mlsl && options.local_method != "lbfgs" && options.local_method != "bobyqa") {
     throw InputError("global.local_method",
                      "unknown local method '" + options.local_method + "' for mlsl (use lbfgs or bobyqa)");
   }
-  if (options.max_evaluations < 1) {
-    throw InputError("global.max_evaluations", "must be at least 1 (got " + std::to_string(options.max_evaluations) + ")");
+  if (options.max_evaluations < 0) {
+    throw InputError("global.max_evaluations",
+                     "must be at least 1, or 0 for the default (got " + std::to_string(options.max_evaluations) + ")");
   }
   if (options.polish < 1) throw InputError("global.polish", "must be at least 1 (got 0): the best point is always polished");
+  if (options.basin_hits < 1) throw InputError("global.basin_hits", "must be at least 1 (got 0)");
+  if (options.screen_iterations < 1) {
+    throw InputError("global.screen_iterations",
+                     "must be at least 1 (got " + std::to_string(options.screen_iterations) + ")");
+  }
   if (options.population < 0) {
     throw InputError("global.population", "must be >= 0 (0: NLopt's default; got " + std::to_string(options.population) + ")");
   }
@@ -269,45 +506,60 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
   GlobalResult result;
   result.method = options.method;
   result.seed = options.seed;
-  result.max_evaluations = options.max_evaluations;
 
   // The search space: free parameters with a bound interval of positive width (a zero-width one is
   // held at its bound during the search and polished like the others).
-  Objective objective(model, ds);
-  Search search;
-  search.objective = &objective;
-  search.full = table.initial_values();
-  std::vector<double> u0;
+  std::vector<double> full = table.initial_values();
+  std::vector<int> searched;
+  std::vector<double> lower, width, u0;
+  std::size_t free = 0;
   for (std::size_t k = 0; k < table.size(); ++k) {
     const auto& p = table[k];
     if (p.fixed) continue;
+    ++free;
     if (!(p.upper > p.lower)) {
-      search.full[k] = p.lower;
+      full[k] = p.lower;
       continue;
     }
-    search.searched.push_back(static_cast<int>(k));
-    search.lower.push_back(p.lower);
-    search.width.push_back(p.upper - p.lower);
-    const double x = search.full[k];
+    searched.push_back(static_cast<int>(k));
+    lower.push_back(p.lower);
+    width.push_back(p.upper - p.lower);
+    const double x = full[k];
     u0.push_back(std::isfinite(x) ? std::clamp((x - p.lower) / (p.upper - p.lower), 0.0, 1.0) : 0.5);
   }
-  const unsigned n = static_cast<unsigned>(search.searched.size());
-  search.archive = Archive(options.polish, options.min_distance);
-  search.track_local_searches = mlsl && options.local_method == "lbfgs";
-  search.progress = options.progress ? options.progress_stream : nullptr;
+  const unsigned n = static_cast<unsigned>(searched.size());
+  result.max_evaluations =
+      options.max_evaluations > 0 ? options.max_evaluations : kEvaluationsPerDimension * static_cast<int>(n + 1);
 
-  std::string stop;
-  std::vector<std::vector<double>> candidates;  // full parameter vectors
+  std::vector<Polished> polished;
+  Catalogue catalogue(table);
+  std::vector<std::vector<double>> candidates;  // full parameter vectors, polished after an NLopt search
   if (n == 0) {
-    result.evaluations = 0;
-    stop = "nothing to search (every free parameter has min = max)";
-    candidates.push_back(search.full);
+    result.stop = "nothing to search (every free parameter has min = max)";
+    candidates.push_back(full);
+  } else if (multi) {
+    multistart(model, ds, table, options, fit_options, searched, lower, width, u0, full, free, result, polished,
+               catalogue);
   } else {
+    Objective objective(model, ds);
+    Search search;
+    search.objective = &objective;
+    search.full = full;
+    search.searched = searched;
+    search.lower = lower;
+    search.width = width;
+    search.archive = Archive(options.polish, options.min_distance);
+    search.track_local_searches = mlsl && options.local_method == "lbfgs";
+    search.progress = options.progress ? options.progress_stream : nullptr;
+    search.window = options.convergence_window == 0 ? 200 * static_cast<int>(n + 1) : options.convergence_window;
+    search.tolerance = options.convergence_tolerance;
+
     nlopt::opt opt(algorithm, n);
+    search.opt = &opt;
     opt.set_lower_bounds(std::vector<double>(n, 0.0));
     opt.set_upper_bounds(std::vector<double>(n, 1.0));
     opt.set_min_objective(nlopt_objective, &search);
-    opt.set_maxeval(options.max_evaluations);
+    opt.set_maxeval(result.max_evaluations);
     if (options.population > 0) opt.set_population(static_cast<unsigned>(options.population));
     if (mlsl) {
       nlopt::opt local(options.local_method == "lbfgs" ? nlopt::LD_LBFGS : nlopt::LN_BOBYQA, n);
@@ -320,11 +572,20 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
     double f = 0.0;
     try {
       const nlopt::result r = opt.optimize(u, f);
-      stop = nlopt_result_to_string(static_cast<nlopt_result>(r));
+      result.stop = nlopt_result_to_string(static_cast<nlopt_result>(r));
+    } catch (const nlopt::forced_stop&) {
+      result.stop = "NLopt stopped early: forced stop";
     } catch (const std::exception& e) {
-      stop = std::string("NLopt stopped early: ") + e.what();
+      result.stop = std::string("NLopt stopped early: ") + e.what();
     }
-    result.evaluations = opt.get_numevals();
+    if (search.converged) {
+      result.converged = true;
+      std::ostringstream why;
+      why << "converged: the best cost improved by less than " << options.convergence_tolerance
+          << " (relative) over the last " << search.window << " evaluations";
+      result.stop = why.str();
+    }
+    result.search_evaluations = opt.get_numevals();
     search.end_run();
     if (!search.best_u.empty()) {
       search.archive.offer(search.best_u, search.best_cost);  // the best point is always a candidate
@@ -337,53 +598,42 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
       search.to_full(u0.data());
       candidates.push_back(search.full);
     }
-    search.report(result.evaluations);
+    search.report(result.search_evaluations);
   }
 
-  // Polish each candidate and sort the end points into basins.
-  struct Polished {
-    FitResult fit;
-    double cost;
-  };
-  std::vector<Polished> polished;
-  for (const auto& x : candidates) {
-    ParameterTable start = table;
-    for (std::size_t k = 0; k < start.size(); ++k) {
-      if (start[k].fixed) continue;
-      start[k].initial = start[k].value = x[k];
-      start[k].initial_source = "global";
+  // Polish each candidate of an NLopt search, lowest cost first, and sort the end points into basins.
+  if (!candidates.empty()) {
+    for (const auto& x : candidates) {
+      FitResult r = polish_from(model, ds, table, x, fit_options);
+      result.polish_evaluations += spent(r, free);
+      const double cost = 0.5 * r.metrics.chi2;
+      polished.push_back({std::move(r), cost});
     }
-    FitResult r = fit(model, ds, start, fit_options);
-    const double cost = 0.5 * r.metrics.chi2;
-    polished.push_back({std::move(r), cost});
+    std::stable_sort(polished.begin(), polished.end(), [&](const Polished& a, const Polished& b) {
+      if (unusable(a) != unusable(b)) return unusable(b);
+      if (unusable(a)) return false;
+      return a.cost < b.cost;
+    });
+    for (std::size_t i = 0; i < polished.size(); ++i) catalogue.add(polished, i);
+    result.starts = polished.size();
   }
-  const auto rank = [](const Polished& p) {
-    return p.fit.status == FitStatus::kFailed || !std::isfinite(p.cost);
-  };
-  std::stable_sort(polished.begin(), polished.end(), [&](const Polished& a, const Polished& b) {
-    if (rank(a) != rank(b)) return rank(b);
-    if (rank(a)) return false;
-    return a.cost < b.cost;
-  });
-  for (const auto& p : polished) {
-    const std::vector<double> values = p.fit.values();
-    bool merged = false;
-    for (auto& b : result.basins) {
-      if (same_basin(b, p.cost, table, values)) {
-        ++b.hits;
-        merged = true;
-        break;
-      }
-    }
-    if (!merged) result.basins.push_back(Basin{p.cost, values, 1, p.fit.status});
+  result.evaluations = result.search_evaluations + result.polish_evaluations;
+  auto [basins, representative] = catalogue.sorted();
+  result.basins = std::move(basins);
+  result.best = std::move(polished[representative.front()].fit);
+  if (multi && options.progress && options.progress_stream) {
+    *options.progress_stream << "global: " << result.evaluations << " evaluations, best cost "
+                             << format_cost(result.basins.front().cost) << "\n";
+    options.progress_stream->flush();
   }
-  result.best = std::move(polished.front().fit);
 
   std::ostringstream m;
   m << options.method << " (" << algorithm_name;
   if (mlsl) m << ", local " << (options.local_method == "lbfgs" ? "LD_LBFGS" : "LN_BOBYQA");
-  m << "): " << result.evaluations << " of " << options.max_evaluations << " evaluations, " << stop << "; "
-    << candidates.size() << (candidates.size() == 1 ? " point" : " points") << " polished into " << result.basins.size()
+  m << "): " << result.evaluations << " evaluations (budget " << result.max_evaluations << "), " << result.stop
+    << "; ";
+  if (multi) m << result.starts << (result.starts == 1 ? " start" : " starts") << " screened, ";
+  m << polished.size() << (polished.size() == 1 ? " point" : " points") << " polished into " << result.basins.size()
     << (result.basins.size() == 1 ? " basin" : " basins") << "; best cost " << format_cost(result.basins.front().cost)
     << " (" << to_string(result.best.status) << ", " << result.basins.front().hits
     << (result.basins.front().hits == 1 ? " hit)" : " hits)");

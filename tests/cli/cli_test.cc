@@ -738,17 +738,55 @@ TEST_F(CliTest, GlobalFitIsReproducibleAndReportsBasins) {
   write_json("decay_000_ipmc_water.json", card);
   const RunResult a = run({"fit", "decay_000_ipmc_water.csv", "--global", "--max-evaluations", "4000", "-o", "a.json"});
   ASSERT_EQ(a.exit_code, 0) << a;
-  EXPECT_CONTAINS(a.err, "global: 1000 evaluations, best cost");
+  EXPECT_CONTAINS(a.err, " evaluations, best cost ");
   EXPECT_CONTAINS(a.out, "Basins (distinct local minima after polishing, by cost)");
+  EXPECT_CONTAINS(a.out, "(budget 4000), converged\n");
   const RunResult b = run({"fit", "decay_000_ipmc_water.csv", "--global", "--max-evaluations", "4000", "-q", "-o", "b.json"});
   ASSERT_EQ(b.exit_code, 0) << b;
   EXPECT_TRUE(b.err.empty()) << b.err;  // -q: no progress
   EXPECT_EQ(read_bytes(path("a.json")), read_bytes(path("b.json")));
   const json j = read_json("a.json");
   EXPECT_EQ(j.at("global").at("seed"), 20261213);
-  EXPECT_EQ(j.at("global").at("method"), "crs2");
+  EXPECT_EQ(j.at("global").at("method"), "multistart");
+  EXPECT_EQ(j.at("global").at("converged"), true);
+  EXPECT_LE(j.at("global").at("evaluations").get<int>(), 4000 + 2000);  // the last polish may run past the budget
+  EXPECT_EQ(j.at("global").at("settings").at("basin_hits"), 3);
   ASSERT_FALSE(j.at("basins").empty());
+  EXPECT_GE(j.at("basins").at(0).at("hits").get<int>(), 3);
   EXPECT_NEAR(j.at("parameters").at("omega").at("value").get<double>(), 54.0, 0.05);
+}
+
+TEST_F(CliTest, BenchGlobalFitsItsProblemsFromTheirFarStarts) {
+  // One seed of multistart on the far-start decay and NIST Eckerle4 (whose local fit from NIST start 1
+  // misses the certified minimum): the JSON tools/global_benchmark.py reads.
+  const fs::path nist = fs::path(FITBENCH_SOURCE_DIR) / ".." / "shared" / "nist";
+  if (!fs::exists(nist / "Eckerle4.dat")) GTEST_SKIP() << "../shared/nist is absent: NIST Eckerle4 not testable here";
+  const std::string datasets = (fs::path(FITBENCH_SOURCE_DIR) / "datasets").string();
+  const RunResult r = run({"bench-global", "--seeds", "1", "--methods", "multistart", "--nist-problems", "Eckerle4",
+                           "--datasets", datasets, "--nist", nist.string()});
+  ASSERT_EQ(r.exit_code, 0) << r;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j.at("problems").size(), 3u);
+  for (const auto& p : j.at("problems")) {
+    const std::string name = p.at("name");
+    const double reference = p.at("reference").at("cost");
+    const auto& run = p.at("methods").at(0).at("runs").at(0);
+    EXPECT_LE(reference, p.at("local").at("cost").get<double>()) << name;
+    EXPECT_NEAR(run.at("cost").get<double>(), reference, 1e-8 * reference) << name;
+    EXPECT_EQ(run.at("converged"), true) << name;
+    EXPECT_EQ(p.at("start").size(), p.at("lower").size()) << name;
+  }
+  // The far starts really are far: the local fits of the decay and of Eckerle4 end in another basin.
+  for (std::size_t i : {0u, 2u}) {
+    const auto& p = j.at("problems").at(i);
+    EXPECT_GT(p.at("local").at("cost").get<double>(), 10 * p.at("reference").at("cost").get<double>()) << p.at("name");
+  }
+  EXPECT_EQ(j.at("problems").at(2).at("name"), "NIST Eckerle4");
+  const RunResult bad = run({"bench-global", "--methods", "simplex", "--datasets", datasets});
+  EXPECT_EQ(bad.exit_code, 2) << bad;
+  EXPECT_EQ(bad.err,
+            "fitbench: error: bench-global --methods: unknown global method 'simplex' (use multistart, crs2, isres or "
+            "mlsl)\n");
 }
 
 TEST_F(CliTest, GlobalFitWithoutFiniteBoundsNamesTheParameter) {

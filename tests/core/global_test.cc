@@ -46,11 +46,18 @@ ParameterTable poor_start(Dataset& ds, double omega_min = 1.0) {
   return t;
 }
 
-GlobalOptions quiet(const std::string& method = "crs2", int evaluations = 3000) {
+GlobalOptions quiet(const std::string& method = "multistart", int evaluations = 0) {
   GlobalOptions o;
   o.method = method;
   o.max_evaluations = evaluations;
   o.progress = false;
+  return o;
+}
+
+// An NLopt search that runs to its budget (no convergence window), as before the window existed.
+GlobalOptions to_budget(const std::string& method, int evaluations) {
+  GlobalOptions o = quiet(method, evaluations);
+  o.convergence_window = -1;
   return o;
 }
 
@@ -86,9 +93,15 @@ TEST(Global, FindsTheTruthWhereTheLocalFitFromAPoorStartDoesNot) {
         << reference.parameters[k].parameter.name;
   }
   EXPECT_LT(0.5 * g.best.metrics.chi2, 0.5 * local.metrics.chi2 * 1e-2);
-  EXPECT_GE(g.evaluations, 3000);
-  EXPECT_LE(g.evaluations, 3100);  // NLopt may finish the step it is in
-  EXPECT_EQ(g.method, "crs2");
+  // Stopped by its rule, well inside the default budget 2000 · (5 + 1).
+  EXPECT_TRUE(g.converged) << g.message;
+  EXPECT_EQ(g.max_evaluations, 12000);
+  EXPECT_LT(g.evaluations, g.max_evaluations);
+  EXPECT_EQ(g.search_evaluations, 0);
+  EXPECT_EQ(g.evaluations, g.polish_evaluations);
+  EXPECT_EQ(g.basins[0].hits, 3u) << g.message;  // the rule: the lowest basin reached by 3 polished starts
+  EXPECT_GE(g.starts, 3u);
+  EXPECT_EQ(g.method, "multistart");
   EXPECT_EQ(g.seed, GlobalOptions{}.seed);
   ASSERT_FALSE(g.basins.empty());
   EXPECT_DOUBLE_EQ(g.basins[0].cost, 0.5 * g.best.metrics.chi2);
@@ -98,7 +111,86 @@ TEST(Global, FindsTheTruthWhereTheLocalFitFromAPoorStartDoesNot) {
   for (const auto& e : g.best.parameters) EXPECT_EQ(e.parameter.initial_source, "global") << e.parameter.name;
   EXPECT_TRUE(g.best.provenance.empty());
   EXPECT_EQ(g.best.parameters[2].parameter.lower, 1.0);
+  EXPECT_NE(g.message.find("multistart (Ceres polishes from scrambled Sobol starts): " + std::to_string(g.evaluations) +
+                           " evaluations (budget 12000), converged: the lowest basin was reached by 3 polished starts; " +
+                           std::to_string(g.starts) + " starts screened, "),
+            std::string::npos)
+      << g.message;
+}
+
+TEST(Global, EvaluationsCountEveryPolishWithAJacobianAsOnePlusFreeParameters) {
+  const auto& m = model("decay");
+  Dataset ds = ring_down();
+  const ParameterTable table = poor_start(ds);
+  // One start, one polish: the count is the polish's own, rebuilt from the fit the global stage made.
+  GlobalOptions one = quiet();
+  one.basin_hits = 1;
+  one.batch = 1;
+  const GlobalResult g = fit_global(m, ds, table, one);
+  ASSERT_TRUE(g.converged) << g.message;
+  EXPECT_EQ(g.starts, 1u);
+  FitOptions screen;
+  screen.max_iterations = one.screen_iterations;
+  screen.max_restarts = 0;
+  // The first start is the table's, through the unit box: x = lower + width · (x − lower) / width.
+  ParameterTable first = table;
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    const double w = first[k].upper - first[k].lower;
+    first[k].initial = first[k].value = first[k].lower + w * ((first[k].initial - first[k].lower) / w);
+  }
+  const FitResult screened = fit(m, ds, first, screen);
+  ParameterTable from = table;
+  for (std::size_t k = 0; k < from.size(); ++k) from[k].initial = from[k].value = screened.values()[k];
+  const FitResult continued = fit(m, ds, from);
+  EXPECT_EQ(continued.values(), g.best.values());
+  const auto count = [](const FitResult& r) { return r.total_residual_evaluations + 6 * r.total_jacobian_evaluations; };
+  EXPECT_EQ(g.evaluations, count(screened) + count(continued));
+  EXPECT_EQ(g.to_json()["evaluations"], g.evaluations);
+}
+
+TEST(Global, MultistartBudgetStopsTheSearchButNotTheFirstPolish) {
+  const auto& m = model("decay");
+  Dataset ds = ring_down();
+  const ParameterTable table = poor_start(ds);
+  const GlobalResult g = fit_global(m, ds, table, quiet("multistart", 10));
+  EXPECT_FALSE(g.converged);
+  EXPECT_EQ(g.stop, "evaluation budget spent");
+  EXPECT_EQ(g.basins.size(), 1u);
+  EXPECT_EQ(g.basins[0].hits, 1u);
+  EXPECT_GT(g.evaluations, 10);  // the one screen and the one polish are always made
+  EXPECT_EQ(g.starts, 1u);
+  EXPECT_EQ(g.to_json()["converged"], false);
+}
+
+TEST(Global, NloptSearchRunsToItsBudgetWithoutAWindow) {
+  const auto& m = model("decay");
+  Dataset ds = ring_down();
+  const ParameterTable table = poor_start(ds);
+  const GlobalResult g = fit_global(m, ds, table, to_budget("crs2", 3000));
+  expect_covers_truth(g.best, "crs2 to its budget");
+  EXPECT_GE(g.search_evaluations, 3000);
+  EXPECT_LE(g.search_evaluations, 3100);  // NLopt may finish the step it is in
+  EXPECT_GT(g.polish_evaluations, 0);
+  EXPECT_EQ(g.evaluations, g.search_evaluations + g.polish_evaluations);
+  EXPECT_FALSE(g.converged);
+  EXPECT_EQ(g.stop, "MAXEVAL_REACHED");
   EXPECT_NE(g.message.find("crs2 (NLopt GN_CRS2_LM)"), std::string::npos) << g.message;
+}
+
+TEST(Global, NloptSearchStopsWhenTheBestCostStalls) {
+  const auto& m = model("decay");
+  Dataset ds = ring_down();
+  const ParameterTable table = poor_start(ds);
+  const GlobalResult g = fit_global(m, ds, table, quiet("crs2", 100000));
+  expect_covers_truth(g.best, "crs2 with its convergence window");
+  EXPECT_TRUE(g.converged) << g.message;
+  EXPECT_EQ(g.stop, "converged: the best cost improved by less than 1e-06 (relative) over the last 1200 evaluations");
+  EXPECT_GE(g.search_evaluations, 1200);   // at least one window
+  EXPECT_LT(g.search_evaluations, 100000);
+  // Run to the evaluation where it stopped, the same seed reaches the same best point: the rule stopped a
+  // search that a bigger budget would not have improved beyond the tolerance by then.
+  const GlobalResult same = fit_global(m, ds, table, to_budget("crs2", g.search_evaluations));
+  EXPECT_EQ(same.basins[0].cost, g.basins[0].cost);
 }
 
 TEST(Global, SameSeedSameRun) {
@@ -120,10 +212,18 @@ TEST(Global, SameSeedSameRun) {
   EXPECT_EQ(a.best.to_json().dump(), b.best.to_json().dump());
 
   const auto settings = quiet().to_json();
-  EXPECT_EQ(settings["method"], "crs2");
+  EXPECT_EQ(settings["method"], "multistart");
   EXPECT_EQ(settings["seed"], GlobalOptions{}.seed);
-  EXPECT_EQ(settings["max_evaluations"], 3000);
+  EXPECT_EQ(settings["max_evaluations"], 0);  // as given: the default budget
+  EXPECT_EQ(settings["basin_hits"], 3);
+  EXPECT_EQ(settings["screen_iterations"], 5);
   EXPECT_FALSE(settings.contains("local_method"));
+  EXPECT_FALSE(settings.contains("convergence_window"));
+  const auto crs2 = quiet("crs2", 3000).to_json();
+  EXPECT_EQ(crs2["max_evaluations"], 3000);
+  EXPECT_EQ(crs2["convergence_window"], 0);
+  EXPECT_EQ(crs2["convergence_tolerance"], 1e-6);
+  EXPECT_FALSE(crs2.contains("basin_hits"));
   EXPECT_EQ(quiet("mlsl").to_json()["local_method"], "lbfgs");
 
   // Another seed is another search (its evaluations and candidates may differ), but the same minimum.
@@ -149,7 +249,7 @@ TEST(Global, BasinCatalogueOfAMultimodalFit) {
   for (double v : {0.6e-3, 0.02, 2.5, 0.0}) truth.push_back(v);  // A2, zeta2, ratio, phi2
   Dataset ds = testing_support::example_dataset(two_modes, 5e-6, 12, true, truth);
   const ParameterTable table = poor_start(ds, 5.0);
-  const GlobalOptions options = quiet("mlsl");
+  const GlobalOptions options = to_budget("mlsl", 3000);
   const GlobalResult g = fit_global(m, ds, table, options);
 
   ASSERT_GT(g.basins.size(), 1u) << g.message;
@@ -183,6 +283,11 @@ TEST(Global, BasinCatalogueOfAMultimodalFit) {
   EXPECT_EQ(j["seed"], options.seed);
   EXPECT_EQ(j["evaluations"], g.evaluations);
   EXPECT_EQ(j["max_evaluations"], options.max_evaluations);
+  EXPECT_EQ(j["search_evaluations"], g.search_evaluations);
+  EXPECT_EQ(j["polish_evaluations"], g.polish_evaluations);
+  EXPECT_EQ(j["starts"], hits);
+  EXPECT_EQ(j["converged"], false);
+  EXPECT_EQ(j["stop"], "MAXEVAL_REACHED");
   EXPECT_EQ(j["message"], g.message);
   ASSERT_EQ(j["basins"].size(), g.basins.size());
   for (std::size_t i = 0; i < g.basins.size(); ++i) {
@@ -193,7 +298,7 @@ TEST(Global, BasinCatalogueOfAMultimodalFit) {
     EXPECT_EQ(jb["parameters"]["omega"].get<double>(), g.basins[i].parameters[2]);
     EXPECT_EQ(jb["parameters"].size(), 5u);
   }
-  EXPECT_EQ(j.size(), 6u);
+  EXPECT_EQ(j.size(), 11u);
 }
 
 TEST(Global, EveryFreeParameterNeedsFiniteBounds) {
@@ -235,7 +340,7 @@ TEST(Global, EachMethodFindsTheGlobalMinimum) {
   Dataset ds = ring_down();
   const ParameterTable table = poor_start(ds);
   double reference = 0.0;
-  for (const std::string method : {"crs2", "isres", "mlsl"}) {
+  for (const std::string method : {"multistart", "crs2", "isres", "mlsl"}) {
     const GlobalResult g = fit_global(m, ds, table, quiet(method));
     EXPECT_EQ(g.method, method);
     expect_covers_truth(g.best, method);
@@ -261,7 +366,7 @@ TEST(Global, UnknownMethodIsAnInputError) {
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_EQ(e.where(), "global.method");
-    EXPECT_EQ(std::string(e.what()), "global.method: unknown global method 'simplex' (use crs2, isres or mlsl)");
+    EXPECT_EQ(std::string(e.what()), "global.method: unknown global method 'simplex' (use multistart, crs2, isres or mlsl)");
   }
   GlobalOptions o = quiet("mlsl");
   o.local_method = "newton";
@@ -273,10 +378,21 @@ TEST(Global, UnknownMethodIsAnInputError) {
     EXPECT_NE(std::string(e.what()).find("'newton'"), std::string::npos) << e.what();
   }
   o = quiet();
-  o.max_evaluations = 0;
+  o.max_evaluations = -1;
   EXPECT_THROW(fit_global(m, ds, table, o), InputError);
   o = quiet();
   o.polish = 0;
+  EXPECT_THROW(fit_global(m, ds, table, o), InputError);
+  o = quiet();
+  o.basin_hits = 0;
+  try {
+    fit_global(m, ds, table, o);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "global.basin_hits: must be at least 1 (got 0)");
+  }
+  o = quiet();
+  o.screen_iterations = 0;
   EXPECT_THROW(fit_global(m, ds, table, o), InputError);
 }
 
@@ -285,7 +401,7 @@ TEST(Global, ProgressEveryThousandEvaluationsAndAtTheEnd) {
   Dataset ds = ring_down();
   const ParameterTable table = poor_start(ds);
   std::ostringstream out;
-  GlobalOptions o = quiet("isres", 2500);
+  GlobalOptions o = to_budget("isres", 2500);
   o.progress = true;
   o.progress_stream = &out;
   const GlobalResult g = fit_global(m, ds, table, o);
@@ -295,7 +411,7 @@ TEST(Global, ProgressEveryThousandEvaluationsAndAtTheEnd) {
   ASSERT_EQ(got.size(), 3u) << out.str();
   EXPECT_EQ(got[0].rfind("global: 1000 evaluations, best cost ", 0), 0u) << got[0];
   EXPECT_EQ(got[1].rfind("global: 2000 evaluations, best cost ", 0), 0u) << got[1];
-  EXPECT_EQ(got[2].rfind("global: " + std::to_string(g.evaluations) + " evaluations, best cost ", 0), 0u) << got[2];
+  EXPECT_EQ(got[2].rfind("global: " + std::to_string(g.search_evaluations) + " evaluations, best cost ", 0), 0u) << got[2];
   // The costs reported never increase.
   const auto cost = [](const std::string& s) { return std::stod(s.substr(s.rfind(' ') + 1)); };
   EXPECT_LE(cost(got[1]), cost(got[0]));
@@ -317,7 +433,7 @@ TEST(Global, OneParameterModelAndFixedParameters) {
   ParameterTable t = make_parameter_table(drag, ds);
   t[0].lower = 0.0;
   t[0].upper = 1.0;
-  for (const std::string method : {"crs2", "isres", "mlsl"}) {
+  for (const std::string method : {"multistart", "crs2", "isres", "mlsl"}) {
     const GlobalResult g = fit_global(drag, ds, t, quiet(method, 500));
     ASSERT_TRUE(g.best.converged()) << method;
     EXPECT_NEAR(g.best.parameters[0].parameter.value, drag.spec.example.parameters[0], 3 * *g.best.parameters[0].stderr_value)
