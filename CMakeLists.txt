@@ -78,11 +78,19 @@ target_include_directories(fitbench_core PUBLIC
 target_link_libraries(fitbench_core PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
                       PRIVATE UDUNITS2::UDUNITS2 OpenSSL::Crypto NLopt::nlopt)
 target_compile_options(fitbench_core PRIVATE -Wall -Wextra)
+# Precompiled headers: most translation units parse Ceres' Jets with Eigen (about 117000 lines once
+# preprocessed) and nlohmann-json (about 111000): that parse was a third of the library's compile
+# time and most of the small units'. Each target compiles them once (per build type and flags) and
+# every unit starts from the result. The code compiled is the same: only parsing is shared.
+set(FITBENCH_PRECOMPILED_HEADERS <algorithm> <cmath> <map> <memory> <string> <vector>
+    <Eigen/Core> <ceres/jet.h> <ceres/cost_function.h> <nlohmann/json.hpp>)
+target_precompile_headers(fitbench_core PRIVATE ${FITBENCH_PRECOMPILED_HEADERS})
 
 file(GLOB_RECURSE FITBENCH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cc)
 add_executable(fitbench ${FITBENCH_CLI_SOURCES})
 target_link_libraries(fitbench PRIVATE fitbench::core CLI11::CLI11)
 target_compile_options(fitbench PRIVATE -Wall -Wextra)
+target_precompile_headers(fitbench PRIVATE ${FITBENCH_PRECOMPILED_HEADERS})
 
 enable_testing()
 file(GLOB_RECURSE FITBENCH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cc)
@@ -95,6 +103,7 @@ add_executable(fitbench_tests ${FITBENCH_TEST_SOURCES})
 # several live once in tests/support (common.h: pi, contains).
 set_target_properties(fitbench_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 target_compile_options(fitbench_tests PRIVATE -O1)
+target_precompile_headers(fitbench_tests PRIVATE ${FITBENCH_PRECOMPILED_HEADERS} <gtest/gtest.h>)
 target_link_libraries(fitbench_tests PRIVATE fitbench::core GTest::gtest GTest::gtest_main)
 target_compile_definitions(fitbench_tests PRIVATE
   FITBENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
