@@ -1,7 +1,6 @@
 #!/bin/sh
 # Fuzzes fitbench's readers: builds the libFuzzer targets of tests/fuzz (clang, AddressSanitizer and
-# UndefinedBehaviorSanitizer; the readers' sources only) in build-fuzz/, then runs each target, as
-# many side by side as there are cores,
+# UndefinedBehaviorSanitizer; the readers' sources only) in build-fuzz/, then runs each target
 #   tools/fuzz.sh [SECONDS]          for SECONDS seconds each (default 60), or
 #   FUZZ_RUNS=N tools/fuzz.sh        for N executions each (e.g. 1000000).
 # libFuzzer's random seed is FUZZ_SEED (default 1), so a run can be repeated.
@@ -42,10 +41,9 @@ fi
 seed fit_json fits/ipmc_*.json fits/drag_*.json
 
 if [ -n "$runs" ]; then limit="-runs=$runs"; else limit="-max_total_time=$seconds"; fi
-# The targets run side by side, as many at a time as there are cores (each libFuzzer process is one
-# thread), so every target gets the same time or runs as alone, in a fraction of the wall time.
-fuzz_one() {  # fuzz_one TARGET: runs it, writes build-fuzz/TARGET.result (executions seconds result)
-  target="$1"
+status=0
+printf '%-10s %12s %10s  %s\n' target executions seconds result
+for target in csv card nist fit_json; do
   log="build-fuzz/$target.log"
   start=$(date +%s)
   if ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
@@ -54,30 +52,9 @@ fuzz_one() {  # fuzz_one TARGET: runs it, writes build-fuzz/TARGET.result (execu
     result="no finding"
   else
     result="FINDING (see $log and $findings/)"
+    status=1
   fi
   executions=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
-  printf '%-10s %12s %10s  %s\n' "$target" "${executions:-?}" "$(($(date +%s) - start))" "$result" \
-    >"build-fuzz/$target.result"
-}
-targets="csv card nist fit_json"
-cores="$(nproc)"
-pids=""
-running=0
-for target in $targets; do
-  fuzz_one "$target" &
-  pids="$pids $!"
-  running=$((running + 1))
-  if [ "$running" -ge "$cores" ]; then
-    for pid in $pids; do wait "$pid"; done
-    pids=""
-    running=0
-  fi
-done
-for pid in $pids; do wait "$pid"; done
-status=0
-printf '%-10s %12s %10s  %s\n' target executions seconds result
-for target in $targets; do
-  cat "build-fuzz/$target.result"
-  grep -q "no finding" "build-fuzz/$target.result" || status=1
+  printf '%-10s %12s %10s  %s\n' "$target" "${executions:-?}" "$(($(date +%s) - start))" "$result"
 done
 exit "$status"
