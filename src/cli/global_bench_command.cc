@@ -98,7 +98,8 @@ std::vector<Problem> problems() {
     Problem p;
     p.name = "decay_103+second_mode";
     p.kind = "decay+second_mode";
-    p.description = "decay with its second_mode effect, from the data-driven start and the effect's null";
+    p.description = "decay with its second_mode effect; the decay from the data-driven start, the effect from A2 = 0.1 mm, "
+                    "zeta2 = 0.3, ratio = 10 (truth 0.15 mm, 0.022, 6.3)";
     const auto* effect = models::Registry::instance().find_effect("decay", "second_mode");
     if (decay_problem(p, "decay_103", {effect})) {
       p.table[5].upper = 0.01;  // A2 [m]
