@@ -437,7 +437,7 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   m.aicc = (n - k - 1.0) > 0.0 ? m.aic + 2.0 * k * (k + 1.0) / (n - k - 1.0) : std::numeric_limits<double>::quiet_NaN();
   m.bic = log_term + k * std::log(n);
   if (!std::isfinite(m.ssr)) result.status = FitStatus::kFailed;
-  if (result.status != FitStatus::kFailed) {
+  if (result.status != FitStatus::kFailed && options.diagnose_and_derive) {
     const auto& x = ds.data.variable(model.spec.inputs.front().name);
     std::vector<double> fitted(m.n);
     for (std::size_t i = 0; i < m.n; ++i) {
@@ -558,7 +558,7 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   }
 
   // Derived quantities, with the delta method through the covariance.
-  if (model.derived && result.status != FitStatus::kFailed) {
+  if (model.derived && result.status != FitStatus::kFailed && options.diagnose_and_derive) {
     const auto base = model.derived(p, ds.data);
     std::vector<std::vector<double>> gradient(base.size(), std::vector<double>(free_index.size(), 0.0));
     if (result.covariance_available) {
@@ -782,7 +782,7 @@ FitResult fit_under_noise(const models::Model& model, const Dataset& ds, const P
   }
   m.rmse = m.n ? std::sqrt(ssr_raw / static_cast<double>(m.n)) : 0.0;
   m.r2 = sst > 0.0 ? 1.0 - ssr_raw / sst : std::numeric_limits<double>::quiet_NaN();
-  if (result.status != FitStatus::kFailed && std::isfinite(ssr_raw)) {
+  if (result.status != FitStatus::kFailed && std::isfinite(ssr_raw) && options.diagnose_and_derive) {
     std::vector<double> fitted(m.n);
     for (std::size_t i = 0; i < m.n; ++i) fitted[i] = y[i] + result.residuals[i];
     result.diagnostics = diagnostics::diagnose(result.innovations, ds.data.variable(model.spec.inputs.front().name),

@@ -1490,7 +1490,9 @@ double heldout_rmse(const Model& model, const core::Dataset& ds, const core::Par
     std::vector<std::size_t> train, test;
     for (std::size_t i = 0; i < n; ++i) (fold_of[i] == f ? test : train).push_back(i);
     if (train.size() <= k_free || test.empty()) return kNaN;
-    const core::FitResult fr = core::fit(model, subset(ds, train), table, options);
+    core::FitOptions fold_options = options;
+    fold_options.diagnose_and_derive = false;  // only the fitted values are used
+    const core::FitResult fr = core::fit(model, subset(ds, train), table, fold_options);
     if (fr.status == core::FitStatus::kFailed) return kNaN;
     const std::vector<double> p = fr.values();
     const double* blocks[] = {p.data()};

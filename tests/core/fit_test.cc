@@ -311,3 +311,33 @@ TEST(Fit, SolverMessagesCarryNoMemoryAddress) {
 
 }  // namespace
 }  // namespace fitbench::core
+
+namespace fitbench::core {
+namespace {
+
+TEST(Fit, WithoutDiagnosticsAndDerivedQuantitiesTheFitIsTheSame) {
+  // refine's cross-validation folds use only the fitted values: FitOptions::diagnose_and_derive = false
+  // leaves out the residual tests and the derived quantities, and nothing else.
+  const auto& m = testing_support::model("decay");
+  Dataset ds = testing_support::example_dataset(m, 5e-6, 7, true);
+  const ParameterTable table = make_parameter_table(m, ds);
+  const FitResult full = fit(m, ds, table);
+  FitOptions lean_options;
+  lean_options.diagnose_and_derive = false;
+  const FitResult lean = fit(m, ds, table, lean_options);
+  ASSERT_TRUE(full.converged()) << full.solver_message;
+  EXPECT_EQ(lean.status, full.status);
+  EXPECT_EQ(lean.values(), full.values());  // bit for bit
+  EXPECT_EQ(lean.metrics.chi2, full.metrics.chi2);
+  EXPECT_EQ(lean.metrics.bic, full.metrics.bic);
+  EXPECT_EQ(lean.residual_evaluations, full.residual_evaluations);
+  ASSERT_TRUE(lean.covariance_available);
+  EXPECT_EQ(lean.covariance, full.covariance);
+  EXPECT_TRUE(full.diagnostics.has_value());
+  EXPECT_FALSE(full.derived.empty());
+  EXPECT_FALSE(lean.diagnostics.has_value());
+  EXPECT_TRUE(lean.derived.empty());
+}
+
+}  // namespace
+}  // namespace fitbench::core

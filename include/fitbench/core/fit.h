@@ -119,6 +119,11 @@ struct FitOptions {
   // rows, Cholesky above. The request is recorded in provenance.solver, the solver that ran in the
   // result's solver.settings (FitResult::options).
   std::string linear_solver = kLinearSolverAuto;
+  // After the solve: the residual diagnostics and the derived quantities (with their standard
+  // errors). Values, status, statistics and covariance are the same without them; refine's
+  // cross-validation fits, which use only the fitted values, turn them off. Not in to_json: every
+  // fit a user sees has them.
+  bool diagnose_and_derive = true;
   nlohmann::json to_json() const;
 };
 
