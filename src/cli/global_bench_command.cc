@@ -141,8 +141,6 @@ std::vector<Problem> problems() {
   return out;
 }
 
-nlohmann::json values_json(const std::vector<double>& v) { return nlohmann::json(v); }
-
 }  // namespace
 
 CLI::App* add_global_bench_command(CLI::App& app) {
@@ -179,10 +177,8 @@ int run_global_bench_command() {
     }
     const core::FitResult local = core::fit(model, p.dataset, p.table);
     j["local"] = {{"cost", 0.5 * local.metrics.ssr},
-                  {"values", values_json(local.values())},
-                  {"status", core::to_string(local.status)},
-                  {"evaluations", local.total_residual_evaluations +
-                                      static_cast<int>(1 + p.table.size()) * local.total_jacobian_evaluations}};
+                  {"values", nlohmann::json(local.values())},
+                  {"status", core::to_string(local.status)}};
     core::ParameterTable from_truth = p.table;
     for (std::size_t k = 0; k < from_truth.size(); ++k) from_truth[k].initial = from_truth[k].value = p.truth[k];
     clamp_start(from_truth);
@@ -219,14 +215,14 @@ int run_global_bench_command() {
                         {"evaluations", g.evaluations},
                         {"next_basin_cost", next},
                         {"cost", cost},
-                        {"values", values_json(g.best.values())},
+                        {"values", nlohmann::json(g.best.values())},
                         {"converged", g.converged},
                         {"seconds", seconds}});
       }
       j["methods"].push_back({{"method", method}, {"runs", runs}});
       std::cerr << "bench-global: " << p.name << ": " << method << " done\n";
     }
-    j["reference"] = {{"cost", best}, {"values", values_json(best_values)}};
+    j["reference"] = {{"cost", best}, {"values", nlohmann::json(best_values)}};
     out["problems"].push_back(j);
   }
   std::cout << out.dump(1) << "\n";

@@ -4,7 +4,7 @@
 // tools/global_benchmark.py, which runs scipy's differential_evolution on the same problems and
 // writes the side-by-side table (BENCHMARKS.md). Prints one JSON document on stdout:
 //   {seeds, problems: [{name, description, kind, parameters, lower, upper, start, t?, y?, nist_file?,
-//     local: {cost, values, status, evaluations}, reference: {cost, values},
+//     local: {cost, values, status}, reference: {cost, values},
 //     methods: [{method, runs: [{seed, evaluations, next_basin_cost, cost, values, converged, seconds}]}]}]}
 // Every cost is ½ Σ r² (no sigma: the peers minimise the same sum). `reference` is the lowest
 // polished cost seen by any run or by the local fit from the generating (decay) or certified (NIST)

@@ -26,6 +26,44 @@ std::string format_cost(double v) {
   return s.str();
 }
 
+// The progress line: "global: <evaluations> evaluations, best cost <c>".
+void report_progress(std::ostream* out, int evaluations, double best_cost) {
+  if (!out) return;
+  *out << "global: " << evaluations << " evaluations, best cost " << format_cost(best_cost) << "\n";
+  out->flush();
+}
+
+// The searched coordinates: the free parameters whose bounds have a positive width, each mapped to
+// [0, 1] (u = (x − lower) / width); `full` holds every parameter (a free one of zero width at its bound).
+struct UnitBox {
+  std::vector<double> full;
+  std::vector<int> searched;        // parameter index of each search coordinate
+  std::vector<double> lower, width;  // of each search coordinate
+  std::vector<double> start;        // the table's initial values in the box (clamped into it)
+
+  explicit UnitBox(const ParameterTable& table) : full(table.initial_values()) {
+    for (std::size_t k = 0; k < table.size(); ++k) {
+      const auto& p = table[k];
+      if (p.fixed) continue;
+      if (!(p.upper > p.lower)) {
+        full[k] = p.lower;
+        continue;
+      }
+      searched.push_back(static_cast<int>(k));
+      lower.push_back(p.lower);
+      width.push_back(p.upper - p.lower);
+      const double x = full[k];
+      start.push_back(std::isfinite(x) ? std::clamp((x - p.lower) / (p.upper - p.lower), 0.0, 1.0) : 0.5);
+    }
+  }
+  unsigned dimension() const { return static_cast<unsigned>(searched.size()); }
+  // `full` with the searched parameters at the box point u.
+  const std::vector<double>& to_full(const double* u) {
+    for (std::size_t c = 0; c < searched.size(); ++c) full[static_cast<std::size_t>(searched[c])] = lower[c] + width[c] * u[c];
+    return full;
+  }
+};
+
 // ½ Σ w r² over the dataset, with the cost functions built once.
 class Objective {
  public:
@@ -107,10 +145,9 @@ class Archive {
 
 // Everything the NLopt callback needs.
 struct Search {
-  Objective* objective = nullptr;
-  std::vector<double> full;           // all parameters; the searched ones are overwritten per evaluation
-  std::vector<int> searched;          // parameter index of each search coordinate
-  std::vector<double> lower, width;   // of each search coordinate
+  Search(Objective* objective, const UnitBox& box) : objective(objective), box(box) {}
+  Objective* objective;
+  UnitBox box;                        // its `full` is overwritten per evaluation
   std::vector<double> full_gradient;
 
   int evaluations = 0;
@@ -137,10 +174,6 @@ struct Search {
   int reference_evaluation = 0;
   bool converged = false;
 
-  void to_full(const double* u) {
-    for (std::size_t c = 0; c < searched.size(); ++c) full[static_cast<std::size_t>(searched[c])] = lower[c] + width[c] * u[c];
-  }
-
   void end_run() {
     if (in_run) archive.offer(run_u, run_cost);
     in_run = false;
@@ -148,20 +181,19 @@ struct Search {
   }
 
   void report(int count) {
-    if (!progress || count == last_reported) return;
-    *progress << "global: " << count << " evaluations, best cost " << format_cost(best_cost) << "\n";
-    progress->flush();
+    if (count == last_reported) return;
+    report_progress(progress, count, best_cost);
     last_reported = count;
   }
 
   double evaluate(unsigned n, const double* u, double* grad) {
-    to_full(u);
+    const std::vector<double>& full = box.to_full(u);
     double cost = 0.0;
     if (grad) {
       full_gradient.assign(full.size(), 0.0);
       cost = (*objective)(full, full_gradient.data());
       for (unsigned c = 0; c < n; ++c) {
-        grad[c] = full_gradient[static_cast<std::size_t>(searched[c])] * width[c];
+        grad[c] = full_gradient[static_cast<std::size_t>(box.searched[c])] * box.width[c];
         if (!std::isfinite(grad[c])) grad[c] = 0.0;
       }
     } else {
@@ -226,13 +258,22 @@ struct Polished {
 };
 
 bool unusable(const Polished& p) { return p.fit.status == FitStatus::kFailed || !std::isfinite(p.cost); }
+bool unusable(const Basin& b) { return b.status == FitStatus::kFailed || !std::isfinite(b.cost); }
+
+// The order of end points and basins: usable ones by cost, the unusable last (in their own order).
+template <typename T>
+bool ranks_before(const T& a, const T& b) {
+  if (unusable(a) != unusable(b)) return unusable(b);
+  if (unusable(a)) return false;
+  return a.cost < b.cost;
+}
 
 // What a fit spent, in cost evaluations: a Jacobian counts 1 + free parameters.
 int spent(const FitResult& r, std::size_t free) {
   return r.total_residual_evaluations + static_cast<int>(1 + free) * r.total_jacobian_evaluations;
 }
 
-// A polish from the unit-box point u (search coordinates) or from the full vector x.
+// A polish (core::fit with `options`) from the full parameter vector x, recorded as a global start.
 FitResult polish_from(const models::Model& model, const Dataset& ds, const ParameterTable& table,
                       const std::vector<double>& x, const FitOptions& options) {
   ParameterTable start = table;
@@ -264,7 +305,6 @@ class Catalogue {
     }
     basins_.push_back(Basin{p.cost, values, 1, p.fit.status});
     representative_.push_back(i);
-    failed_.push_back(unusable(p));
   }
 
   // The hits of the lowest-cost usable basin (0 when there is none).
@@ -281,11 +321,8 @@ class Catalogue {
   std::pair<std::vector<Basin>, std::vector<std::size_t>> sorted() const {
     std::vector<std::size_t> order(basins_.size());
     for (std::size_t b = 0; b < order.size(); ++b) order[b] = b;
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      if (failed_[a] != failed_[b]) return failed_[b];
-      if (failed_[a]) return false;
-      return basins_[a].cost < basins_[b].cost;
-    });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return ranks_before(basins_[a], basins_[b]); });
     std::pair<std::vector<Basin>, std::vector<std::size_t>> out;
     for (std::size_t b : order) {
       out.first.push_back(basins_[b]);
@@ -298,14 +335,13 @@ class Catalogue {
   std::size_t best() const {
     std::size_t at = basins_.size();
     for (std::size_t b = 0; b < basins_.size(); ++b) {
-      if (!failed_[b] && (at == basins_.size() || basins_[b].cost < basins_[at].cost)) at = b;
+      if (!unusable(basins_[b]) && (at == basins_.size() || basins_[b].cost < basins_[at].cost)) at = b;
     }
     return at;
   }
   const ParameterTable& table_;
   std::vector<Basin> basins_;
   std::vector<std::size_t> representative_;
-  std::vector<bool> failed_;
 };
 
 // The points of a Sobol sequence in the unit box, every coordinate shifted by a seeded uniform
@@ -380,11 +416,10 @@ namespace {
 // multistart (see the header): screened Sobol starts continued in order of their screened cost,
 // until the lowest basin has options.basin_hits end points or the budget is spent.
 void multistart(const models::Model& model, const Dataset& ds, const ParameterTable& table,
-                const GlobalOptions& options, const FitOptions& fit_options, const std::vector<int>& searched,
-                const std::vector<double>& lower, const std::vector<double>& width, const std::vector<double>& u0,
-                std::vector<double> full, std::size_t free, GlobalResult& result, std::vector<Polished>& polished,
-                Catalogue& catalogue) {
-  const unsigned n = static_cast<unsigned>(searched.size());
+                const GlobalOptions& options, const FitOptions& fit_options, UnitBox box, GlobalResult& result,
+                std::vector<Polished>& polished, Catalogue& catalogue) {
+  const unsigned n = box.dimension();
+  const std::size_t free = table.num_free();
   const std::size_t batch = options.batch > 0 ? options.batch : 2 * options.basin_hits + n;
   FitOptions screen = fit_options;
   screen.max_iterations = options.screen_iterations;
@@ -392,27 +427,21 @@ void multistart(const models::Model& model, const Dataset& ds, const ParameterTa
   ScrambledSobol sobol(n, options.seed);
   std::ostream* progress = options.progress ? options.progress_stream : nullptr;
   int reported = 0;
-  const auto report = [&](bool last) {
-    if (!progress || (!last && result.polish_evaluations / kProgressEvery == reported / kProgressEvery)) return;
-    const double best = catalogue.best_cost();
-    *progress << "global: " << result.polish_evaluations << " evaluations, best cost "
-              << format_cost(best) << "\n";
-    progress->flush();
+  const auto report = [&] {  // after the polish that crosses each thousand evaluations
+    if (result.polish_evaluations / kProgressEvery == reported / kProgressEvery) return;
+    report_progress(progress, result.polish_evaluations, catalogue.best_cost());
     reported = result.polish_evaluations;
   };
-  const auto to_full = [&](const std::vector<double>& u) {
-    for (std::size_t c = 0; c < n; ++c) full[static_cast<std::size_t>(searched[c])] = lower[c] + width[c] * u[c];
-    return full;
-  };
+  const auto budget_spent = [&] { return result.polish_evaluations >= result.max_evaluations; };
   bool first = true;
   while (true) {
     // Screen a batch of starts.
     std::vector<Polished> screened;
     for (std::size_t b = 0; b < batch; ++b) {
-      if (result.polish_evaluations >= result.max_evaluations && (!polished.empty() || !screened.empty())) break;
-      const std::vector<double> u = first ? u0 : sobol.next();
+      if (budget_spent() && (!polished.empty() || !screened.empty())) break;
+      const std::vector<double> u = first ? box.start : sobol.next();
       first = false;
-      FitResult r = polish_from(model, ds, table, to_full(u), screen);
+      FitResult r = polish_from(model, ds, table, box.to_full(u.data()), screen);
       result.polish_evaluations += spent(r, free);
       ++result.starts;
       const double cost = 0.5 * r.metrics.chi2;
@@ -422,14 +451,10 @@ void multistart(const models::Model& model, const Dataset& ds, const ParameterTa
       result.stop = "evaluation budget spent";
       return;
     }
-    std::stable_sort(screened.begin(), screened.end(), [](const Polished& a, const Polished& b) {
-      if (unusable(a) != unusable(b)) return unusable(b);
-      if (unusable(a)) return false;
-      return a.cost < b.cost;
-    });
+    std::stable_sort(screened.begin(), screened.end(), ranks_before<Polished>);
     // Continue them to convergence, lowest screened cost first.
     for (const Polished& s : screened) {
-      if (result.polish_evaluations >= result.max_evaluations && !polished.empty()) {
+      if (budget_spent() && !polished.empty()) {
         result.stop = "evaluation budget spent";
         return;
       }
@@ -438,7 +463,7 @@ void multistart(const models::Model& model, const Dataset& ds, const ParameterTa
       const double cost = 0.5 * r.metrics.chi2;
       polished.push_back({std::move(r), cost});
       catalogue.add(polished, polished.size() - 1);
-      report(false);
+      report();
       if (catalogue.best_hits() >= options.basin_hits) {
         result.converged = true;
         result.stop = "converged: the lowest basin was reached by " + std::to_string(options.basin_hits) +
@@ -446,7 +471,7 @@ void multistart(const models::Model& model, const Dataset& ds, const ParameterTa
         return;
       }
     }
-    if (result.polish_evaluations >= result.max_evaluations) {
+    if (budget_spent()) {
       result.stop = "evaluation budget spent";
       return;
     }
@@ -509,25 +534,9 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
 
   // The search space: free parameters with a bound interval of positive width (a zero-width one is
   // held at its bound during the search and polished like the others).
-  std::vector<double> full = table.initial_values();
-  std::vector<int> searched;
-  std::vector<double> lower, width, u0;
-  std::size_t free = 0;
-  for (std::size_t k = 0; k < table.size(); ++k) {
-    const auto& p = table[k];
-    if (p.fixed) continue;
-    ++free;
-    if (!(p.upper > p.lower)) {
-      full[k] = p.lower;
-      continue;
-    }
-    searched.push_back(static_cast<int>(k));
-    lower.push_back(p.lower);
-    width.push_back(p.upper - p.lower);
-    const double x = full[k];
-    u0.push_back(std::isfinite(x) ? std::clamp((x - p.lower) / (p.upper - p.lower), 0.0, 1.0) : 0.5);
-  }
-  const unsigned n = static_cast<unsigned>(searched.size());
+  UnitBox box(table);
+  const std::size_t free = table.num_free();
+  const unsigned n = box.dimension();
   result.max_evaluations =
       options.max_evaluations > 0 ? options.max_evaluations : kEvaluationsPerDimension * static_cast<int>(n + 1);
 
@@ -536,18 +545,12 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
   std::vector<std::vector<double>> candidates;  // full parameter vectors, polished after an NLopt search
   if (n == 0) {
     result.stop = "nothing to search (every free parameter has min = max)";
-    candidates.push_back(full);
+    candidates.push_back(box.full);
   } else if (multi) {
-    multistart(model, ds, table, options, fit_options, searched, lower, width, u0, full, free, result, polished,
-               catalogue);
+    multistart(model, ds, table, options, fit_options, box, result, polished, catalogue);
   } else {
     Objective objective(model, ds);
-    Search search;
-    search.objective = &objective;
-    search.full = full;
-    search.searched = searched;
-    search.lower = lower;
-    search.width = width;
+    Search search(&objective, box);
     search.archive = Archive(options.polish, options.min_distance);
     search.track_local_searches = mlsl && options.local_method == "lbfgs";
     search.progress = options.progress ? options.progress_stream : nullptr;
@@ -568,7 +571,7 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
       opt.set_local_optimizer(local);
     }
     nlopt::srand(static_cast<unsigned long>(options.seed));
-    std::vector<double> u = u0;
+    std::vector<double> u = box.start;
     double f = 0.0;
     try {
       const nlopt::result r = opt.optimize(u, f);
@@ -589,14 +592,10 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
     search.end_run();
     if (!search.best_u.empty()) {
       search.archive.offer(search.best_u, search.best_cost);  // the best point is always a candidate
-      for (const auto& point : search.archive.points()) {
-        search.to_full(point.data());
-        candidates.push_back(search.full);
-      }
+      for (const auto& point : search.archive.points()) candidates.push_back(search.box.to_full(point.data()));
     }
     if (candidates.empty()) {  // no finite cost anywhere: polish the start
-      search.to_full(u0.data());
-      candidates.push_back(search.full);
+      candidates.push_back(search.box.to_full(box.start.data()));
     }
     search.report(result.search_evaluations);
   }
@@ -609,11 +608,7 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
       const double cost = 0.5 * r.metrics.chi2;
       polished.push_back({std::move(r), cost});
     }
-    std::stable_sort(polished.begin(), polished.end(), [&](const Polished& a, const Polished& b) {
-      if (unusable(a) != unusable(b)) return unusable(b);
-      if (unusable(a)) return false;
-      return a.cost < b.cost;
-    });
+    std::stable_sort(polished.begin(), polished.end(), ranks_before<Polished>);
     for (std::size_t i = 0; i < polished.size(); ++i) catalogue.add(polished, i);
     result.starts = polished.size();
   }
@@ -621,11 +616,7 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
   auto [basins, representative] = catalogue.sorted();
   result.basins = std::move(basins);
   result.best = std::move(polished[representative.front()].fit);
-  if (multi && options.progress && options.progress_stream) {
-    *options.progress_stream << "global: " << result.evaluations << " evaluations, best cost "
-                             << format_cost(result.basins.front().cost) << "\n";
-    options.progress_stream->flush();
-  }
+  if (multi && options.progress) report_progress(options.progress_stream, result.evaluations, result.basins.front().cost);
 
   std::ostringstream m;
   m << options.method << " (" << algorithm_name;
