@@ -533,6 +533,57 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
     say("free-decay check: " + check.reason);
     return;
   }
+  if (!check.grows) {
+    // Without growth, is the misfit before the start the model's own oscillation with another
+    // amplitude or phase (see refine.h)? Per excluded segment, the window fit's misfit there is
+    // projected onto its oscillation v, its quadrature (the central difference of v) and both times
+    // the centred time: a local change of amplitude and phase and their drift within the half period.
+    const std::vector<double>& rw = residuals[ks];
+    const std::size_t s1 = ks * L;
+    const auto sigma_of = [&](std::size_t i) { return ds_.row_sigma.empty() ? 1.0 : ds_.row_sigma[i]; };
+    double window_var = 0.0;
+    for (std::size_t i = s1; i < n_; ++i) window_var += rw[i] * rw[i];
+    window_var /= static_cast<double>(n_ - s1);
+    std::vector<double> v(std::min(n_, s1 + 1));
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = y[i] + rw[i] * sigma_of(i) - offset;
+    constexpr Eigen::Index kModulationColumns = 4;
+    double total = 0.0, captured = 0.0;
+    for (std::size_t k = 0; k < ks; ++k) {
+      const std::size_t s0 = k * L;
+      Eigen::MatrixXd X(static_cast<Eigen::Index>(L), kModulationColumns);
+      Eigen::VectorXd misfit(static_cast<Eigen::Index>(L));
+      for (std::size_t i = s0; i < s0 + L; ++i) {
+        const std::size_t lo = i > 0 ? i - 1 : i, hi = std::min(i + 1, v.size() - 1);
+        const double w = 1.0 / sigma_of(i), tau = (static_cast<double>(i - s0) - 0.5 * static_cast<double>(L - 1)) /
+                                                     static_cast<double>(L);
+        const double dv = (v[hi] - v[lo]) / static_cast<double>(hi - lo);
+        const auto row = static_cast<Eigen::Index>(i - s0);
+        X.row(row) << w * v[i], w * dv, w * tau * v[i], w * tau * dv;
+        misfit(row) = -rw[i];
+      }
+      const Eigen::VectorXd fitted = X * X.colPivHouseholderQr().solve(misfit);
+      total += misfit.squaredNorm();
+      captured += fitted.squaredNorm();
+    }
+    const double excess = total - static_cast<double>(s1) * window_var;
+    const double captured_excess = captured - static_cast<double>(ks * kModulationColumns) * window_var;
+    check.oscillation_share = excess > 0.0 ? std::clamp(captured_excess / excess, 0.0, 1.0) : kNaN;
+    if (check.oscillation_share >= kOscillationShare) {
+      check.departs = true;
+      check.departs_until_s = t[s1 - 1];
+      check.reason = "a free decay from the first sample whose oscillation departs from the model's: the fit from t = " +
+                     fmt(t[s1], 4) + " s on does not predict the half period before it (p = " +
+                     fmt(check.segments[ks - 1].p_value) + " < " + fmt(check.level) +
+                     "), but the envelope does not grow there (largest growth " + fmt(check.envelope_growth, 3) + " " +
+                     unit + " <= " + fmt(check.growth_threshold, 3) + " " + unit + ") and " +
+                     fmt(100.0 * check.oscillation_share, 3) +
+                     "% of the excess misfit before it is the model's own oscillation with another amplitude or phase "
+                     "(a frequency or damping that changes along the record, for an effect to account for), not a burst "
+                     "the oscillator cannot carry: no start is claimed";
+      say("free-decay check: " + check.reason);
+      return;
+    }
+  }
   check.rows_excluded = ks * L;
   check.start_s = t[ks * L];
   check.excluded_from_s = t[0];
@@ -561,7 +612,12 @@ void Refiner::check_free_decay(const Current& cur, FreeDecayCheck& check, std::v
     check.reason = "not a free decay before t = " + fmt(check.start_s, 4) + " s: " + failing +
                    "; the envelope does not grow there (largest growth " + fmt(check.envelope_growth, 3) + " " + unit +
                    " <= " + fmt(check.growth_threshold, 3) + " " + unit +
-                   ", the noise's reach), so the effects are tried on the whole record first, and the window is adopted "
+                   ", the noise's reach) and " +
+                   (std::isfinite(check.oscillation_share) ? "only " + fmt(100.0 * check.oscillation_share, 3) + "%"
+                                                           : std::string("none")) +
+                   " of the excess misfit before it is the model's own oscillation with another amplitude or phase (a "
+                   "burst the oscillator cannot carry), so the effects are tried on the whole record first, and the "
+                   "window is adopted "
                    "only if none of them carries the start: " + window_numbers;
     say("free-decay check: " + check.reason);
     return;
@@ -1372,7 +1428,23 @@ RefineResult Refiner::run() {
     out.verdict_detail = "the baseline fit did not converge (" + std::string(core::to_string(out.baseline.status)) +
                          ": " + out.baseline.solver_message + "), so nothing was traced";
   } else if (out.effects_added.empty()) {
-    if (out.after.white && noise_adopted) {
+    if (out.free_decay.departs) {
+      // The free-decay check located a departure of the model's own oscillation that no effect
+      // carries: a stationary noise model cannot be told from the deterministic cause there.
+      out.verdict = "unexplained";
+      out.verdict_detail = "up to t = " + fmt(out.free_decay.departs_until_s, 4) +
+                           " s the record departs from the model's own oscillation (the later free decay does not "
+                           "predict it and " + fmt(100.0 * out.free_decay.oscillation_share, 3) +
+                           "% of the misfit there is that oscillation with another amplitude or phase; the envelope does "
+                           "not grow, so it is not a push): a frequency or damping that changes along the record, which "
+                           "no candidate effect carries; " +
+                           (noise_adopted ? "under " + noise_phrase() + " the innovations are " + out.after.diagnosis +
+                                                ", but a stationary noise model is not the explanation of a departure "
+                                                "located at the start"
+                                          : std::string(ds_.noise.white() ? "the residual is " : "the innovations are ") +
+                                                out.after.diagnosis) +
+                           (tried.empty() ? "" : ": " + tried);
+    } else if (out.after.white && noise_adopted) {
       out.verdict = "white";
       out.verdict_detail = std::string(ds_.noise.ambient() ? "the residual is the response to random ambient forcing"
                                                             : "the residual is coloured noise") +
@@ -1539,6 +1611,8 @@ json FreeDecayCheck::to_json() const {
   j["stability"] = {{"statistic", number_or_null(stability_statistic)}, {"p_value", number_or_null(stability_p)}};
   j["window_delta_bic"] = number_or_null(window_delta_bic);
   j["growth_threshold"] = number_or_null(growth_threshold);
+  j["oscillation_share"] = number_or_null(oscillation_share);
+  j["departs"] = departs ? json{{"until", departs_until_s}, {"unit", "s"}} : json(nullptr);
   j["start"] = {{"value", start_s}, {"unit", "s"}};
   j["excluded"] = adopted ? json{{"from", excluded_from_s}, {"to", excluded_to_s}, {"unit", "s"}, {"rows", rows_excluded}}
                           : json(nullptr);

@@ -408,11 +408,19 @@ TEST_P(AdversarialRefine, AnEffectOfferedAloneIsAddedOnlyWhereItIs) {
   } else {
     EXPECT_TRUE(r.effects_added.empty()) << stem << " (" << there << ") got " << effect << "\n" << r.report();
   }
-  // The window: found on the forced start, never on the linear releases. (On the springs with the
-  // stiffness effect NOT offered, the no-growth start is adopted as a window: the model cannot carry
-  // their early, faster swings, and nothing else can; not asserted, see the note.)
-  if (stem == "decay_110" || stem == "decay_111" || stem == "decay_112") {
-    EXPECT_EQ(r.free_decay.adopted, stem == "decay_110") << r.report();
+  // The window: found on the forced start, never on the releases. The springs' early swings, which
+  // the linear model cannot carry, are the oscillation itself departing, not a push: no start is
+  // claimed, and unless the stiffness effect is offered nothing explains them (no noise model
+  // either): the verdict says so.
+  EXPECT_EQ(r.free_decay.adopted, stem == "decay_110") << r.report();
+  const bool spring = stem == "decay_113" || stem == "decay_114";
+  EXPECT_EQ(r.free_decay.departs, spring) << r.free_decay.reason;
+  const nlohmann::json fd = r.to_json()["free_decay"];
+  EXPECT_EQ(fd.contains("departs") && !fd.at("departs").is_null(), spring) << fd.dump();
+  if (spring) EXPECT_GE(fd.at("oscillation_share").get<double>(), refine::kOscillationShare) << fd.dump();
+  if (spring && effect != "amplitude_stiffness") {
+    EXPECT_EQ(r.verdict, "unexplained") << r.verdict_detail;
+    EXPECT_NE(r.verdict_detail.find("departs from the model's own oscillation"), std::string::npos) << r.verdict_detail;
   }
 }
 
@@ -421,6 +429,31 @@ INSTANTIATE_TEST_SUITE_P(Shapes, AdversarialRefine,
                                           testing::Values("drift", "quadratic_damping", "coulomb_friction", "second_mode",
                                                           "amplitude_stiffness")),
                          [](const auto& info) { return std::get<0>(info.param) + "_" + std::get<1>(info.param); });
+
+// Over 100 seeds of the softening spring (decay_113, first 300 samples) with every effect offered
+// but amplitude_stiffness, the one it carries: no start is claimed (the early swings are the
+// oscillation departing, not a push), no effect is added, and the verdict is "unexplained" in at
+// least 95 of them; a window or an effect, the false attributions, in at most 2.
+TEST(FreeDecayStatistical, SpringWithoutItsEffectIsUnexplainedInAtLeast95PercentOfSeeds) {
+  const sim::Scenario& s = *sim::find_scenario("decay_113");
+  const models::Model& m = *models::Registry::instance().find(s.model);
+  refine::RefineOptions o;
+  for (const models::Effect* e : models::Registry::instance().effects_for("decay")) {
+    if (e->spec.name != s.effect) o.candidates.push_back(e);
+  }
+  ASSERT_EQ(s.effect, "amplitude_stiffness");
+  std::size_t right = 0, false_attributions = 0;
+  for (std::size_t i = 0; i < kSeedsForWindows; ++i) {
+    core::Dataset ds = sim::in_memory_dataset(sim::simulate(s, 7000 + i, 300));
+    const auto r = refine::refine(m, ds, core::make_parameter_table(m, ds), o);
+    if (r.free_decay.adopted || !r.effects_added.empty()) ++false_attributions;
+    if (!r.free_decay.adopted && r.effects_added.empty() && r.verdict == "unexplained") ++right;
+  }
+  std::cout << "[ stats    ] decay_113 without amplitude_stiffness: unexplained without a window or effect in " << right
+            << "/" << kSeedsForWindows << ", a window or an effect in " << false_attributions << "\n";
+  EXPECT_GE(right, kSeedsForWindows * 95 / 100);
+  EXPECT_LE(false_attributions, kSeedsForWindows * 2 / 100);
+}
 
 // --- short records: every path of the loop, fast enough for the sanitizer build ----------------
 

@@ -125,8 +125,20 @@
 // |y − offset| in each of the segments 1..k*+1 (the excluded ones and the first of the window), the
 // envelope GROWS when G = max_i (P_i − min_(j<i) P_j) exceeds z √2 σ_m, σ_m the window fit's rms
 // residual and z the standard normal quantile at 1 − alpha/(k*+1): energy was put in, which no
-// passive effect in the library can do, and the window is adopted at once. Without growth (a burst
-// at the start, say) the effects of round 1 are tried on the whole record first; the window is
+// passive effect in the library can do, and the window is adopted at once. Without growth, the
+// misfit of the window fit before the start is first asked whether it is the model's own
+// oscillation: per excluded segment it is projected (least squares, row weights) onto v, v̇, τ v and
+// τ v̇, v the window fit's prediction minus its offset, v̇ its central difference and τ the time
+// within the segment (centred, in segment lengths): a change of amplitude and phase and their drift
+// over the half period. With E the misfit's sum of squares over the excluded rows, C the part the
+// projections capture and s² the window fit's mean squared weighted residual on the window, the
+// OSCILLATION SHARE is (C − 4 k* s²) / (E − k* L s²) (excess over the noise, clamped to [0, 1]). At
+// kOscillationShare or more the record is a free decay whose oscillation departs from the model's (a
+// frequency or damping that changes along the record: an amplitude-dependent stiffness, say): no
+// start is claimed (FreeDecayCheck::departs), and when no effect is added the verdict is
+// "unexplained", whatever noise model is adopted, since a stationary noise model is not the
+// explanation of a departure located at the start. Otherwise (a burst at the start that the
+// oscillator cannot carry, say) the effects of round 1 are tried on the whole record first; the window is
 // adopted only when none of them is accepted and none fits the whole record better than dropping
 // the start does: dropping is scored as one free value per excluded row, ΔBIC = n ln(SSR_window /
 // SSR_whole) + m ln n (χ² difference with a known sigma), against each fitted effect's ΔBIC (no
@@ -173,6 +185,11 @@ namespace fitbench::refine {
 inline constexpr double kBetterOptimumGain = 1e-3;
 // Restarts of a round from a better optimum of the current model, at most, in one refine.
 inline constexpr std::size_t kMaxOptimumRestarts = 3;
+// A start without growth of the envelope is not claimed when at least this share of the misfit
+// before it is the model's own oscillation with another amplitude or phase: the majority of what
+// the later free decay cannot predict is then the oscillation itself (see "Where the free decay
+// begins").
+inline constexpr double kOscillationShare = 0.5;
 
 struct RefineOptions {
   // The candidate effects; empty: every registered effect of the model (models::Registry).
@@ -254,6 +271,13 @@ struct FreeDecayCheck {
   // BIC change of dropping the start, one free value per excluded row, against the whole-record fit.
   double window_delta_bic = std::numeric_limits<double>::quiet_NaN();
   double envelope_growth = 0.0, growth_threshold = 0.0;  // G and z √2 σ_m, output unit (SI)
+  // Without growth: the share of the excess misfit before the start that is the model's own
+  // oscillation with another amplitude or phase (NaN when not computed; see above).
+  double oscillation_share = std::numeric_limits<double>::quiet_NaN();
+  // The model's oscillation departs from the record before departs_until_s (share >= kOscillationShare):
+  // no start is claimed, and without an effect that carries it the verdict is "unexplained".
+  bool departs = false;
+  double departs_until_s = 0.0;       // last sample of the half periods the later free decay does not predict
   bool adopted = false;
   double start_s = 0.0;               // first sample of the free decay (adopted: of the window)
   std::size_t rows_excluded = 0;
