@@ -15,6 +15,7 @@
 #include "fitbench/errors.h"
 #include "fitbench/io/card.h"
 #include "fitbench/models/ipmc_fin.h"
+#include "fitbench/models/registry.h"
 #include "../support/common.h"
 
 namespace fitbench {
@@ -209,6 +210,43 @@ TEST(Ipmc, TheBeamMassAndSadersGammaGiveTheSameMassAsMuV) {
   ASSERT_TRUE(cost->Evaluate(bu, &ru, nullptr));
   ASSERT_TRUE(cost->Evaluate(bd, &rd, nullptr));
   EXPECT_NEAR(J[6], (ru - rd) / (2 * h), 1e-7 * std::abs(J[6]));
+}
+
+// Outside Sader's range (Re = ρ W² ω1 / 4η > 1e4: ω1 above about 178 rad/s for W = 15 mm in water)
+// Γ1 is not defined; a residual there is a failed evaluation (false, a step the solver rejects),
+// never an exception thrown through ceres::Solve, for the model and for an effect composed on it,
+// with and without Jacobians. Just inside the range it evaluates.
+TEST(Ipmc, OutsideSadersRangeTheResidualFailsAndDoesNotThrow) {
+  models::Observations d = table_observations();
+  d.constants.erase("mu_v");
+  d.constants.insert({{"mu_m", 0.011}, {"rho", 1000.0}, {"eta", 1.0e-3}});
+  d.variables = {{"f", {1.0, 1.0}}, {"component", {1.0, 2.0}}, {"H", {1e-4, -0.1}}};
+  const double omega_limit = 1.0e4 * 4.0 * 1.0e-3 / (1000.0 * 0.015 * 0.015);  // Re = 1e4
+  std::vector<const models::Model*> models = {&testing_support::model("ipmc")};
+  const std::vector<const models::Effect*> effects = models::Registry::instance().effects_for("ipmc");
+  ASSERT_FALSE(effects.empty());
+  const models::Model delayed = models::compose(*models.front(), {effects.front()});
+  models.push_back(&delayed);
+  for (const models::Model* m : models) {
+    std::vector<double> p(m->spec.parameters.size());
+    for (std::size_t k = 0; k < p.size(); ++k) p[k] = m->spec.parameters[k].default_initial;
+    const std::vector<double> table = table_parameters();
+    std::copy(table.begin(), table.end(), p.begin());
+    std::unique_ptr<ceres::CostFunction> cost(m->make_batch_cost(d));
+    double r[2];
+    std::vector<double> J(2 * p.size());
+    const double* blocks[] = {p.data()};
+    double* jac[] = {J.data()};
+    for (double omega1 : {0.999 * omega_limit, 1.001 * omega_limit, 1.0e5}) {
+      p[6] = omega1;
+      const bool inside = omega1 < omega_limit;
+      bool ok = !inside;
+      EXPECT_NO_THROW(ok = cost->Evaluate(blocks, r, nullptr)) << m->spec.name << " " << omega1;
+      EXPECT_EQ(ok, inside) << m->spec.name << " " << omega1;
+      EXPECT_NO_THROW(ok = cost->Evaluate(blocks, r, jac)) << m->spec.name << " " << omega1;
+      EXPECT_EQ(ok, inside) << m->spec.name << " " << omega1;
+    }
+  }
 }
 
 TEST(IpmcFin, AFinThatDoesNotStartOnTheBeamIsRefused) {

@@ -48,6 +48,7 @@
 // frequency at which |H1| falls to |H1(0)|/√2; 000 §IV-B reports about 8.6 Hz).
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -94,7 +95,24 @@ struct BeamConstants {
     return c;
   }
 
-  // Re Γ1(ω) of the beam, by hydrodynamics.h.
+  // Whether μ_v is defined at ω1 and at the central difference's two points beside it: given
+  // directly, or the beam's Reynolds number there inside Sader's range [kSaderReynoldsMin,
+  // kSaderReynoldsMax] (hydrodynamics.h; it is not extrapolated). Outside it virtual_mass is NaN,
+  // never an exception (nothing may throw inside a residual; hydrodynamics.h throws there): the
+  // response is then NaN, bode::residual returns false and the solver rejects the step (ω1 above
+  // about 178 rad/s for W = 15 mm in water).
+  bool virtual_mass_defined(double omega1_rad_s) const {
+    if (mu_v > 0.0) return true;
+    for (double w : {omega1_rad_s * (1.0 - kVirtualMassStep), omega1_rad_s * (1.0 + kVirtualMassStep)}) {
+      if (!(w > 0.0) || !std::isfinite(w)) return false;
+      const double re = rho * geometry.W_m * geometry.W_m * w / (4.0 * eta);
+      if (!(re >= hydrodynamics::kSaderReynoldsMin && re <= hydrodynamics::kSaderReynoldsMax)) return false;
+    }
+    return true;
+  }
+  static constexpr double kVirtualMassStep = 1e-6;  // relative step of the central difference below
+
+  // Re Γ1(ω) of the beam, by hydrodynamics.h (throws outside its range: check virtual_mass_defined).
   double gamma1_real(double omega_rad_s) const {
     const double re = hydrodynamics::beam_reynolds_number(geometry.W_m, omega_rad_s, rho, eta);
     return hydrodynamics::hydrodynamic_function_rectangular(re).real();
@@ -102,12 +120,15 @@ struct BeamConstants {
   // μ_v at ω1 [kg/m]; for a Jet, the derivative of Re Γ1 by a central difference (relative step
   // 1e-6; Γ1 is smooth in ω, so the derivative is good to ~1e-9 relative).
   double virtual_mass(double omega1) const {
-    return mu_v > 0.0 ? mu_v : mu_m + added_mass_per_length() * gamma1_real(omega1);
+    if (mu_v > 0.0) return mu_v;
+    if (!virtual_mass_defined(omega1)) return std::numeric_limits<double>::quiet_NaN();
+    return mu_m + added_mass_per_length() * gamma1_real(omega1);
   }
   template <int N>
   ceres::Jet<double, N> virtual_mass(const ceres::Jet<double, N>& omega1) const {
     if (mu_v > 0.0) return ceres::Jet<double, N>(mu_v);
-    const double w = omega1.a, h = 1e-6 * w;
+    const double w = omega1.a, h = kVirtualMassStep * w;
+    if (!virtual_mass_defined(w)) return ceres::Jet<double, N>(std::numeric_limits<double>::quiet_NaN());
     const double slope = (gamma1_real(w + h) - gamma1_real(w - h)) / (2 * h);
     ceres::Jet<double, N> out(virtual_mass(w));
     out.v = added_mass_per_length() * slope * omega1.v;
