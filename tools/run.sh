@@ -21,11 +21,11 @@ for n in 1 2 3 4; do
   build/fitbench predict fits/ipmc_000_tail$n.json --quantity speed --wave square --amplitude 3.3 \
     --C_D 0.12 --S "218 cm^2" --rho 1000 --range 0.1 2.5 --points 241 --sigma -o fits/speed/speed_000_tail$n.predicted.csv
   if command -v gnuplot >/dev/null 2>&1; then
-    gnuplot -e "predicted='fits/speed/speed_000_tail$n.predicted.csv'; measured='datasets/speed_000_tail$n.csv'; \
+    gnuplot -e "predicted='fits/speed/speed_000_tail$n.predicted.csv'; measured='datasets/speed_000_tail$n.csv'; kind='synthetic'; \
       sigma_mm_s=0.5; label='tail $n'; out='fits/speed/speed_000_tail$n.svg'" tools/plot_speed.gp
   fi
 done
-echo "fitbench predict: speed (with its sigma) of tails 1-4 under a 3.3 V square wave -> fits/speed/ (measured: datasets/speed_000_tail*.csv)"
+echo "fitbench predict: speed (with its sigma) of tails 1-4 under a 3.3 V square wave -> fits/speed/ (against the synthetic speeds of datasets/speed_000_tail*.csv)"
 # The papers' published numbers against their regeneration (TABLES.md).
 mkdir -p fits/tables
 build/fitbench tables > fits/tables/tables.txt

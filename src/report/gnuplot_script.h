@@ -10,6 +10,12 @@ namespace fitbench::report::detail {
 // A string as a gnuplot single-quoted literal ('' inside; control characters, which could end the
 // command, become spaces).
 std::string quoted(const std::string& s);
+// A plot title as a gnuplot string expression: quoted() lines of at most kTitleLineCharacters
+// characters (UTF-8 code points), broken at spaces (a word longer than a line stays whole), joined
+// by "\n", so that a long card title stays on the canvas. With `noenhanced` terminals (every fitbench
+// plot) the text is drawn as written: no underscore becomes a subscript (ipmc_fin).
+inline constexpr std::size_t kTitleLineCharacters = 100;
+std::string quoted_title(const std::string& s);
 // A number for inline data, with 10 significant digits.
 std::string number(double v);
 // Feeds `script` to gnuplot (its stdout discarded: gnuplot prints the drawing there when it cannot

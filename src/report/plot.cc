@@ -23,6 +23,7 @@ constexpr std::size_t kCurvePoints = 400;
 
 using detail::number;
 using detail::quoted;
+using detail::quoted_title;
 
 std::string short_number(double v) {
   char buf[40];
@@ -54,12 +55,12 @@ std::string channel_panels_script(const models::Model& model, const core::Datase
 
   std::ostringstream g;
   const std::size_t panels = spec.channels.size() + 1;
-  g << "set terminal svg size 900," << 260 * panels + 60 << " dynamic font 'sans,12' background rgb 'white'\n";
+  g << "set terminal svg size 900," << 260 * panels + 60 << " dynamic noenhanced font 'sans,12' background rgb 'white'\n";
   g << "set output " << quoted(path) << "\n";
   g << "set encoding utf8\nset grid\nset key top right\nset format y '%g'\n";
   if (log_x) g << "set logscale x\n";
   g << "set multiplot layout " << panels << ",1 title "
-    << quoted("fitbench: " + spec.name + " — " + (result.title.empty() ? ds.card.data_path : result.title)) << "\n";
+    << quoted_title("fitbench: " + spec.name + " — " + (result.title.empty() ? ds.card.data_path : result.title)) << "\n";
   g << "set xlabel " << quoted(xname + " [" + xunit + "]") << "\n";
   for (std::size_t c = 0; c < spec.channels.size(); ++c) {
     const models::VariableSpec& ch = spec.channels[c];
@@ -142,11 +143,12 @@ void plot_fit_svg(const models::Model& model, const core::Dataset& ds, const cor
   const std::vector<double> p = result.values();
 
   std::ostringstream g;
-  g << "set terminal svg size 900,720 dynamic font 'sans,12' background rgb 'white'\n";
+  g << "set terminal svg size 900,720 dynamic noenhanced font 'sans,12' background rgb 'white'\n";
   g << "set output " << quoted(path) << "\n";
   g << "set encoding utf8\nset grid\nset key top right\nset format y '%g'\n";
-  g << "set multiplot layout 2,1 title " << quoted("fitbench: " + spec.name + " — " +
-                                                   (result.title.empty() ? ds.card.data_path : result.title)) << "\n";
+  g << "set multiplot layout 2,1 title " << quoted_title("fitbench: " + spec.name + " — " +
+                                                         (result.title.empty() ? ds.card.data_path : result.title))
+    << "\n";
   g << "set xlabel " << quoted(xname + " [" + xunit + "]") << "\n";
   g << "set ylabel " << quoted(yname + " [" + yunit + "]") << "\n";
   g << "plot '-' using 1:2 with points pt 7 ps 0.5 lc rgb '#1f77b4' title 'data', "
@@ -185,6 +187,30 @@ std::string quoted(const std::string& s) {
     out += (c == '\'') ? std::string("''") : (u < 0x20 || u == 0x7f) ? std::string(" ") : std::string(1, c);
   }
   return out + "'";
+}
+
+std::string quoted_title(const std::string& s) {
+  const auto characters = [](const std::string& text) {
+    std::size_t n = 0;
+    for (char c : text) n += (static_cast<unsigned char>(c) & 0xC0) != 0x80;  // not a continuation byte
+    return n;
+  };
+  std::vector<std::string> lines{""};
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    const std::size_t end = std::min(s.find(' ', start), s.size());
+    const std::string word = s.substr(start, end - start);
+    std::string& line = lines.back();
+    if (!line.empty() && characters(line) + 1 + characters(word) > kTitleLineCharacters) {
+      lines.push_back(word);
+    } else {
+      line += (line.empty() ? "" : " ") + word;
+    }
+    start = end + 1;
+  }
+  std::string out;
+  for (std::size_t k = 0; k < lines.size(); ++k) out += std::string(k ? ".\"\\n\"." : "") + detail::quoted(lines[k]);
+  return out;
 }
 
 std::string number(double v) {

@@ -351,6 +351,7 @@ void settings(std::ostringstream& md, const refine::RefineResult& r) {
 // gnuplot (shared helpers: gnuplot_script.h).
 
 using detail::quoted;
+using detail::quoted_title;
 using detail::run_gnuplot;
 std::string data_number(double v) { return detail::number(v); }
 
@@ -412,7 +413,7 @@ void plot_fit(const core::Dataset& ds, const refine::RefineResult& r, const Plot
 
   std::ostringstream g;
   g << preamble(path, 600);
-  g << "set title " << quoted("fitbench refine: " + r.model + " \xE2\x80\x94 " + c.label) << "\n";
+  g << "set title " << quoted_title("fitbench refine: " + r.model + " \xE2\x80\x94 " + c.label) << "\n";
   g << "set xlabel " << quoted(with_unit(c.xname, c.xunit)) << "\n";
   g << "set ylabel " << quoted(with_unit(c.yname, c.yunit)) << "\n";
   g << "plot '-' using 1:2 with points pt 7 ps 0.5 lc rgb '#1f77b4' title 'data'";
@@ -438,7 +439,7 @@ void plot_residuals(const core::Dataset& ds, const refine::RefineResult& r, cons
   std::ostringstream g;
   g << preamble(path, 720);
   g << "set multiplot layout 2,1 title "
-    << quoted("fitbench refine: " + r.model + " \xE2\x80\x94 " + c.label + ": prediction \xE2\x88\x92 observation")
+    << quoted_title("fitbench refine: " + r.model + " \xE2\x80\x94 " + c.label + ": prediction \xE2\x88\x92 observation")
     << "\n";
   if (*hi > *lo) g << "set xrange [" << data_number(*lo) << ":" << data_number(*hi) << "]\n";
   g << "set xlabel " << quoted(with_unit(c.xname, c.xunit)) << "\n";
@@ -480,7 +481,7 @@ void plot_autocorrelation(const core::Dataset& ds, const refine::RefineResult& r
   const double band = n > 0 ? 1.96 / std::sqrt(static_cast<double>(n)) : 0.0;
   std::ostringstream g;
   g << preamble(path, 540);
-  g << "set title " << quoted("fitbench refine: " + r.model + " \xE2\x80\x94 " + c.label + ": residual autocorrelation")
+  g << "set title " << quoted_title("fitbench refine: " + r.model + " \xE2\x80\x94 " + c.label + ": residual autocorrelation")
     << "\n";
   g << "set xlabel " << quoted(c.base->spec.time_series ? "lag [samples]" : "lag [rows, in input order]") << "\n";
   g << "set ylabel 'autocorrelation [1]'\n";

@@ -18,6 +18,7 @@
 #include "fitbench/errors.h"
 #include "fitbench/models/registry.h"
 
+#include "../../src/report/gnuplot_script.h"
 #include "../support/example_data.h"
 #include "../support/shipped_fit.h"
 #include "../support/common.h"
@@ -105,6 +106,40 @@ TEST_F(PlotTest, BodeFitHasLevelPhaseAndStandardisedResidualPanels) {
     ++points;
   }
   EXPECT_GE(points, 2 * fitted.dataset.size()) << "data and residual points";
+}
+
+// Underscores are drawn as written (noenhanced: ipmc_fin is not "ipmcfin" with a subscript f), and a
+// title longer than a line is broken at spaces into lines of at most kTitleLineCharacters, each word
+// kept whole, so it stays on the canvas.
+TEST_F(PlotTest, TitlesKeepUnderscoresAndLongOnesAreBrokenIntoLines) {
+  std::string long_title = "Ring_down of strip_A";
+  for (int k = 0; k < 12; ++k) long_title += " with a long_description of the rig number " + std::to_string(k);
+  const Fitted f = fitted_example("decay", 5e-6, long_title);
+  ASSERT_TRUE(f.result.converged());
+  const fs::path out = dir_ / "long.svg";
+  plot_fit_svg(model("decay"), f.dataset, f.result, out.string());
+  const std::string svg = read_bytes(out);
+  EXPECT_CONTAINS(svg, "fitbench: decay \xE2\x80\x94 Ring_down of strip_A");
+  // Every word of the title is drawn, and no text line of the title is longer than a line.
+  std::size_t lines = 0;
+  for (std::size_t at = svg.find("<text>"); at != std::string::npos; at = svg.find("<text>", at + 1)) {
+    const std::size_t end = svg.find("</text>", at);
+    const std::string text = svg.substr(at + 6, end - at - 6);
+    if (text.find("long_description") == std::string::npos) continue;
+    ++lines;
+    EXPECT_LE(text.size(), report::detail::kTitleLineCharacters + 2) << text;  // + the em dash's two extra bytes
+  }
+  EXPECT_GE(lines, 5u);
+  EXPECT_CONTAINS(svg, "of the rig number 11");
+}
+
+TEST(QuotedTitle, BreaksAtSpacesAndQuotesEachLine) {
+  EXPECT_EQ(report::detail::quoted_title("a_b c"), "'a_b c'");
+  const std::string word(60, 'x');
+  EXPECT_EQ(report::detail::quoted_title(word + " " + word + " it's"),
+            "'" + word + "'.\"\\n\".'" + word + " it''s'");
+  const std::string longer(130, 'y');
+  EXPECT_EQ(report::detail::quoted_title("z " + longer), "'z'.\"\\n\".'" + longer + "'");
 }
 
 TEST_F(PlotTest, WithoutATitleTheDataFileNamesThePlot) {
