@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 #include <glog/logging.h>
 
+#include "fitbench/json_number.h"
 #include "fitbench/core/dataset.h"
 #include "fitbench/core/fit.h"
 #include "fitbench/core/take_from.h"
@@ -623,8 +624,8 @@ int cmd_models(bool as_json) {
         << fmt(p.upper) << "]" << (p.output_level ? ", a rest level (refine keeps it within the data's range)" : "")
         << "\n";
       mj["parameters"].push_back({{"name", p.name}, {"unit", unit}, {"description", p.description},
-                                  {"min", std::isfinite(p.lower) ? nlohmann::json(p.lower) : nlohmann::json(nullptr)},
-                                  {"max", std::isfinite(p.upper) ? nlohmann::json(p.upper) : nlohmann::json(nullptr)},
+                                  {"min", fitbench::number_or_null(p.lower)},
+                                  {"max", fitbench::number_or_null(p.upper)},
                                   {"output_level", p.output_level}});
     }
     if (!s.constants.empty()) {
@@ -651,8 +652,8 @@ int cmd_models(bool as_json) {
           << ", bounds [" << fmt(p.lower) << ", " << fmt(p.upper) << "]" << (p.periodic ? " (one turn: periodic)" : "") << "\n";
         ej["parameters"].push_back({{"name", p.name}, {"unit", unit}, {"description", p.description},
                                     {"null", p.default_initial},
-                                    {"min", std::isfinite(p.lower) ? nlohmann::json(p.lower) : nlohmann::json(nullptr)},
-                                    {"max", std::isfinite(p.upper) ? nlohmann::json(p.upper) : nlohmann::json(nullptr)},
+                                    {"min", fitbench::number_or_null(p.lower)},
+                                    {"max", fitbench::number_or_null(p.upper)},
                                     {"periodic", p.periodic}});
       }
       mj["effects"].push_back(ej);

@@ -1,3 +1,4 @@
+#include "fitbench/json_number.h"
 #include "fitbench/core/fit.h"
 
 #include <algorithm>
@@ -854,8 +855,7 @@ nlohmann::json make_provenance(const Dataset& ds, const FitOptions& options) {
   if (ds.channels > 1) p["channels"] = ds.channels;
   nlohmann::json range = nlohmann::json::object();
   for (const auto& [name, w] : ds.card.range) {
-    range[name] = {w.first ? nlohmann::json(*w.first) : nlohmann::json(nullptr),
-                   w.second ? nlohmann::json(*w.second) : nlohmann::json(nullptr)};
+    range[name] = {optional_number(w.first), optional_number(w.second)};
   }
   p["range"] = range;
   return p;

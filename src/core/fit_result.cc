@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "fitbench/json_number.h"
 #include "fitbench/core/fit.h"
 
 namespace fitbench::core {
@@ -10,8 +11,6 @@ namespace {
 
 using nlohmann::json;
 
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-json optional_number(const std::optional<double>& v) { return v ? number_or_null(*v) : json(nullptr); }
 
 std::string fmt(double v, int digits = 6) {
   if (!std::isfinite(v)) return std::isnan(v) ? "-" : (v > 0 ? "inf" : "-inf");

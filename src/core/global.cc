@@ -1,3 +1,4 @@
+#include "fitbench/json_number.h"
 #include "fitbench/core/global.h"
 
 #include <algorithm>
@@ -391,9 +392,9 @@ nlohmann::json GlobalResult::to_json() const {
     nlohmann::json params = nlohmann::json::object();
     for (std::size_t k = 0; k < b.parameters.size() && k < best.parameters.size(); ++k) {
       const double v = b.parameters[k];
-      params[best.parameters[k].parameter.name] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+      params[best.parameters[k].parameter.name] = number_or_null(v);
     }
-    basin_list.push_back({{"cost", std::isfinite(b.cost) ? nlohmann::json(b.cost) : nlohmann::json(nullptr)},
+    basin_list.push_back({{"cost", number_or_null(b.cost)},
                           {"parameters", params},
                           {"hits", b.hits},
                           {"status", to_string(b.status)}});

@@ -1,3 +1,4 @@
+#include "fitbench/json_number.h"
 #include "fitbench/core/noise.h"
 
 #include "fitbench/core/ambient.h"
@@ -135,7 +136,7 @@ json NoiseModel::to_json() const {
           {"order", order()},
           {"coefficients", ar},
           {"fixed", fixed},
-          {"innovation_sigma", innovation_sigma ? json(*innovation_sigma) : json(nullptr)},
+          {"innovation_sigma", optional_number(innovation_sigma)},
           {"source", source}};
 }
 

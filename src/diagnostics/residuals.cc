@@ -1,3 +1,5 @@
+#include "fitbench/json_number.h"
+#include "fitbench/constants.h"
 #include "fitbench/diagnostics/residuals.h"
 
 #include <algorithm>
@@ -13,7 +15,6 @@
 namespace fitbench::diagnostics {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::size_t kMinRowsCorrelation = 8;  // Ljung–Box, Durbin–Watson, spectral peak
 constexpr std::size_t kMinRunsNonzero = 10;
@@ -660,7 +661,6 @@ std::vector<std::size_t> input_order(const std::vector<double>& input) {
   return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
 }
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 }  // namespace
 

@@ -1,3 +1,4 @@
+#include "fitbench/constants.h"
 #include "fitbench/models/hydrodynamics.h"
 
 #include <array>
@@ -13,7 +14,6 @@ namespace {
 
 using Complex = std::complex<double>;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTruncationLog = 50.0;          // the sum stops where the integrand is below e^{-50}
 constexpr double kDiscretizationTarget = 1e-16;  // relative trapezoidal error bound to reach
 constexpr double kInitialStripSteps = 40.0;      // first step h = 2πa / 40

@@ -1,3 +1,4 @@
+#include "fitbench/constants.h"
 #include "fitbench/models/signal_estimates.h"
 #include "fitbench/models/sin_cos.h"
 
@@ -15,7 +16,6 @@
 namespace fitbench::models {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 double mean(const std::vector<double>& v) {
   return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());

@@ -1,3 +1,5 @@
+#include "fitbench/json_number.h"
+#include "fitbench/constants.h"
 #include "fitbench/refine/refine.h"
 
 #include <algorithm>
@@ -30,7 +32,6 @@ using models::Model;
 using nlohmann::json;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kPi = 3.14159265358979323846;
 // A baseline correlation at least this close to ±1 is reported in the verdict (refine.h).
 constexpr double kNearlySingularCorrelation = 0.999;
 // Two accepted effects whose BICs differ by less than this are reported as hard to tell apart
@@ -44,8 +45,6 @@ std::string fmt(double v, int digits = 3) {
   return buf;
 }
 
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-json optional_number(const std::optional<double>& v) { return v ? number_or_null(*v) : json(nullptr); }
 
 double chi2_tail(double x, double dof) {
   if (!(x > 0.0)) return 1.0;

@@ -1,3 +1,4 @@
+#include "fitbench/constants.h"
 #include "fitbench/report/plot.h"
 
 #include <algorithm>
@@ -31,7 +32,6 @@ std::string short_number(double v) {
   return buf;
 }
 
-constexpr double kPi = 3.14159265358979323846;
 
 // The plot of a model whose channels include a logarithmic one (a Bode magnitude and phase): one panel
 // per channel, a logarithmic channel as a level in dB re 1 of its unit and an angle channel [rad] in

@@ -1,3 +1,4 @@
+#include "fitbench/constants.h"
 #include "fitbench/sim/forward.h"
 
 #include <algorithm>
@@ -22,7 +23,6 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kRadToDeg = 180.0 / kPi;
 

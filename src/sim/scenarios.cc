@@ -1,3 +1,4 @@
+#include "fitbench/constants.h"
 #include "fitbench/sim/scenarios.h"
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <utility>
 
 #include "fitbench/errors.h"
+#include "fitbench/models/ipmc.h"
 #include "fitbench/models/kinematics.h"
 #include "fitbench/models/registry.h"
 
@@ -19,7 +21,6 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kPi = 3.14159265358979323846;
 
 // What the card says; the same for every stem of a rig.
 const char* const kDragTitle = "Drag of the prototype body, towing tank, load cell";
@@ -149,8 +150,6 @@ const char* const kIpmcNotes =
 constexpr double kLevelSigmaDb = 0.3;
 constexpr double kPhaseSigmaRad = 2.0 * kPi / 180.0;
 
-// 000 Table III (kappa_e, alpha0, r2, d, r1, R_p) and sec. IV-B (omega1, zeta1), the ipmc block order.
-const std::vector<double> kIpmcTable3 = {2.48e-5, 0.08, 0.04, 5.39e-9, 210.0, 38.0, 54.0, 0.14};
 
 Scenario bode_scenario(const std::string& stem, const std::string& model, std::uint64_t seed) {
   Scenario s;
@@ -161,7 +160,7 @@ Scenario bode_scenario(const std::string& stem, const std::string& model, std::u
   s.f_min = 0.05;
   s.f_max = 10.0;
   s.bode.model = model;
-  s.bode.parameters = kIpmcTable3;
+  s.bode.parameters = models::ipmc_detail::table3_parameters();
   // 000 Table II: L, W, h (half thickness), T, C_minus, mu_v.
   s.bode.constants = {{"L", 0.023}, {"W", 0.015}, {"h", 115e-6}, {"T", 300.0}, {"C_minus", 1091.0}, {"mu_v", 0.2}};
   s.bode.level_sigma_dB = kLevelSigmaDb;

@@ -1,3 +1,4 @@
+#include "fitbench/constants.h"
 #include "fitbench/tables/tables.h"
 
 #include <algorithm>
@@ -21,7 +22,6 @@ namespace {
 namespace kin = models::kinematics;
 namespace hydro = models::hydrodynamics;
 
-constexpr double kPi = kin::kPi;
 constexpr double kDegreesPerRadian = 180.0 / kPi;
 constexpr double kFullTurnRad = 2.0 * kPi;
 constexpr double kFullTurnDeg = 360.0;

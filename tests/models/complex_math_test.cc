@@ -2,6 +2,7 @@
 // independent implementation: libstdc++ / glibc) at points spread over the plane, the large-|Re|
 // behaviour of tanh and cosh_ratio where a naive formula gives NaN, the principal branch of sqrt,
 // overflow-safe division and abs, and derivatives through ceres::Jet against central differences.
+#include "fitbench/constants.h"
 #include "fitbench/models/complex_math.h"
 
 #include <cmath>
@@ -151,7 +152,7 @@ TEST(ComplexMath, SqrtIsThePrincipalBranch) {
   // Re √z ≥ 0 everywhere, √z² = z, and just either side of the cut the root jumps from +i to −i.
   for (double r : {1e-6, 0.5, 3.0, 1e6}) {
     for (int k = -12; k <= 12; ++k) {
-      const double t = 3.14159265358979323846 * k / 12.0;
+      const double t = kPi * k / 12.0;
       const C z(r * std::cos(t), r * std::sin(t));
       const C s = sqrt(z);
       EXPECT_GE(s.re, 0.0);

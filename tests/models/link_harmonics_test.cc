@@ -1,6 +1,7 @@
 // link_harmonics: the shipped 004 reproduction recovers Table 2 within the reported intervals and
 // the derived cam parameters and heave match Table 3 / eq. 17 within their propagated errors; the
 // loader stacks the channels and rejects cards that break the multi-output rules.
+#include "fitbench/constants.h"
 #include "fitbench/models/link_harmonics.h"
 
 #include <gtest/gtest.h>
@@ -148,7 +149,7 @@ TEST_F(LinkCards, ChannelsWithDifferentSigmasAreWeightedRowByRow) {
   EXPECT_TRUE(ds.weighted());
   ASSERT_EQ(ds.row_sigma.size(), ds.size());
   const auto& link = ds.data.variable("link");
-  constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
+  constexpr double kRadPerDeg = kPi / 180.0;
   for (std::size_t i = 0; i < ds.size(); ++i) {
     EXPECT_NEAR(ds.row_sigma[i], (link[i] == 2 ? 0.6 : 0.5) * kRadPerDeg, 1e-15) << "row " << i;
   }
@@ -160,7 +161,7 @@ TEST_F(LinkCards, EqualChannelSigmasStayOneSigma) {
            "p3": {"column": "c", "unit": "deg", "sigma": 0.5}}})");
   const core::Dataset ds = load();
   ASSERT_TRUE(ds.output_sigma.has_value());
-  EXPECT_NEAR(*ds.output_sigma, 0.5 * 3.14159265358979323846 / 180.0, 1e-15);
+  EXPECT_NEAR(*ds.output_sigma, 0.5 * kPi / 180.0, 1e-15);
   EXPECT_TRUE(ds.row_sigma.empty());
 }
 

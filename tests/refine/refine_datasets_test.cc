@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "fitbench/constants.h"
 #include "fitbench/core/dataset.h"
 #include "fitbench/io/card.h"
 #include "fitbench/models/registry.h"
@@ -244,7 +245,7 @@ TEST(ShippedForcedStart, FreeDecayFoundWithinOnePeriodOfTheRelease) {
   ASSERT_TRUE(fd.adopted) << fd.reason;
   EXPECT_TRUE(fd.grows) << fd.reason;
   const double zeta = truth_number(truth, "base_truth", "zeta"), omega = truth_number(truth, "base_truth", "omega");
-  const double period = 2.0 * 3.14159265358979323846 / (omega * std::sqrt(1.0 - zeta * zeta));
+  const double period = 2.0 * kPi / (omega * std::sqrt(1.0 - zeta * zeta));
   EXPECT_LE(std::abs(fd.start_s - truth_number(truth, "effect_truth", "t_release")), period) << fd.start_s;
   EXPECT_TRUE(res.effects_added.empty()) << res.report();
   EXPECT_EQ(res.verdict, "white") << res.verdict_detail;
@@ -367,7 +368,7 @@ INSTANTIATE_TEST_SUITE_P(RealData, RealForcedStart,
 TEST(FreeDecayStatistical, ForcedStartFoundInAtLeast95PercentOfSeeds) {
   const sim::Scenario& s = *sim::find_scenario("decay_110");
   const models::Model& m = *models::Registry::instance().find(s.model);
-  const double period = 2.0 * 3.14159265358979323846 / (s.ring.omega * std::sqrt(1.0 - s.ring.zeta * s.ring.zeta));
+  const double period = 2.0 * kPi / (s.ring.omega * std::sqrt(1.0 - s.ring.zeta * s.ring.zeta));
   std::size_t right = 0, effects = 0;
   for (std::size_t i = 0; i < kSeedsForWindows; ++i) {
     const sim::Simulated simulated = sim::simulate(s, 9100 + 17 * i);

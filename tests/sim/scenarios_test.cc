@@ -3,6 +3,7 @@
 // clean controls (its 95% intervals cover the base truth) and visibly misses on every effect dataset;
 // for the kinematics and Bode scenarios the base model with the effect, at the truth file's values, is
 // the simulated physics exactly.
+#include "fitbench/constants.h"
 #include "fitbench/sim/scenarios.h"
 
 #include <algorithm>
@@ -36,7 +37,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 const fs::path kDatasets = fs::path(FITBENCH_SOURCE_DIR) / "datasets";
-constexpr double kPiForTests = 3.14159265358979323846;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -583,7 +583,7 @@ TEST(SimRealRecords, ForcedStartEnvelopeGrowsDuringThePushAndDecaysAfterIt) {
   const json truth = simulate(s, s.seed).truth;
   const double t_release = truth_value(truth, "effect_truth", "t_release");
   EXPECT_EQ(t_release, s.ring.force_end);
-  const double half_drive = kPiForTests / s.ring.force_omega;
+  const double half_drive = kPi / s.ring.force_omega;
   std::vector<double> t;
   for (std::size_t i = 0; i < s.points; ++i) t.push_back(static_cast<double>(i) / s.sample_rate);
   const RingDownTrajectory r = integrate_ring_down(s.ring, t);
@@ -600,7 +600,7 @@ TEST(SimRealRecords, ForcedStartEnvelopeGrowsDuringThePushAndDecaysAfterIt) {
     EXPECT_GT(m, previous * 1.05) << "half drive period from " << a << " s";
     previous = m;
   }
-  const double half_damped = kPiForTests / (s.ring.omega * std::sqrt(1.0 - s.ring.zeta * s.ring.zeta));
+  const double half_damped = kPi / (s.ring.omega * std::sqrt(1.0 - s.ring.zeta * s.ring.zeta));
   previous = peak(t_release, t_release + half_damped, r.x1);
   for (double a = t_release + half_damped; a + half_damped <= t.back(); a += half_damped) {
     const double m = peak(a, a + half_damped, r.x1);

@@ -3,10 +3,11 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include "fitbench/constants.h"
 
 namespace fitbench::testing_support {
 
-inline constexpr double kPi = 3.14159265358979323846;
+using fitbench::kPi;
 
 // True when `part` occurs in `text`.
 inline bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }

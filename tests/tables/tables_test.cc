@@ -1,6 +1,7 @@
 // `fitbench tables`: the regenerated numbers against the checked values of notes/models.md (§1, §2,
 // §3, §5) to their printed digits, the status rule and the statuses it gives, selection by id and
 // prefix, the JSON layout and its determinism, the text report, and the command line end to end.
+#include "fitbench/constants.h"
 #include "fitbench/tables/tables.h"
 
 #include <sys/wait.h>
@@ -100,7 +101,7 @@ TEST(TablesRegenerate, IpmcBeamMatchesTheCheckedValues) {
   // notes §2: ξ = 0.147; eq. 18 gives ω1 ≈ 31 rad/s; ω1 = 54 needs Y ≈ 8.7e8 Pa; cutoff ω1/2π.
   expect_to_printed_digits("000.table2.xi1", 0.147, 5e-4);
   expect_to_printed_digits("000.table2.omega1_from_Y", 31.0, 0.5);
-  expect_to_printed_digits("000.cutoff_frequency", 54.0 / (2.0 * 3.14159265358979323846), 1e-12);
+  expect_to_printed_digits("000.cutoff_frequency", 54.0 / (2.0 * kPi), 1e-12);
   EXPECT_TRUE(contains(entry("000.table2.omega1_from_Y").note, "Y ≈ 8.7e8 Pa"));
 }
 

@@ -62,6 +62,7 @@
 
 #include <ceres/jet.h>
 
+#include "fitbench/constants.h"
 #include "fitbench/models/model.h"
 #include "fitbench/models/signal_estimates.h"
 #include "fitbench/models/sin_cos.h"
@@ -255,7 +256,6 @@ struct Decay {
   }
 
   static std::vector<DerivedValue> derived(const std::vector<double>& p, const Observations& data) {
-    constexpr double kPi = 3.14159265358979323846;
     const double x0 = p[0], zeta = p[1], omega = p[2], v0 = p[3];
     std::vector<DerivedValue> out = {{"f_n", omega / (2 * kPi), "Hz", "undamped natural frequency omega/2pi"},
                                      {"Q", 1.0 / (2 * zeta), "1", "quality factor 1/(2 zeta)"}};

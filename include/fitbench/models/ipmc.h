@@ -142,17 +142,25 @@ ipmc::Electrical<T> electrical(const T* p, const BeamConstants& c) {
   return {p[0], p[1], p[4], p[2], p[5], p[3], c.T_K, c.C_minus};
 }
 
-// The parameters shared by `ipmc` and `ipmc_fin`, in block order 0–7.
+// 000 Table III (kappa_e, alpha0, r2, d, r1, R_p) and sec. IV-B (omega1, zeta1), in block order
+// 0–7 and SI: the one home of these numbers (defaults, examples, the simulated Bode scenarios).
+inline const std::vector<double>& table3_parameters() {
+  static const std::vector<double> p = {2.48e-5, 0.08, 0.04, 5.39e-9, 210.0, 38.0, 54.0, 0.14};
+  return p;
+}
+
+// The parameters shared by `ipmc` and `ipmc_fin`, in block order 0–7 (defaults: table3_parameters).
 inline std::vector<ParameterSpec> actuator_parameters() {
+  const std::vector<double>& v = table3_parameters();
   std::vector<ParameterSpec> p = {
-      {"kappa_e", "F/m", 2.48e-5, 0.0, kInf, "effective dielectric constant"},
-      {"alpha0", "J/C", 0.08, 0.0, kInf, "electromechanical coupling constant"},
-      {"r2", "ohm.m", 0.04, 0.0, kInf, "electrode resistance, thickness direction"},
-      {"d", "m^2/s", 5.39e-9, 0.0, kInf, "ionic diffusivity"},
-      {"r1", "ohm/m", 210.0, 0.0, kInf, "electrode resistance per length, length direction"},
-      {"R_p", "ohm.m", 38.0, 0.0, kInf, "through-polymer resistance"},
-      {"omega1", "rad/s", 54.0, 0.0, kInf, "first natural frequency in the fluid (from a decay fit)"},
-      {"zeta1", "1", 0.14, 0.0, 0.999, "first-mode damping ratio in the fluid (from a decay fit)"}};
+      {"kappa_e", "F/m", v[0], 0.0, kInf, "effective dielectric constant"},
+      {"alpha0", "J/C", v[1], 0.0, kInf, "electromechanical coupling constant"},
+      {"r2", "ohm.m", v[2], 0.0, kInf, "electrode resistance, thickness direction"},
+      {"d", "m^2/s", v[3], 0.0, kInf, "ionic diffusivity"},
+      {"r1", "ohm/m", v[4], 0.0, kInf, "electrode resistance per length, length direction"},
+      {"R_p", "ohm.m", v[5], 0.0, kInf, "through-polymer resistance"},
+      {"omega1", "rad/s", v[6], 0.0, kInf, "first natural frequency in the fluid (from a decay fit)"},
+      {"zeta1", "1", v[7], 0.0, 0.999, "first-mode damping ratio in the fluid (from a decay fit)"}};
   for (std::size_t k = 3; k < p.size(); ++k) p[k].fixed = true;
   p[6].from_fit = "decay.omega";
   p[7].from_fit = "decay.zeta";
@@ -228,7 +236,7 @@ struct Ipmc {
     bode::declare_bode_data(s, "at the IPMC tip");
     s.parameters = ipmc_detail::actuator_parameters();
     s.constants = ipmc_detail::beam_constants();
-    s.example.parameters = {2.48e-5, 0.08, 0.04, 5.39e-9, 210.0, 38.0, 54.0, 0.14};
+    s.example.parameters = ipmc_detail::table3_parameters();
     s.example.constants = ipmc_detail::table_constants();
     s.example.input_min = 0.05;
     s.example.input_max = 10.0;

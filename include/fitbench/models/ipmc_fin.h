@@ -68,7 +68,8 @@ struct IpmcFin {
     s.constants.push_back({"b0", "m", true, "fin width at L0"});
     s.constants.push_back({"b1", "m", true, "fin width at L1"});
     // 000 Table IV, tail 1, with an assumed Γ2 = 1.0 + 0.1i.
-    s.example.parameters = {2.48e-5, 0.08, 0.04, 5.39e-9, 210.0, 38.0, 54.0, 0.14, 1.0, 0.1};
+    s.example.parameters = ipmc_detail::table3_parameters();
+    s.example.parameters.insert(s.example.parameters.end(), {1.0, 0.1});
     s.example.constants = ipmc_detail::table_constants();
     s.example.constants.insert({{"L0", 0.018}, {"L1", 0.058}, {"b0", 0.020}, {"b1", 0.040}, {"rho", 1000.0}});
     s.example.input_min = 0.05;

@@ -135,6 +135,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "fitbench/constants.h"
 #include "fitbench/models/complex_math.h"
 
 namespace fitbench::models::ipmc {
@@ -146,7 +147,7 @@ inline constexpr double kGasConstant = 8.314462618;      // [J/(mol K)]
 inline constexpr double kClampedFreeRoot1 = 1.87510406871196;
 // Second root of 1 + cos C cosh C = 0 (000 eq. 18 prints 4.6941).
 inline constexpr double kClampedFreeRoot2 = 4.69409113297418;
-inline constexpr double kPi = 3.14159265358979323846;
+using fitbench::kPi;
 
 // Gauss–Legendre node counts for the generalised-force integral.
 inline constexpr int kDefaultQuadratureNodes = 24;

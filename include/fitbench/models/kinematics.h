@@ -21,10 +21,11 @@
 #include <cmath>
 #include <cstddef>
 #include <vector>
+#include "fitbench/constants.h"
 
 namespace fitbench::models::kinematics {
 
-inline constexpr double kPi = 3.14159265358979323846;
+using fitbench::kPi;
 inline constexpr double kHalfSqrt2 = 0.70710678118654752440;
 
 // A sinusoid amplitude · sin(φ + phase_rad).

@@ -50,6 +50,7 @@
 #include <utility>
 #include <vector>
 
+#include "fitbench/constants.h"
 #include "fitbench/models/model.h"
 
 namespace fitbench::models {
@@ -63,7 +64,8 @@ namespace nist {
 
 // pi as the Roszman1 file gives it (3.141592653589793238462643383279), rounded to double; ENSO's
 // 2*pi*x/12 uses the same value.
-inline constexpr double kPi = 3.141592653589793238462643383279;
+using fitbench::kPi;
+static_assert(kPi == 3.141592653589793238462643383279, "the files' pi rounds to fitbench::kPi");
 
 // The spec every NIST model shares: name, difficulty, equation, k parameters b1..bk, inputs.
 inline ModelSpec make_spec(const std::string& name, const std::string& difficulty, const std::string& equation,

@@ -67,6 +67,7 @@
 
 #include <ceres/jet.h>
 
+#include "fitbench/constants.h"
 #include "fitbench/models/decay.h"
 #include "fitbench/models/effect.h"
 
@@ -94,7 +95,6 @@ struct DecayCoulombFriction {
   static bool segments(const T* base, const T* effect, Segments<T>& s) {
     using std::atan2;
     using std::sqrt;
-    constexpr double kPi = 3.14159265358979323846;
     const T& x0 = base[0];
     const T& zeta = base[1];
     const T& omega = base[2];

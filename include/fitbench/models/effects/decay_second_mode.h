@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "fitbench/constants.h"
 #include "fitbench/models/decay.h"
 #include "fitbench/models/effect.h"
 
@@ -57,7 +58,6 @@ struct DecaySecondMode {
   }
 
   static EffectSpec spec() {
-    constexpr double kPi = 3.14159265358979323846;
     EffectSpec s;
     s.name = "second_mode";
     s.model = "decay";
@@ -82,7 +82,6 @@ struct DecaySecondMode {
   // not a mode of the beam ringing down with the first.
   static std::string implausible(const std::vector<double>& base, const std::vector<double>& effect,
                                  const Observations&) {
-    constexpr double kPi = 3.14159265358979323846;
     const double x0 = base[0], zeta = base[1], omega = base[2], v0 = base[3];
     const double first = zeta < 1.0 ? std::hypot(x0, (v0 + zeta * omega * x0) / (omega * std::sqrt(1.0 - zeta * zeta)))
                                     : std::abs(x0) + std::abs(v0) / omega;
@@ -102,7 +101,6 @@ struct DecaySecondMode {
 
   // Wraps φ2 into (−π, π] (inside its bounds); the prediction is unchanged.
   static void canonicalize(std::vector<double>& p) {
-    constexpr double kPi = 3.14159265358979323846;
     constexpr double kTwoPi = 2.0 * kPi;
     double phi2 = std::remainder(p[3], kTwoPi);
     if (phi2 <= -kPi) phi2 += kTwoPi;
