@@ -18,9 +18,10 @@ stage "optimised build done"
 ctest --test-dir build --output-on-failure -j"$jobs"
 stage "optimised tests passed"
 
-# Stage 2, instrumented: -O1 with line tables (-g1), as the AddressSanitizer documentation advises.
+# Stage 2, instrumented: -O1 with line tables (-g1), as the AddressSanitizer documentation advises,
+# and without -DNDEBUG: the stage where fitbench's assert()s (its invariants) are compiled in and run.
 # Only the CLI and the test binary are built (no benchmarks).
-cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
   -DFITBENCH_SANITIZE=ON >/dev/null
 cmake --build build-sanitize -j"$jobs" --target fitbench fitbench_tests
 stage "instrumented build done"

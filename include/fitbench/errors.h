@@ -1,7 +1,10 @@
 #pragma once
 // The three kinds of error in fitbench (see DEVELOPERS.md, "How the code should feel" §6):
 //
-//  1. Programmer bugs (a broken invariant inside fitbench) are caught by assert().
+//  1. Programmer bugs (a broken invariant inside fitbench) are caught by assert(), compiled in and
+//     run by the instrumented stage of tools/test.sh (Release builds define NDEBUG); the registry's
+//     rules, which hold for the whole program, are checked in every build (std::logic_error,
+//     models/registry.h).
 //  2. Bad data or configuration (a malformed file, a card field that breaks a rule, a unit of the
 //     wrong dimension, ...) throw fitbench::InputError. Its message names where the problem is (file
 //     and line, or card field), the offending value and the rule broken, and when possible a remedy.

@@ -1,6 +1,7 @@
 #include "fitbench/models/registry.h"
 
-#include <cassert>
+#include <stdexcept>
+#include <string>
 
 #include "fitbench/models/cam_joint.h"
 #include "fitbench/models/decay.h"
@@ -81,23 +82,48 @@ const Model* Registry::find(const std::string& name) const {
   return nullptr;
 }
 
+namespace {
+
+// A broken registration is a programmer's bug found when the registry is built (the first use of
+// Registry::instance()): always checked, in every build, not an assert that Release compiles out.
+void require(bool holds, const std::string& what) {
+  if (!holds) throw std::logic_error("fitbench registry: " + what);
+}
+
+}  // namespace
+
+void Registry::add_model(Model model) {
+  require(find(model.spec.name) == nullptr,
+          "model " + model.spec.name + " is registered twice (give each model its own name)");
+  models_.push_back(std::move(model));
+}
+
 void Registry::add_effect(Effect effect, int declared_parameters) {
+  const std::string name = effect.spec.model + "." + effect.spec.name;
   const Model* base = find(effect.spec.model);
-  assert(base != nullptr && "an effect of a model that is not registered (register the model first)");
-  assert(declared_parameters == static_cast<int>(effect.num_parameters()) && "kNumParameters != spec().parameters.size()");
-  assert(effect.spec.example.size() == effect.num_parameters() && "the effect's example needs one value per parameter");
-  assert(find_effect(effect.spec.model, effect.spec.name) == nullptr && "two effects of one model with the same name");
-  for ([[maybe_unused]] const auto& p : effect.spec.parameters) {
-    assert(base->parameter_index(p.name) < 0 && "an effect parameter named like a base parameter");
-    for ([[maybe_unused]] const Effect& other : effects_) {
+  require(base != nullptr, "effect " + name + ": its model " + effect.spec.model +
+                               " is not registered (register the model before its effects)");
+  require(declared_parameters == static_cast<int>(effect.num_parameters()),
+          "effect " + name + ": kNumParameters = " + std::to_string(declared_parameters) + " but spec() lists " +
+              std::to_string(effect.num_parameters()) + " parameters (make them agree)");
+  require(effect.spec.example.size() == effect.num_parameters(),
+          "effect " + name + ": its example has " + std::to_string(effect.spec.example.size()) + " values for " +
+              std::to_string(effect.num_parameters()) + " parameters (give one value per parameter)");
+  require(find_effect(effect.spec.model, effect.spec.name) == nullptr,
+          "effect " + name + " is registered twice (give each effect of a model its own name)");
+  for (const auto& p : effect.spec.parameters) {
+    require(base->parameter_index(p.name) < 0, "effect " + name + ": its parameter " + p.name +
+                                                    " is named like a parameter of " + base->spec.name +
+                                                    " (a composed model needs distinct names: rename it)");
+    for (const Effect& other : effects_) {
       if (other.spec.model != effect.spec.model) continue;
-      for ([[maybe_unused]] const auto& q : other.spec.parameters) {
-        assert(q.name != p.name && "two effects of one model share a parameter name");
+      for (const auto& q : other.spec.parameters) {
+        require(q.name != p.name, "effects " + name + " and " + other.spec.model + "." + other.spec.name +
+                                      " share the parameter name " + p.name +
+                                      " (they may be composed together: rename one)");
       }
     }
   }
-  (void)base;
-  (void)declared_parameters;
   effects_.push_back(std::move(effect));
 }
 

@@ -4,11 +4,15 @@
 #include <cmath>
 #include <memory>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <ceres/cost_function.h>
 #include <gtest/gtest.h>
+
+#include "fitbench/models/decay.h"
+#include "fitbench/models/effects/decay_drift.h"
 
 namespace fitbench::models {
 namespace {
@@ -80,6 +84,99 @@ TEST(Registry, EveryModelsCostFunctionMatchesItsSpec) {
     // The example parameters give a finite prediction.
     EXPECT_TRUE(std::isfinite(m.predict(d, 0, m.spec.example.parameters)));
   }
+}
+
+
+// --- registration rules: checked in every build (a broken rule throws std::logic_error) ----------
+
+namespace bad {
+struct DriftNamedLikeTheBase : DecayDrift {
+  static EffectSpec spec() {
+    EffectSpec s = DecayDrift::spec();
+    s.parameters[0].name = "zeta";
+    return s;
+  }
+};
+struct SecondDriftSameParameter : DecayDrift {
+  static EffectSpec spec() {
+    EffectSpec s = DecayDrift::spec();
+    s.name = "drift2";
+    return s;
+  }
+};
+struct DriftWithoutExample : DecayDrift {
+  static EffectSpec spec() {
+    EffectSpec s = DecayDrift::spec();
+    s.name = "drift3";
+    s.parameters[0].name = "d3";
+    s.example.clear();
+    return s;
+  }
+};
+struct DriftCountingTwo : DecayDrift {
+  static constexpr int kNumParameters = 2;
+  static EffectSpec spec() {
+    EffectSpec s = DecayDrift::spec();
+    s.name = "drift4";
+    s.parameters[0].name = "d4";
+    return s;
+  }
+};
+}  // namespace bad
+
+template <typename F>
+std::string registration_error(F&& register_it) {
+  Registry r;
+  try {
+    register_it(r);
+  } catch (const std::logic_error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(RegistryRules, ABrokenRegistrationThrowsNamingTheRuleAndTheRemedy) {
+  EXPECT_EQ(registration_error([](Registry& r) { r.add_effect<DecayDrift>(); }),
+            "fitbench registry: effect decay.drift: its model decay is not registered (register the model before its "
+            "effects)");
+  EXPECT_EQ(registration_error([](Registry& r) {
+              r.add<Decay>();
+              r.add<Decay>();
+            }),
+            "fitbench registry: model decay is registered twice (give each model its own name)");
+  EXPECT_EQ(registration_error([](Registry& r) {
+              r.add<Decay>();
+              r.add_effect<DecayDrift>();
+              r.add_effect<DecayDrift>();
+            }),
+            "fitbench registry: effect decay.drift is registered twice (give each effect of a model its own name)");
+  EXPECT_EQ(registration_error([](Registry& r) {
+              r.add<Decay>();
+              r.add_effect<bad::DriftNamedLikeTheBase>();
+            }),
+            "fitbench registry: effect decay.drift: its parameter zeta is named like a parameter of decay (a composed "
+            "model needs distinct names: rename it)");
+  EXPECT_EQ(registration_error([](Registry& r) {
+              r.add<Decay>();
+              r.add_effect<DecayDrift>();
+              r.add_effect<bad::SecondDriftSameParameter>();
+            }),
+            "fitbench registry: effects decay.drift2 and decay.drift share the parameter name d (they may be composed "
+            "together: rename one)");
+  EXPECT_EQ(registration_error([](Registry& r) {
+              r.add<Decay>();
+              r.add_effect<bad::DriftWithoutExample>();
+            }),
+            "fitbench registry: effect decay.drift3: its example has 0 values for 1 parameters (give one value per "
+            "parameter)");
+  EXPECT_EQ(registration_error([](Registry& r) {
+              r.add<Decay>();
+              r.add_effect<bad::DriftCountingTwo>();
+            }),
+            "fitbench registry: effect decay.drift4: kNumParameters = 2 but spec() lists 1 parameters (make them "
+            "agree)");
+  // The built-in registry keeps every rule.
+  EXPECT_EQ(registration_error([](Registry&) { (void)Registry::instance(); }), "(no error)");
 }
 
 }  // namespace

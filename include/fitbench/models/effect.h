@@ -192,7 +192,7 @@ bool additive_residual(const typename E::Base& row, const T* base, const T* effe
   return true;
 }
 
-// E must declare kNumParameters equal to spec().parameters.size() (asserted at registration).
+// E must declare kNumParameters equal to spec().parameters.size() (checked at registration).
 template <typename E>
 Effect make_effect() {
   Effect effect;

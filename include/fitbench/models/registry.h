@@ -15,10 +15,13 @@ class Registry {
   // The registry with every built-in model.
   static const Registry& instance();
 
+  // Registration: a broken rule is a programmer's bug, checked in every build: std::logic_error
+  // "fitbench registry: <what>, (<remedy>)". A model's name must be new.
   template <typename M>
-  void add() { models_.push_back(make_model<M>()); }
-  // Registers an effect of an already registered model (asserts: the model exists, the effect's
-  // name and parameter names are new for that model, kNumParameters matches the spec).
+  void add() { add_model(make_model<M>()); }
+  // Registers an effect of an already registered model: the model exists, the effect's name and
+  // its parameter names are new for that model (also against the model's own parameters),
+  // kNumParameters matches the spec and the example has one value per parameter.
   template <typename E>
   void add_effect() {
     static_assert(E::kNumParameters >= 1);
@@ -38,6 +41,7 @@ class Registry {
   const std::vector<Effect>& all_effects() const { return effects_; }
 
  private:
+  void add_model(Model model);
   void add_effect(Effect effect, int declared_parameters);
   std::vector<Model> models_;
   std::vector<Effect> effects_;
