@@ -137,6 +137,24 @@ struct BeamConstants {
   double added_mass_per_length() const { return rho * ipmc::kPi * geometry.W_m * geometry.W_m / 4.0; }
 };
 
+// Whether parameters 0–7 are inside the physics' domain (ipmc_physics.h's preconditions: κe, α0, r2,
+// d, r1, R_p > 0, ω1 > 0, ζ1 ≥ 0) and μ_v is defined at ω1. A solver's step onto a bound (0) or past
+// it is outside: the response is then undefined_response (NaN), the residual returns false and the
+// step is rejected; ipmc_physics.h is never called outside its preconditions.
+template <typename T>
+bool in_domain(const T* p, const BeamConstants& c) {
+  for (int k = 0; k < 7; ++k) {
+    if (!(value_of(p[k]) > 0.0)) return false;
+  }
+  return value_of(p[7]) >= 0.0 && c.virtual_mass_defined(value_of(p[6]));
+}
+
+template <typename T>
+ipmc::TipResponse<T> undefined_response() {
+  const T nan(std::numeric_limits<double>::quiet_NaN());
+  return {Complex<T>{nan, nan}, Complex<T>{nan, nan}};
+}
+
 template <typename T>
 ipmc::Electrical<T> electrical(const T* p, const BeamConstants& c) {
   return {p[0], p[1], p[4], p[2], p[5], p[3], c.T_K, c.C_minus};
@@ -218,6 +236,7 @@ struct Ipmc {
 
   template <typename T>
   ipmc::TipResponse<T> response(const T* p, double f) const {
+    if (!ipmc_detail::in_domain(p, beam)) return ipmc_detail::undefined_response<T>();
     const ipmc::FirstMode<T> mode{p[6], p[7], beam.virtual_mass(p[6])};
     return ipmc::ipmc_tip_response(ipmc_detail::electrical(p, beam), beam.geometry, mode, 2.0 * ipmc::kPi * f);
   }

@@ -37,6 +37,7 @@ struct IpmcFin {
 
   template <typename T>
   ipmc::TipResponse<T> response(const T* p, double f) const {
+    if (!ipmc_detail::in_domain(p, beam)) return ipmc_detail::undefined_response<T>();
     const ipmc::FirstMode<T> mode{p[6], p[7], beam.virtual_mass(p[6])};
     const Complex<T> gamma2{p[8], p[9]};
     return ipmc::hybrid_tail_response(ipmc_detail::electrical(p, beam), beam.geometry, mode, fin, gamma2, rho_kg_m3,
