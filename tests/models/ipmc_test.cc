@@ -249,6 +249,31 @@ TEST(Ipmc, OutsideSadersRangeTheResidualFailsAndDoesNotThrow) {
   }
 }
 
+// A solver's step onto a bound (0) or past it leaves the physics' domain (ipmc_physics.h's
+// preconditions): the residual fails (false) and ipmc_physics.h is not called there, for both models.
+TEST(Ipmc, ParametersOutsideThePhysicsDomainFailTheResidual) {
+  for (const char* name : {"ipmc", "ipmc_fin"}) {
+    const models::Model& m = testing_support::model(name);
+    models::Observations d;
+    d.constants = m.spec.example.constants;
+    d.variables = {{"f", {1.0}}, {"component", {1.0}}, {"H", {1e-4}}};
+    std::unique_ptr<ceres::CostFunction> cost(m.make_batch_cost(d));
+    double r = 0.0;
+    std::vector<double> J(m.spec.parameters.size());
+    double* jac[] = {J.data()};
+    std::vector<double> p = m.spec.example.parameters;
+    const double* blocks[] = {p.data()};
+    ASSERT_TRUE(cost->Evaluate(blocks, &r, jac)) << name;
+    for (std::size_t k = 0; k < 8; ++k) {
+      std::vector<double> q = m.spec.example.parameters;
+      q[k] = k == 7 ? -0.01 : 0.0;  // zeta1 may be 0, not below
+      const double* qb[] = {q.data()};
+      EXPECT_FALSE(cost->Evaluate(qb, &r, nullptr)) << name << " " << m.spec.parameters[k].name;
+      EXPECT_FALSE(cost->Evaluate(qb, &r, jac)) << name << " " << m.spec.parameters[k].name;
+    }
+  }
+}
+
 TEST(IpmcFin, AFinThatDoesNotStartOnTheBeamIsRefused) {
   models::Observations d = table_observations();
   d.constants.insert({{"L0", 0.025}, {"L1", 0.058}, {"b0", 0.02}, {"b1", 0.04}, {"rho", 1000.0}});
