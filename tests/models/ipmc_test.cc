@@ -250,10 +250,13 @@ TEST(Ipmc, OutsideSadersRangeTheResidualFailsAndDoesNotThrow) {
 }
 
 // A solver's step onto a bound (0) or past it leaves the physics' domain (ipmc_physics.h's
-// preconditions): the residual fails (false) and ipmc_physics.h is not called there, for both models.
+// preconditions): the residual fails (false) and ipmc_physics.h is not called there, for both models
+// and for the second mode, which builds its own first mode.
 TEST(Ipmc, ParametersOutsideThePhysicsDomainFailTheResidual) {
-  for (const char* name : {"ipmc", "ipmc_fin"}) {
-    const models::Model& m = testing_support::model(name);
+  const models::Model with_second_mode = models::compose(
+      testing_support::model("ipmc"), {models::Registry::instance().find_effect("ipmc", "second_mode")});
+  for (const char* name : {"ipmc", "ipmc_fin", "ipmc+second_mode"}) {
+    const models::Model& m = std::string(name) == "ipmc+second_mode" ? with_second_mode : testing_support::model(name);
     models::Observations d;
     d.constants = m.spec.example.constants;
     d.variables = {{"f", {1.0}}, {"component", {1.0}}, {"H", {1e-4}}};

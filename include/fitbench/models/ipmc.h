@@ -97,10 +97,9 @@ struct BeamConstants {
 
   // Whether μ_v is defined at ω1 and at the central difference's two points beside it: given
   // directly, or the beam's Reynolds number there inside Sader's range [kSaderReynoldsMin,
-  // kSaderReynoldsMax] (hydrodynamics.h; it is not extrapolated). Outside it virtual_mass is NaN,
-  // never an exception (nothing may throw inside a residual; hydrodynamics.h throws there): the
-  // response is then NaN, bode::residual returns false and the solver rejects the step (ω1 above
-  // about 178 rad/s for W = 15 mm in water).
+  // kSaderReynoldsMax] (hydrodynamics.h; it is not extrapolated, and throws there). A precondition of
+  // virtual_mass: the residuals check it first (in_domain) and fail the step outside it, since
+  // nothing may throw inside a residual (ω1 above about 178 rad/s for W = 15 mm in water).
   bool virtual_mass_defined(double omega1_rad_s) const {
     if (mu_v > 0.0) return true;
     for (double w : {omega1_rad_s * (1.0 - kVirtualMassStep), omega1_rad_s * (1.0 + kVirtualMassStep)}) {
@@ -121,14 +120,12 @@ struct BeamConstants {
   // 1e-6; Γ1 is smooth in ω, so the derivative is good to ~1e-9 relative).
   double virtual_mass(double omega1) const {
     if (mu_v > 0.0) return mu_v;
-    if (!virtual_mass_defined(omega1)) return std::numeric_limits<double>::quiet_NaN();
     return mu_m + added_mass_per_length() * gamma1_real(omega1);
   }
   template <int N>
   ceres::Jet<double, N> virtual_mass(const ceres::Jet<double, N>& omega1) const {
     if (mu_v > 0.0) return ceres::Jet<double, N>(mu_v);
     const double w = omega1.a, h = kVirtualMassStep * w;
-    if (!virtual_mass_defined(w)) return ceres::Jet<double, N>(std::numeric_limits<double>::quiet_NaN());
     const double slope = (gamma1_real(w + h) - gamma1_real(w - h)) / (2 * h);
     ceres::Jet<double, N> out(virtual_mass(w));
     out.v = added_mass_per_length() * slope * omega1.v;

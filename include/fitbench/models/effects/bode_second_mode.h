@@ -67,6 +67,8 @@ struct BodeSecondMode {
 
   template <typename T>
   static bool residual(const Model& row, const T* base, const T* effect, T* r) {
+    // Outside the physics' domain the first mode is undefined (ipmc.h, in_domain): a failed step.
+    if (!ipmc_detail::in_domain(base, row.beam)) return false;
     const Complex<T> H = row.response(base, row.f_hz).w_per_V + contribution(row, base, effect, row.f_hz);
     return bode::residual(H, row.component, row.observed, r);
   }
