@@ -4,7 +4,8 @@
 # runtime (tools/fuzz.sh).
 set -eu
 PACKAGES="cmake g++ make pkg-config libceres-dev libeigen3-dev libnlopt-cxx-dev nlohmann-json3-dev \
-libgtest-dev libcli11-dev libudunits2-dev libboost-dev libssl-dev gnuplot-nox"
+libgtest-dev libcli11-dev libudunits2-dev libboost-dev libssl-dev gnuplot-nox \
+python3-jsonschema"
 if [ "${1:-}" = "fuzz" ]; then PACKAGES="$PACKAGES clang libclang-rt-14-dev"; fi
 missing=""
 for p in $PACKAGES; do

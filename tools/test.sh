@@ -18,6 +18,17 @@ stage "optimised build done"
 ctest --test-dir build --output-on-failure -j"$jobs"
 stage "optimised tests passed"
 
+# The batch split over a real Slurm job array: a one-node cluster started here (munged, slurmctld,
+# slurmd; tools/slurm_test.sh installs slurm-wlm and munge, needs root, and stops every daemon it
+# started), `sbatch --wait --array=0-2` of examples/slurm/fitbench_array.sbatch, `fitbench merge`,
+# and the merge compared byte for byte with one unsharded `fitbench run`.
+if [ "$(id -u)" -eq 0 ]; then
+  tools/slurm_test.sh build/fitbench datasets build/slurm-test
+  stage "Slurm array test passed"
+else
+  echo "fitbench: SKIPPED the Slurm array test: its daemons need root (run tools/slurm_test.sh as root)"
+fi
+
 # Stage 2, instrumented: -O1 with line tables (-g1), as the AddressSanitizer documentation advises,
 # and without -DNDEBUG: the stage where fitbench's assert()s (its invariants) are compiled in and run.
 # Only the CLI and the test binary are built (no benchmarks).

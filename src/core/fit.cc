@@ -577,7 +577,7 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
       }
     }
     for (std::size_t d = 0; d < base.size(); ++d) {
-      DerivedEstimate de{base[d].name, base[d].unit, base[d].description, base[d].value, std::nullopt};
+      DerivedEstimate de{base[d].name, base[d].unit, base[d].description, base[d].value, std::nullopt, base[d].headline};
       if (result.covariance_available) {
         const Eigen::Map<const Eigen::VectorXd> g(gradient[d].data(), static_cast<Eigen::Index>(gradient[d].size()));
         const double var = g.dot(result.covariance * g);

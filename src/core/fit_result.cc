@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "fitbench/json_number.h"
+#include "fitbench/schema.h"
 #include "fitbench/core/fit.h"
 
 namespace fitbench::core {
@@ -27,6 +28,7 @@ std::string pad(const std::string& s, std::size_t width) {
 
 json FitResult::to_json() const {
   json j;
+  stamp_schema(j, kFitSchema);
   j["fitbench_version"] = provenance.value("fitbench_version", "");
   j["model"] = model;
   j["title"] = title;

@@ -1,12 +1,14 @@
 #include "fitbench/io/files.h"
 
-#include <cerrno>
 #include <atomic>
+#include <cerrno>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <set>
 
 #include <fcntl.h>
@@ -92,31 +94,35 @@ int read_to_end(int fd, std::string& out, std::uintmax_t limit) {
 // ------------------------------------------------------------------ temporaries and signals
 
 // Paths of the temporary files not yet committed or removed, for the signal handler: fixed buffers,
-// written before their flag is raised, so the handler reads only complete paths.
-constexpr int kTemporarySlots = 32;
+// written before their flag is raised, so the handler reads only complete paths. A slot is claimed
+// (0 -> 1) by one thread at a time (`fitbench run --jobs` writes from several), then its path is
+// written and the flag raised to 2, which is what the handler looks at. Lock-free atomics are safe to
+// read in a signal handler.
+constexpr int kTemporarySlots = 64;
 constexpr std::size_t kTemporaryPathBytes = 4096;
 char g_temporary_paths[kTemporarySlots][kTemporaryPathBytes];
-volatile std::sig_atomic_t g_temporary_used[kTemporarySlots];
+std::atomic<int> g_temporary_used[kTemporarySlots];
+static_assert(std::atomic<int>::is_always_lock_free, "the signal handler reads the slots' flags");
 
 int register_temporary(const std::string& path) {
   if (path.size() >= kTemporaryPathBytes) return -1;
   for (int k = 0; k < kTemporarySlots; ++k) {
-    if (g_temporary_used[k]) continue;
+    int free_slot = 0;
+    if (!g_temporary_used[k].compare_exchange_strong(free_slot, 1)) continue;
     std::memcpy(g_temporary_paths[k], path.c_str(), path.size() + 1);
-    std::atomic_signal_fence(std::memory_order_seq_cst);  // the path is complete before the flag rises
-    g_temporary_used[k] = 1;
+    g_temporary_used[k].store(2);  // the path is complete before the handler may read it
     return k;
   }
-  return -1;  // more than 32 outputs pending at once: still written, just not removed on a signal
+  return -1;  // more than 64 outputs pending at once: still written, just not removed on a signal
 }
 
 void unregister_temporary(int slot) {
-  if (slot >= 0) g_temporary_used[slot] = 0;
+  if (slot >= 0) g_temporary_used[slot].store(0);
 }
 
 extern "C" void remove_temporaries_and_reraise(int signal_number) {
   for (int k = 0; k < kTemporarySlots; ++k) {
-    if (g_temporary_used[k]) ::unlink(g_temporary_paths[k]);
+    if (g_temporary_used[k].load() == 2) ::unlink(g_temporary_paths[k]);
   }
   struct sigaction action {};
   action.sa_handler = SIG_DFL;
@@ -125,11 +131,25 @@ extern "C" void remove_temporaries_and_reraise(int signal_number) {
   ::raise(signal_number);
 }
 
-// The permission bits a new file gets under the process's umask (read by setting it and putting it
-// back: fitbench writes its outputs from one thread).
+// The permission bits a new file gets under the process's current umask. Linux reports the umask in
+// /proc/self/status ("Umask:", since 4.7) without changing it; elsewhere it is read by setting it and
+// putting it back, under a lock, since `fitbench run --jobs` writes from several threads.
 mode_t new_file_mode() {
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
+  mode_t mask = 0;
+  bool known = false;
+  if (std::FILE* status = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    unsigned int value = 0;
+    while (!known && std::fgets(line, sizeof line, status)) known = std::sscanf(line, "Umask: %o", &value) == 1;
+    std::fclose(status);
+    mask = static_cast<mode_t>(value);
+  }
+  if (!known) {
+    static std::mutex umask_lock;
+    std::lock_guard<std::mutex> lock(umask_lock);
+    mask = ::umask(0);
+    ::umask(mask);
+  }
   return static_cast<mode_t>(0666 & ~mask);
 }
 

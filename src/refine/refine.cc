@@ -1,4 +1,5 @@
 #include "fitbench/json_number.h"
+#include "fitbench/schema.h"
 #include "fitbench/constants.h"
 #include "fitbench/refine/refine.h"
 
@@ -1636,6 +1637,7 @@ json RefineResult::to_json() const {
                                {"diagnosis", s.diagnosis}}}};
   };
   json j;
+  stamp_schema(j, kRefineSchema);
   j["model"] = model;
   j["final_model"] = final_model.spec.name;
   j["verdict"] = verdict;

@@ -1,4 +1,5 @@
 #include "fitbench/constants.h"
+#include "fitbench/schema.h"
 #include "fitbench/tables/tables.h"
 
 #include <algorithm>
@@ -687,6 +688,7 @@ std::vector<TableEntry> select_entries(const std::vector<TableEntry>& entries, c
 
 nlohmann::ordered_json to_json(const std::vector<TableEntry>& entries, const std::string& selector) {
   nlohmann::ordered_json j;
+  stamp_schema(j, kTablesSchema);
   j["entries"] = nlohmann::ordered_json::array();
   int counts[3] = {0, 0, 0};
   for (const TableEntry& e : entries) {

@@ -205,9 +205,11 @@ TEST(FitResultReport, NoUncertaintiesWithoutCovariance) {
 TEST(FitResultJson, HasExactlyTheDocumentedKeys) {
   // README.md, "The parameter JSON".
   const json j = decay_fit().to_json();
-  EXPECT_EQ(keys(j), (std::set<std::string>{"fitbench_version", "model", "title", "status", "solver", "parameters",
-                                            "covariance", "metrics", "derived", "constants", "noise", "diagnostics",
-                                            "warnings", "provenance"}));
+  EXPECT_EQ(keys(j), (std::set<std::string>{"schema", "schema_version", "fitbench_version", "model", "title", "status",
+                                            "solver", "parameters", "covariance", "metrics", "derived", "constants",
+                                            "noise", "diagnostics", "warnings", "provenance"}));
+  EXPECT_EQ(j.at("schema"), "fit");  // fitbench/schema.h; schema/fit.schema.json
+  EXPECT_EQ(j.at("schema_version"), 1);
   EXPECT_EQ(j["noise"], (json{{"model", "white"}, {"name", "white"}}));  // a card without a noise block
   EXPECT_TRUE(j["constants"].is_object());  // the decay fit's card gives no constants
   EXPECT_EQ(keys(j["solver"]),

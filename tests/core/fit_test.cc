@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 
+#include <Eigen/LU>  // inverse()
 #include <ceres/cost_function.h>
 #include <gtest/gtest.h>
 

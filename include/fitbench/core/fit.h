@@ -141,6 +141,7 @@ struct DerivedEstimate {
   std::string name, unit, description;
   double value = 0.0;
   std::optional<double> stderr_value;
+  bool headline = false;  // models::DerivedValue::headline
 };
 
 struct FitMetrics {

@@ -214,6 +214,8 @@ struct Decay {
     // 000 §IV-B: IPMC in water, ω1 = 54 rad/s, ζ1 = 0.14; a tap of about 1 mm at the tip: the damped
     // cosine of amplitude 1 mm and phase 0 at t = 0, i.e. x0 = 1 mm, v0 = −ζω x0 = −7.56 mm/s.
     s.parameters[4].output_level = true;  // the rest level lies within the record
+    // x0, v0 and the offset describe this record (how it was started, where the sensor sits), not the beam.
+    s.parameters[0].record_property = s.parameters[3].record_property = s.parameters[4].record_property = true;
     s.example.parameters = {1.0e-3, 0.14, 54.0, -0.14 * 54.0 * 1.0e-3, 0.0};
     s.example.input_min = 0.0;
     s.example.input_max = 0.6;
@@ -286,7 +288,7 @@ struct Decay {
     if (zeta < 1.0) {
       const double omega_d = omega * std::sqrt((1.0 - zeta) * (1.0 + zeta));
       const double q = (v0 + zeta * omega * x0) / omega_d;  // −y0 sin φ
-      out.push_back({"T_d", 2 * kPi / omega_d, "s", "damped period 2 pi/(omega sqrt(1 - zeta^2))"});
+      out.push_back({"T_d", 2 * kPi / omega_d, "s", "damped period 2 pi/(omega sqrt(1 - zeta^2))", true});
       out.push_back({"y0", std::hypot(x0, q), yu, "amplitude at t = 0 of y = y0 exp(-zeta omega t) cos(omega_d t + phi)"});
       out.push_back({"phi", std::atan2(-q, x0), "rad", "phase at t = 0, x0 = y0 cos phi, in (-pi, pi]"});
     } else {

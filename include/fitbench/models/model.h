@@ -77,6 +77,9 @@ struct ParameterSpec {
   // An angle whose bounds are one turn, not a physical limit (the effect's canonicalize wraps it):
   // ending at such a bound is not a reason to reject a fit.
   bool periodic = false;
+  // A property of the one record rather than of the physical system: its initial state, a sensor's
+  // offset. `fitbench run`'s summary names the physics and leaves these out of its headline.
+  bool record_property = false;
 };
 
 // A known constant the equation needs, given in the card (`constants`), converted to SI.
@@ -153,6 +156,8 @@ struct DerivedValue {
   double value;
   std::string unit;
   std::string description;
+  // Shown next to the fitted parameters in `fitbench run`'s summary (e.g. a decay's damped period).
+  bool headline = false;
 };
 
 // The type-erased model the registry holds. Built from a model struct by make_model<M>().
