@@ -5,8 +5,8 @@
 // and is described by schema/<kind>.schema.json (JSON Schema, draft 2020-12) in the source tree and
 // under share/fitbench/schema/ once installed. A reader checks both before it reads anything else:
 // a document of another kind, or of a version newer than the reader's, is refused with a message
-// naming the file (core/fit_result.h, FitResult::from_json). A document without the two fields was
-// written by fitbench 0.1.0 before they existed and is read as version 1.
+// naming the file (the fit reader: core/fit.h, FitResult::from_json). A document without the two
+// fields was written by fitbench 0.1.0 before they existed and is read as version 1.
 //
 // The version changes when a field is removed, renamed or changes meaning; adding an optional field
 // keeps it.

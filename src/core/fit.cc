@@ -216,32 +216,6 @@ double quantile_975(bool variance_known, std::size_t dof) {
 
 }  // namespace
 
-const char* to_string(FitStatus status) {
-  switch (status) {
-    case FitStatus::kConverged: return "converged";
-    case FitStatus::kNotConverged: return "not_converged";
-    case FitStatus::kFailed: return "failed";
-  }
-  return "failed";
-}
-
-nlohmann::json FitOptions::to_json() const {
-  const std::string step = linear_solver == kLinearSolverCholesky ? "dense normal equations (Cholesky)"
-                           : linear_solver == kLinearSolverQr     ? "dense QR"
-                                                                  : "dense QR up to " + std::to_string(kQrMaxRows) +
-                                                                        " rows, normal equations (Cholesky) above";
-  return {{"method", "ceres trust region, Levenberg-Marquardt, " + step +
-                         ", Jacobi scaling; restarts from the last iterate after a budget stop, a failure or a "
-                         "plateau, keeping the lowest cost"},
-          {"linear_solver", linear_solver},
-          {"max_iterations", max_iterations},
-          {"function_tolerance", function_tolerance},
-          {"gradient_tolerance", gradient_tolerance},
-          {"parameter_tolerance", parameter_tolerance},
-          {"initial_trust_region_radius", initial_trust_region_radius},
-          {"max_restarts", max_restarts}};
-}
-
 std::vector<double> FitResult::values() const {
   std::vector<double> v;
   for (const auto& e : parameters) v.push_back(e.parameter.value);

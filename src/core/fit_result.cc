@@ -1,3 +1,5 @@
+// The fit result's writers: the parameter JSON (FitResult::to_json, with the status and the solver
+// settings it shows) and the human report. The JSON's reader is fit_result_reader.cc.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -26,8 +28,34 @@ std::string pad(const std::string& s, std::size_t width) {
 
 }  // namespace
 
+const char* to_string(FitStatus status) {
+  switch (status) {
+    case FitStatus::kConverged: return "converged";
+    case FitStatus::kNotConverged: return "not_converged";
+    case FitStatus::kFailed: return "failed";
+  }
+  return "failed";
+}
+
+json FitOptions::to_json() const {
+  const std::string step = linear_solver == kLinearSolverCholesky ? "dense normal equations (Cholesky)"
+                           : linear_solver == kLinearSolverQr     ? "dense QR"
+                                                                  : "dense QR up to " + std::to_string(kQrMaxRows) +
+                                                                        " rows, normal equations (Cholesky) above";
+  return {{"method", "ceres trust region, Levenberg-Marquardt, " + step +
+                         ", Jacobi scaling; restarts from the last iterate after a budget stop, a failure or a "
+                         "plateau, keeping the lowest cost"},
+          {"linear_solver", linear_solver},
+          {"max_iterations", max_iterations},
+          {"function_tolerance", function_tolerance},
+          {"gradient_tolerance", gradient_tolerance},
+          {"parameter_tolerance", parameter_tolerance},
+          {"initial_trust_region_radius", initial_trust_region_radius},
+          {"max_restarts", max_restarts}};
+}
+
 json FitResult::to_json() const {
-  json j;
+  json j = extra.is_object() ? extra : json::object();  // its own members below replace any of the same name
   stamp_schema(j, kFitSchema);
   j["fitbench_version"] = provenance.value("fitbench_version", "");
   j["model"] = model;

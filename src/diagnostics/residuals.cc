@@ -777,6 +777,40 @@ nlohmann::json ResidualDiagnostics::to_json() const {
           {"autocorrelation", acf}};
 }
 
+ResidualDiagnostics ResidualDiagnostics::from_json(const json_read::Field& diagnostics) {
+  diagnostics.object();
+  ResidualDiagnostics d;
+  d.n = diagnostics["n"].count();
+  d.time_series = diagnostics["time_series"].boolean();
+  const json_read::Field tests = diagnostics["tests"].object();
+  const std::pair<const char*, TestResult*> named[] = {
+      {"runs", &d.runs},
+      {"ljung_box", &d.ljung_box},
+      {"durbin_watson", &d.durbin_watson},
+      {"normality", &d.normality},
+      {"heteroscedasticity_input", &d.heteroscedasticity_input},
+      {"heteroscedasticity_fitted", &d.heteroscedasticity_fitted},
+      {"spectral_peak", &d.spectral_peak}};
+  for (const auto& [name, t] : named) {
+    const json_read::Field test = tests[name].object();
+    t->name = name;
+    t->statistic = test["statistic"].number_or_nan();
+    t->p_value = test["p_value"].number_or_nan();
+    t->level = test["level"].number_or_nan();
+    t->rejects = test["rejects"].boolean();
+    t->applicable = test["applicable"].boolean();
+    t->detail = test["detail"].string();
+  }
+  d.structure_tests = diagnostics["structure_tests"].count();
+  d.white = diagnostics["white"].boolean();
+  d.verdict = diagnostics["verdict"].string();
+  d.noise_remarks = diagnostics["noise_remarks"].string();
+  d.dominant_frequency_hz = diagnostics["dominant_frequency_hz"].number_or_nan();
+  d.dominant_power_fraction = diagnostics["dominant_power_fraction"].number_or_nan();
+  for (const json_read::Field& rho : diagnostics["autocorrelation"].elements()) d.autocorrelation.push_back(rho.number_or_nan());
+  return d;
+}
+
 std::string ResidualDiagnostics::report() const {
   std::string out =
       "residual diagnostics: " + std::to_string(n) + " rows" + (time_series ? ", time series" : "") + "\n";

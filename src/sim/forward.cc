@@ -11,8 +11,9 @@
 #include <filesystem>
 #include <variant>
 
+#include "fitbench/core/fit.h"
 #include "fitbench/errors.h"
-#include "fitbench/io/files.h"
+#include "fitbench/json_read.h"
 #include "fitbench/models/bode.h"
 #include "fitbench/models/ipmc.h"
 #include "fitbench/models/ipmc_fin.h"
@@ -38,76 +39,67 @@ std::string list_names(const std::vector<std::string>& names) {
   return s;
 }
 
-json parse_file(const std::string& path) {
-  return io::parse_json(io::read_input_file(path, "fit JSON", io::kMaxJsonFileBytes).bytes, path);
-}
+// A fit's value as its JSON shows it: a non-finite number is null there.
+std::string json_number_text(double v) { return std::isfinite(v) ? number(v) : "null"; }
 
-// Every key of the object `group` ("parameters", "constants") of a fit JSON must be one of `names`:
-// a fit of another model's parameters, or a typo, must not be taken for this one.
-void refuse_unknown_entries(const json& fit, const std::string& source, const std::string& group, const std::string& what,
-                            const std::string& model, const std::vector<std::string>& names) {
-  const auto g = fit.find(group);
-  if (g == fit.end() || !g->is_object()) return;
-  for (auto it = g->begin(); it != g->end(); ++it) {
-    if (std::find(names.begin(), names.end(), it.key()) == names.end()) {
-      throw InputError(source + ": " + group + "." + it.key(),
+// Every name in `present` (the fit's parameters or constants, the object `group` of its JSON) must
+// be one of `names`: a fit of another model's parameters, or a typo, must not be taken for this one.
+void refuse_unknown_entries(const std::vector<std::string>& present, const std::string& source, const std::string& group,
+                            const std::string& what, const std::string& model, const std::vector<std::string>& names) {
+  for (const std::string& name : present) {
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      throw InputError(source + ": " + group + "." + name,
                        "not " + what + " of model " + model + " (its " + group + ": " + list_names(names) + ")");
     }
   }
 }
 
-// The top-level string `field` of a fit JSON object.
-std::string string_field(const json& fit, const std::string& source, const std::string& field) {
-  const auto it = fit.find(field);
-  if (it == fit.end()) throw InputError(source + ": " + field, "missing (is this a fit JSON written by fitbench fit -o?)");
-  if (!it->is_string()) throw InputError(source + ": " + field, "must be a string, got " + it->dump());
-  return it->get<std::string>();
-}
-
-void require_object(const json& fit, const std::string& source) {
-  if (!fit.is_object()) throw InputError(source, "not a fit JSON (the top level must be an object)");
-}
-
-void check_status(const json& fit, const std::string& source, bool allow_unconverged) {
-  const std::string status = string_field(fit, source, "status");
-  if (status != "converged" && !allow_unconverged) {
-    throw InputError(source + ": status", "the fit is '" + status +
+void check_status(const core::FitResult& fit, const std::string& source, bool allow_unconverged) {
+  if (fit.status != core::FitStatus::kConverged && !allow_unconverged) {
+    throw InputError(source + ": status", std::string("the fit is '") + core::to_string(fit.status) +
                                               "', not 'converged': its values are not a minimum of the fit; refit, or "
                                               "pass --allow-unconverged to use them anyway");
   }
 }
 
-// `<group>.<name>` of the fit JSON: an object with a finite number `value` and, when present, a
-// string `unit` equal to si_unit. Returns nullopt when the entry is absent (and !required).
-std::optional<double> entry_value(const json& fit, const std::string& source, const std::string& group,
+// A parameter's or a constant's SI value and unit, as the fit holds it.
+struct Entry {
+  double value;
+  std::string unit;
+};
+
+std::optional<Entry> parameter_entry(const core::FitResult& fit, const std::string& name) {
+  for (const auto& e : fit.parameters) {
+    if (e.parameter.name == name) return Entry{e.parameter.value, e.parameter.unit};
+  }
+  return std::nullopt;
+}
+
+std::optional<Entry> constant_entry(const core::FitResult& fit, const std::string& name) {
+  const auto it = fit.constants.find(name);
+  if (it == fit.constants.end()) return std::nullopt;
+  return Entry{it->second.value, it->second.unit};
+}
+
+// `<group>.<name>` of the fit (`entry`): a finite value whose unit is si_unit. Returns nullopt when
+// the entry is absent (and !required).
+std::optional<double> entry_value(const std::optional<Entry>& entry, const std::string& source, const std::string& group,
                                   const std::string& name, const std::string& si_unit, bool required,
                                   const std::string& description) {
   const std::string field = group + "." + name;
-  const auto g = fit.find(group);
-  if (g == fit.end() || !g->is_object()) {
-    if (!required) return std::nullopt;
-    throw InputError(source + ": " + group, "missing (an object {name: {value, unit}}); needed for " + field);
-  }
-  const auto e = g->find(name);
-  if (e == g->end()) {
+  if (!entry) {
     if (!required) return std::nullopt;
     throw InputError(source + ": " + field, "missing: " + description + " [" + si_unit + "]");
   }
-  if (!e->is_object()) throw InputError(source + ": " + field, "must be an object {\"value\": ..., \"unit\": ...}");
-  const auto v = e->find("value");
-  if (v == e->end()) throw InputError(source + ": " + field + ".value", "missing: " + description + " [" + si_unit + "]");
-  if (!v->is_number()) {
-    throw InputError(source + ": " + field + ".value", "must be a finite number [" + si_unit + "], got " + v->dump());
+  if (!std::isfinite(entry->value)) {
+    throw InputError(source + ": " + field + ".value",
+                     "must be a finite number [" + si_unit + "], got " + json_number_text(entry->value));
   }
-  const double value = v->get<double>();
-  if (!std::isfinite(value)) throw InputError(source + ": " + field + ".value", "must be finite, got " + number(value));
-  const auto u = e->find("unit");
-  if (u != e->end()) {
-    if (!u->is_string() || u->get<std::string>() != si_unit) {
-      throw InputError(source + ": " + field + ".unit", "must be \"" + si_unit + "\" (the model's SI unit), got " + u->dump());
-    }
+  if (entry->unit != si_unit) {
+    throw InputError(source + ": " + field + ".unit",
+                     "must be \"" + si_unit + "\" (the model's SI unit), got " + json_read::shown(json(entry->unit)));
   }
-  return value;
+  return entry->value;
 }
 
 template <typename Row>
@@ -116,50 +108,37 @@ TipPhasors phasors_of(const Row& row, const std::vector<double>& p, double f_hz)
   return {{r.w_per_V.re, r.w_per_V.im}, {r.slope_per_V.re, r.slope_per_V.im}};
 }
 
-// covariance.parameters and covariance.covariance of a fit JSON, when covariance.available is true:
-// names of model parameters, a square symmetric matrix of their size with a non-negative diagonal.
-// Anything else is an InputError naming the field; unavailable leaves `names` empty and says why.
-void read_covariance(const json& cov, const std::string& source, const models::ModelSpec& spec,
+// The fit's covariance (covariance.parameters and covariance.covariance of its JSON), when
+// covariance.available is true: names of model parameters, a square matrix of their size of finite
+// numbers with a non-negative diagonal. Anything else is an InputError naming the field; unavailable
+// leaves `names` empty and says why in `message`.
+void read_covariance(const core::FitResult& fit, const std::string& source, const models::ModelSpec& spec,
                      std::vector<std::string>& names, Eigen::MatrixXd& matrix, std::string& message) {
-  const auto available = cov.find("available");
-  if (available == cov.end() || !available->is_boolean() || !available->get<bool>()) {
-    const auto m = cov.find("message");
-    message = "covariance.available is not true" +
-              (m != cov.end() && m->is_string() && !m->get<std::string>().empty() ? ": " + m->get<std::string>() : "");
+  if (!fit.covariance_available) {
+    message = "covariance.available is not true" + (fit.covariance_message.empty() ? "" : ": " + fit.covariance_message);
     return;
   }
-  const auto p = cov.find("parameters");
-  if (p == cov.end() || !p->is_array()) {
-    throw InputError(source + ": covariance.parameters", "must list the free parameters (the matrix's order)");
+  for (const std::string& n : fit.free_names) {
+    const bool known = std::any_of(spec.parameters.begin(), spec.parameters.end(),
+                                   [&](const models::ParameterSpec& ps) { return ps.name == n; });
+    if (!known) throw InputError(source + ": covariance.parameters", json_read::shown(json(n)) + " is not a parameter of the model");
+    names.push_back(n);
   }
-  for (const auto& n : *p) {
-    const bool known = n.is_string() && std::any_of(spec.parameters.begin(), spec.parameters.end(),
-                                                     [&](const models::ParameterSpec& ps) { return ps.name == n; });
-    if (!known) throw InputError(source + ": covariance.parameters", n.dump() + " is not a parameter of the model");
-    names.push_back(n.get<std::string>());
-  }
-  const auto c = cov.find("covariance");
   const auto k = static_cast<Eigen::Index>(names.size());
   const std::string field = source + ": covariance.covariance";
-  if (c == cov.end() || !c->is_array() || static_cast<Eigen::Index>(c->size()) != k) {
+  if (fit.covariance.rows() != k || fit.covariance.cols() != k) {
     throw InputError(field, "must be a " + std::to_string(k) + " x " + std::to_string(k) +
                                 " matrix (one row per name in covariance.parameters)");
   }
-  matrix.resize(k, k);
   for (Eigen::Index a = 0; a < k; ++a) {
-    const json& row = (*c)[static_cast<std::size_t>(a)];
-    if (!row.is_array() || static_cast<Eigen::Index>(row.size()) != k) {
-      throw InputError(field, "row " + std::to_string(a) + " must hold " + std::to_string(k) + " numbers");
-    }
     for (Eigen::Index b = 0; b < k; ++b) {
-      const json& v = row[static_cast<std::size_t>(b)];
-      if (!v.is_number() || !std::isfinite(v.get<double>())) {
+      if (!std::isfinite(fit.covariance(a, b))) {
         throw InputError(field, "entry (" + std::to_string(a) + ", " + std::to_string(b) + ") is not a finite number");
       }
-      matrix(a, b) = v.get<double>();
     }
-    if (matrix(a, a) < 0.0) throw InputError(field, "the variance of " + names[a] + " is negative");
+    if (fit.covariance(a, a) < 0.0) throw InputError(field, "the variance of " + names[a] + " is negative");
   }
+  matrix = fit.covariance;
   message.clear();
 }
 
@@ -191,15 +170,18 @@ TailModel& TailModel::operator=(const TailModel& o) {
 }
 
 TailModel TailModel::read(const std::string& path, bool allow_unconverged) {
-  return from_json(parse_file(path), path, allow_unconverged);
+  return from_fit(core::read_fit_json(path), path, allow_unconverged);
 }
 
 TailModel TailModel::from_json(const json& fit, const std::string& source, bool allow_unconverged) {
-  require_object(fit, source);
-  const std::string model = string_field(fit, source, "model");
+  return from_fit(core::FitResult::from_json(fit, source), source, allow_unconverged);
+}
+
+TailModel TailModel::from_fit(const core::FitResult& fit, const std::string& source, bool allow_unconverged) {
+  const std::string& model = fit.model;
   const auto supported = supported_models();
   if (std::find(supported.begin(), supported.end(), model) == supported.end()) {
-    throw InputError(source + ": model", "'" + model + "' has no forward model in fitbench predict (supported models: " +
+    throw InputError(source + ": model", "'" + printable(model) + "' has no forward model in fitbench predict (supported models: " +
                                              list_names(supported) + ")");
   }
   check_status(fit, source, allow_unconverged);
@@ -208,13 +190,15 @@ TailModel TailModel::from_json(const json& fit, const std::string& source, bool 
   TailModel t;
   t.model_ = model;
   t.source_ = source;
-  std::vector<std::string> parameter_names, constant_names;
+  std::vector<std::string> parameter_names, constant_names, fitted, constants;
   for (const auto& ps : spec.parameters) parameter_names.push_back(ps.name);
   for (const auto& cs : spec.constants) constant_names.push_back(cs.name);
-  refuse_unknown_entries(fit, source, "parameters", "a parameter", model, parameter_names);
-  refuse_unknown_entries(fit, source, "constants", "a constant", model, constant_names);
+  for (const auto& e : fit.parameters) fitted.push_back(e.parameter.name);
+  for (const auto& [name, c] : fit.constants) constants.push_back(name);
+  refuse_unknown_entries(fitted, source, "parameters", "a parameter", model, parameter_names);
+  refuse_unknown_entries(constants, source, "constants", "a constant", model, constant_names);
   for (const auto& ps : spec.parameters) {
-    const double v = *entry_value(fit, source, "parameters", ps.name, ps.unit, true, ps.description);
+    const double v = *entry_value(parameter_entry(fit, ps.name), source, "parameters", ps.name, ps.unit, true, ps.description);
     if (v < ps.lower || v > ps.upper) {
       throw InputError(source + ": parameters." + ps.name + ".value",
                        number(v) + " is outside the model's range [" + number(ps.lower) + ", " + number(ps.upper) + "]");
@@ -222,22 +206,15 @@ TailModel TailModel::from_json(const json& fit, const std::string& source, bool 
     t.parameters_.push_back(v);
   }
   for (const auto& cs : spec.constants) {
-    const auto v = entry_value(fit, source, "constants", cs.name, cs.si_unit, cs.required, cs.description);
+    const auto v = entry_value(constant_entry(fit, cs.name), source, "constants", cs.name, cs.si_unit, cs.required, cs.description);
     if (!v) continue;
     if (cs.positive && !(*v > 0.0)) {
       throw InputError(source + ": constants." + cs.name + ".value", "must be > 0 [" + cs.si_unit + "], got " + number(*v));
     }
     t.constants_[cs.name] = *v;
   }
-  t.covariance_message_ = "the fit JSON has no covariance";
-  if (const auto cov = fit.find("covariance"); cov != fit.end() && cov->is_object()) {
-    if (const auto ni = cov->find("not_identifiable"); ni != cov->end() && ni->is_array()) {
-      for (const auto& n : *ni) {
-        if (n.is_string()) t.not_identifiable_.push_back(n.get<std::string>());
-      }
-    }
-    read_covariance(*cov, source, spec, t.free_names_, t.covariance_, t.covariance_message_);
-  }
+  t.not_identifiable_ = fit.not_identifiable;
+  read_covariance(fit, source, spec, t.free_names_, t.covariance_, t.covariance_message_);
 
   // The model's own observation struct, built as its observation() builds a data row (which also
   // runs its checks: a source for mu_v, the fin geometry).
@@ -292,20 +269,22 @@ TipPhasors TailModel::response(double f_hz) const {
 }
 
 BodyDrag BodyDrag::read(const std::string& path, bool allow_unconverged) {
-  return from_json(parse_file(path), path, allow_unconverged);
+  return from_fit(core::read_fit_json(path), path, allow_unconverged);
 }
 
 BodyDrag BodyDrag::from_json(const json& fit, const std::string& source, bool allow_unconverged) {
-  require_object(fit, source);
-  const std::string model = string_field(fit, source, "model");
-  if (model != "drag") {
-    throw InputError(source + ": model", "'" + model + "': the body drag is read from a fit of model 'drag'");
+  return from_fit(core::FitResult::from_json(fit, source), source, allow_unconverged);
+}
+
+BodyDrag BodyDrag::from_fit(const core::FitResult& fit, const std::string& source, bool allow_unconverged) {
+  if (fit.model != "drag") {
+    throw InputError(source + ": model", "'" + printable(fit.model) + "': the body drag is read from a fit of model 'drag'");
   }
   check_status(fit, source, allow_unconverged);
   BodyDrag d;
-  d.C_D = *entry_value(fit, source, "parameters", "C_D", "1", true, "drag coefficient");
-  d.S_m2 = *entry_value(fit, source, "constants", "S", "m^2", true, "wetted surface area");
-  d.rho_kg_m3 = *entry_value(fit, source, "constants", "rho", "kg/m^3", true, "fluid density");
+  d.C_D = *entry_value(parameter_entry(fit, "C_D"), source, "parameters", "C_D", "1", true, "drag coefficient");
+  d.S_m2 = *entry_value(constant_entry(fit, "S"), source, "constants", "S", "m^2", true, "wetted surface area");
+  d.rho_kg_m3 = *entry_value(constant_entry(fit, "rho"), source, "constants", "rho", "kg/m^3", true, "fluid density");
   if (!(d.C_D > 0.0)) throw InputError(source + ": parameters.C_D.value", "must be > 0, got " + number(d.C_D));
   if (!(d.S_m2 > 0.0)) throw InputError(source + ": constants.S.value", "must be > 0 [m^2], got " + number(d.S_m2));
   if (!(d.rho_kg_m3 > 0.0)) {

@@ -44,21 +44,35 @@ std::vector<double> speed_frequencies_hz() {
   return f;
 }
 
-json generating_tail_json(const std::string& bode_stem) {
+core::FitResult generating_tail_fit(const std::string& bode_stem) {
   const Scenario* s = find_scenario(bode_stem);
   if (!s || s->model != "ipmc_fin") {
     throw InputError("speed dataset", "no hybrid-tail Bode scenario '" + bode_stem + "'");
   }
   const models::Model& model = *models::Registry::instance().find(s->model);
-  json j = {{"model", s->model}, {"status", "converged"}};
+  core::FitResult fit;
+  fit.model = s->model;
+  fit.status = core::FitStatus::kConverged;
   for (std::size_t k = 0; k < model.spec.parameters.size(); ++k) {
     const auto& p = model.spec.parameters[k];
-    j["parameters"][p.name] = {{"value", s->bode.parameters.at(k)}, {"unit", p.unit}};
+    core::ParameterEstimate e;
+    e.parameter.name = p.name;
+    e.parameter.unit = p.unit;
+    e.parameter.value = s->bode.parameters.at(k);
+    fit.parameters.push_back(e);
   }
   for (const auto& c : model.spec.constants) {
     const auto it = s->bode.constants.find(c.name);
-    if (it != s->bode.constants.end()) j["constants"][c.name] = {{"value", it->second}, {"unit", c.si_unit}};
+    if (it != s->bode.constants.end()) fit.constants[c.name] = {it->second, c.si_unit};
   }
+  return fit;
+}
+
+json generating_tail_json(const std::string& bode_stem) {
+  const core::FitResult fit = generating_tail_fit(bode_stem);
+  json j = {{"model", fit.model}, {"status", core::to_string(fit.status)}};
+  for (const auto& e : fit.parameters) j["parameters"][e.parameter.name] = {{"value", e.parameter.value}, {"unit", e.parameter.unit}};
+  for (const auto& [name, c] : fit.constants) j["constants"][name] = {{"value", c.value}, {"unit", c.unit}};
   return j;
 }
 
@@ -73,8 +87,7 @@ std::string format(const char* fmt, double v) {
 }  // namespace
 
 SimulatedSpeed simulate_speed(const SpeedDataset& dataset, std::uint64_t seed) {
-  const json tail_json = generating_tail_json(dataset.bode_stem);
-  const forward::TailModel tail = forward::TailModel::from_json(tail_json, dataset.bode_stem, false);
+  const forward::TailModel tail = forward::TailModel::from_fit(generating_tail_fit(dataset.bode_stem), dataset.bode_stem, false);
   forward::PredictOptions options;
   options.quantity = forward::Quantity::kSpeed;
   options.drive = speed_drive();
@@ -114,7 +127,7 @@ SimulatedSpeed simulate_speed(const SpeedDataset& dataset, std::uint64_t seed) {
       {"seed", seed},
       {"source", "synthetic: 000 sec. IV-C (square-wave drive of 3.3 V amplitude, the fish swimming freely), eq. 52 "
                  "with three odd harmonics, Table I's body drag; the tail of dataset " + dataset.bode_stem},
-      {"tail", tail_json},
+      {"tail", generating_tail_json(dataset.bode_stem)},
       {"drive", {{"wave", "square"}, {"amplitude", quantity(drive.amplitude_V, "V")}, {"harmonics", drive.harmonics}}},
       {"drag", {{"C_D", quantity(drag.C_D, "1")}, {"S", quantity(drag.S_m2, "m^2")},
                 {"rho", quantity(drag.rho_kg_m3, "kg/m^3")}, {"beta", quantity(1.0, "1")}}},

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../support/example_data.h"
+#include "../support/example_fit_json.h"
 #include "../support/run_fitbench.h"
 
 namespace fitbench {
@@ -20,10 +21,8 @@ class FitFrom : public testing_support::ScratchFolderTest {
     ASSERT_EQ(synth.exit_code, 0) << synth.err;
   }
   void write_decay(const std::string& model, double omega, double zeta) {
-    const nlohmann::json j = {{"model", model},
-                              {"status", "converged"},
-                              {"parameters", {{"omega", {{"value", omega}, {"stderr", 0.3}}},
-                                              {"zeta", {{"value", zeta}, {"stderr", 0.002}}}}}};
+    const nlohmann::json j =
+        testing_support::fit_document(model, {{"omega", omega, "rad/s", 0.3}, {"zeta", zeta, "1", 0.002}});
     testing_support::write_bytes(dir_ / "decay.json", j.dump(2));
   }
 };

@@ -291,7 +291,7 @@ TEST_F(Hardening, RefineAlphaMustBeFinite) {
 
 TEST_F(Hardening, PredictRefusesUnknownParametersInTheFitJson) {
   json fit = fitbench::testing_support::example_fit_json<fitbench::models::Ipmc>();
-  fit["parameters"]["bogus"] = {{"value", 1.0}, {"unit", "1"}};
+  fit["parameters"]["bogus"] = fit["parameters"]["alpha0"];  // a whole parameter entry, of a name ipmc lacks
   write_json("fit.json", fit);
   expect_refused({"predict", "fit.json", "--frequency", "1"}, "fit.json: parameters.bogus: not a parameter of model ipmc");
 }

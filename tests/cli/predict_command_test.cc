@@ -1,5 +1,5 @@
 // `fitbench predict` end to end: the real binary on a fit JSON that `fitbench synth` + `fitbench fit`
-// wrote, and on JSONs built here with the fields the reader needs; exit codes, messages naming the
+// wrote, and on fit documents built here (tests/support/example_fit_json.h); exit codes, messages naming the
 // file and the field, nothing written on bad input, the same bytes for the same input.
 #include <cmath>
 #include <filesystem>
@@ -33,13 +33,8 @@ using testing_support::contains;
 using testing_support::example_fit_json;
 
 json drag_fit_json() {
-  json d;
-  d["model"] = "drag";
-  d["status"] = "converged";
-  d["parameters"]["C_D"] = {{"value", 0.12}, {"unit", "1"}};
-  d["constants"]["S"] = {{"value", 218e-4}, {"unit", "m^2"}};
-  d["constants"]["rho"] = {{"value", 1000.0}, {"unit", "kg/m^3"}};
-  return d;
+  return testing_support::fit_document("drag", {{"C_D", 0.12, "1", std::nullopt}},
+                                       {{"S", 218e-4, "m^2", std::nullopt}, {"rho", 1000.0, "kg/m^3", std::nullopt}});
 }
 
 // The CSV as rows of numbers (the header line returned separately).

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "../support/example_data.h"
+#include "../support/example_fit_json.h"
 #include "fitbench/errors.h"
 
 namespace fitbench {
@@ -28,9 +29,7 @@ class TakeFrom : public testing_support::ScratchFolderTest {
     return path;
   }
   static nlohmann::json decay_fit(double omega, double zeta) {
-    return {{"model", "decay"},
-            {"status", "converged"},
-            {"parameters", {{"omega", {{"value", omega}, {"stderr", 0.2}}}, {"zeta", {{"value", zeta}, {"stderr", 0.004}}}}}};
+    return testing_support::fit_document("decay", {{"omega", omega, "rad/s", 0.2}, {"zeta", zeta, "1", 0.004}});
   }
   std::string error(const nlohmann::json& j) {
     core::ParameterTable t = ipmc_table();

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../support/example_fit_json.h"
+#include "fitbench/core/fit.h"
 #include "fitbench/core/synth.h"
 #include "fitbench/errors.h"
 #include "fitbench/models/bode.h"
@@ -380,12 +381,8 @@ TEST(ForwardReader, MissingOrMalformedFieldsAreNamed) {
 }
 
 TEST(ForwardReader, DragFitJson) {
-  json d;
-  d["model"] = "drag";
-  d["status"] = "converged";
-  d["parameters"]["C_D"] = {{"value", 0.12}, {"unit", "1"}};
-  d["constants"]["S"] = {{"value", 0.0218}, {"unit", "m^2"}};
-  d["constants"]["rho"] = {{"value", 1000.0}, {"unit", "kg/m^3"}};
+  const json d = testing_support::fit_document("drag", {{"C_D", 0.12, "1", std::nullopt}},
+                                                {{"S", 0.0218, "m^2", std::nullopt}, {"rho", 1000.0, "kg/m^3", std::nullopt}});
   const BodyDrag b = BodyDrag::from_json(d, "drag.json", false);
   EXPECT_EQ(b.C_D, 0.12);
   EXPECT_EQ(b.S_m2, 0.0218);
@@ -435,6 +432,9 @@ json ipmc_fit_with_covariance() {
   j["covariance"] = {{"available", true},
                      {"parameters", {"alpha0", "r2"}},
                      {"covariance", {{sa * sa, rho * sa * sr}, {rho * sa * sr, sr * sr}}},
+                     {"correlation", {{1.0, rho}, {rho, 1.0}}},
+                     {"reciprocal_condition", 0.1},
+                     {"not_identifiable", json::array()},
                      {"message", ""}};
   return j;
 }
@@ -508,7 +508,8 @@ TEST(ForwardSigma, CsvGivesASigmaColumnAfterEachQuantity) {
 
 TEST(ForwardSigma, WithoutACovarianceTheSigmaIsRefusedWithTheFitsReason) {
   json j = example_fit_json<models::Ipmc>();
-  j["covariance"] = {{"available", false}, {"message", "the Jacobian is rank deficient"}};
+  j["covariance"]["available"] = false;
+  j["covariance"]["message"] = "the Jacobian is rank deficient";
   const TailModel tail = TailModel::from_json(j, "fit.json", false);
   PredictOptions o;
   o.with_sigma = true;
@@ -527,9 +528,17 @@ TEST(ForwardSigma, WithoutACovarianceTheSigmaIsRefusedWithTheFitsReason) {
 
 TEST(ForwardSigma, MalformedCovarianceIsNamed) {
   json j = ipmc_fit_with_covariance();
-  j["covariance"]["parameters"] = {"alpha0", "k"};
-  EXPECT_TRUE(contains(error_of(j), "fit.json: covariance.parameters")) << error_of(j);
-  EXPECT_TRUE(contains(error_of(j), "\"k\" is not a parameter of the model")) << error_of(j);
+  j["covariance"]["parameters"] = {"alpha0", "k"};  // not even a parameter of the document: the fit reader's rule
+  EXPECT_TRUE(contains(error_of(j), "fit.json: covariance.parameters[1]: must name a parameter of the document")) << error_of(j);
+  // A fit (not read from a document) whose covariance names what the model lacks.
+  core::FitResult fit = core::FitResult::from_json(ipmc_fit_with_covariance(), "fit.json");
+  fit.free_names[1] = "k";
+  try {
+    TailModel::from_fit(fit, "fit.json", false);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "fit.json: covariance.parameters: \"k\" is not a parameter of the model");
+  }
   j = ipmc_fit_with_covariance();
   j["covariance"]["covariance"] = {{1e-8}};
   EXPECT_TRUE(contains(error_of(j), "fit.json: covariance.covariance: must be a 2 x 2 matrix")) << error_of(j);

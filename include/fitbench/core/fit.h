@@ -210,11 +210,43 @@ struct FitResult {
   };
   std::optional<Noise> noise;
   std::vector<double> innovations;      // empty for white noise
+  // Top-level members of a fit document that to_json does not make itself (`fitbench fit --global`'s
+  // `global` and `basins`): from_json keeps them here and to_json writes them back (its own members
+  // win a clash). Empty for a fresh fit.
+  nlohmann::json extra = nlohmann::json::object();
 
   bool converged() const { return status == FitStatus::kConverged; }
   std::vector<double> values() const;
   // The parameter set for simulators (documented in README.md, "The parameter JSON").
   nlohmann::json to_json() const;
+  // Reads a fit document back: the inverse of to_json. `source` names it in messages (a file path).
+  // The kind first: `schema` must be "fit" and `schema_version` an integer from 1 to kSchemaVersion
+  // (schema.h); a document with neither was written before they existed and is read as version 1.
+  // A refine document is refused with a message saying so: its members `baseline` and `final` are
+  // fit documents of their own, which a caller passes here explicitly when it means one of them.
+  // Then every member to_json writes must be there, of its kind (schema/fit.schema.json). null
+  // (how NaN, infinities and absent values are written) reads as NaN for values and statistics, as
+  // no value for stderr, ci95, card_sigma, q and forced_variance, and as -inf / +inf for min / max;
+  // counts must be integers. Where the document repeats what it follows from, the two must agree:
+  // fitbench_version and provenance.fitbench_version, noise.name with noise.model (and order),
+  // noise.stationary with root_modulus, the units of the noise members with metrics.unit; AR
+  // coefficients are ar1..ar<order>, ambient forcing's is lambda; covariance.parameters (no name
+  // twice) and not_identifiable name parameters of the document, and the two matrices are square of
+  // that size when the covariance is available, null otherwise. Prose the writer generates
+  // (solver.settings.method, noise.equation, the descriptions of q and forced_variance) need only be
+  // strings: to_json writes it anew. provenance is kept as it is; the members this struct's own code
+  // reads (fitbench_version, dataset, card: strings; rows_in_file, channels: non-negative integers)
+  // are checked when present. Members to_json does not write are kept in `extra` at the top level and
+  // ignored inside the others (a later fitbench may add an optional field without a new version).
+  // Not in the document, so left at their defaults: residuals, innovations, runs and the total_*
+  // counters, options.diagnose_and_derive (true), DerivedEstimate::headline (false), the noise
+  // coefficients' bounds, start and description. parameters, derived and constants come in the
+  // document's order (sorted by name), not the model's; free_names keep the covariance's order.
+  // For a document fitbench wrote, from_json(j, s).to_json().dump(2) == j.dump(2) (checked on every
+  // shipped one, tests/core/fit_result_reader_test.cc).
+  // Anything missing or malformed: InputError("<source>: <json path>", "<rule>, got <value>; ...")
+  // (json_read.h); never a nlohmann::json exception.
+  static FitResult from_json(const nlohmann::json& document, const std::string& source);
   // The human report (plain text with units).
   std::string report() const;
 };
@@ -226,6 +258,11 @@ struct FitResult {
 // file I/O: the caller attaches provenance (make_provenance) before writing the result.
 FitResult fit(const models::Model& model, const Dataset& dataset, const ParameterTable& table,
               const FitOptions& options = {});
+
+// The fit document in the file at `path`: io::read_input_file (a regular file of at most
+// io::kMaxJsonFileBytes), io::parse_json (a key repeated within an object is refused: the document
+// would be ambiguous), then FitResult::from_json(document, path). Throws InputError.
+FitResult read_fit_json(const std::string& path);
 
 // Provenance block: dataset path and SHA-256, card path and SHA-256, the card's provenance,
 // fitbench version, solver settings.

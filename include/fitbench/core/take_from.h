@@ -10,6 +10,7 @@
 //   - its `status` must be "converged";
 //   - each source parameter must be present with a finite `value`, inside the target parameter's
 //     bounds.
+// Before these, the file must be a whole fit document (core::FitResult::from_json, core/fit.h).
 // What is copied: the value (SI: both sides store SI), as initial and value, fixed, with
 // initial_source "from <path>". The source's standard error is NOT propagated into the new fit's
 // uncertainties (the value is held fixed); it is recorded in the returned provenance, which the
@@ -19,12 +20,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fitbench/core/fit.h"
 #include "fitbench/core/parameter_table.h"
 #include "fitbench/models/model.h"
 
 namespace fitbench::core {
 
-// `fit` is the JSON parsed from `path`, whose bytes have the SHA-256 `sha256` (io::read_input_file).
+// `fit` is the fit read from `path` (FitResult::from_json: a whole fit document), whose bytes have the
+// SHA-256 `sha256` (io::read_input_file).
+nlohmann::json take_from_fit(const models::Model& model, ParameterTable& table, const FitResult& fit,
+                             const std::string& path, const std::string& sha256);
+// The same from the JSON parsed from `path`: take_from_fit(..., FitResult::from_json(fit, path), ...).
 nlohmann::json take_from_fit(const models::Model& model, ParameterTable& table, const nlohmann::json& fit,
                              const std::string& path, const std::string& sha256);
 

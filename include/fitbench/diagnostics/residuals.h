@@ -110,6 +110,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fitbench/json_read.h"
+
 namespace fitbench::diagnostics {
 
 struct TestResult {
@@ -155,6 +157,12 @@ struct ResidualDiagnostics {
   //  "detail"}, ...}, "structure_tests", "white", "verdict", "noise_remarks", "dominant_frequency_hz",
   //  "dominant_power_fraction", "autocorrelation"}; every NaN is null.
   nlohmann::json to_json() const;
+  // Reads what to_json writes (core::FitResult::from_json calls it on a fit document's
+  // `diagnostics`): every member above, each test of `tests` by its name; null numbers read as NaN.
+  // Members it does not know are ignored. A missing or malformed member is an InputError naming the
+  // document and the member's path (json_read.h); nothing else is checked (e.g. that `white` agrees
+  // with the tests: the document says what its fit found).
+  static ResidualDiagnostics from_json(const json_read::Field& diagnostics);
   // Plain text, one line per test (name, statistic, p, judgement, detail, aligned), then the verdict
   // and the noise remarks; every line ends with '\n'.
   std::string report() const;

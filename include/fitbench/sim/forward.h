@@ -12,22 +12,30 @@
 // Lighthill, J. Fluid Mech. 44 (1970) 265–301 (000's ref. [37]); shared/notes/models.md §5.
 //
 // ---- What is read from a fit JSON (README "Forward models: fitbench predict") -------------------
+// The file is read by core::read_fit_json (core/fit.h: a whole fit document, every member of its
+// kind, else an InputError naming the file and the member); the tail model then takes from the
+// typed core::FitResult:
 //   model                     "ipmc" or "ipmc_fin"; anything else is an InputError naming the file
 //                             and the field `model` and listing the supported models
 //   status                    must be "converged" unless allow_unconverged (InputError naming `status`)
 //   parameters.<name>.value   every parameter of the model spec, looked up by name and put in the
 //                             spec's order (ipmc: kappa_e, alpha0, r2, d, r1, R_p, omega1, zeta1;
-//                             ipmc_fin: the same, then Gamma2_re, Gamma2_im); a finite number, SI
-//   parameters.<name>.unit    optional; when present it must be the spec's SI unit
+//                             ipmc_fin: the same, then Gamma2_re, Gamma2_im); a finite number, SI;
+//                             a parameter the spec does not have is refused
+//   parameters.<name>.unit    the spec's SI unit
 //   constants.<name>.value    every constant the spec marks required (ipmc: L, W, h, T, C_minus;
 //                             ipmc_fin: also rho, L0, L1, b0, b1), and the optional ones present
-//                             (mu_v, or mu_m with rho and eta; see ipmc.h); a finite number, SI
-//   constants.<name>.unit     optional; when present it must be the spec's SI unit
+//                             (mu_v, or mu_m with rho and eta; see ipmc.h); a finite number, SI;
+//                             a constant the spec does not have is refused
+//   constants.<name>.unit     the spec's SI unit
 //   covariance.not_identifiable  read only to warn (the prediction uses the point values)
+//   covariance.parameters, covariance.covariance  when covariance.available: model parameters, a
+//                             matrix of finite numbers with a non-negative diagonal (for --sigma)
 // Every missing or malformed field is an InputError whose `where` is "<file>: <field>", e.g.
 // "fit.json: constants.L0"; the models' own checks (fin geometry, a source for μ_v) are rethrown
 // with the file name. A body-drag fit JSON (model `drag`) is read for parameters.C_D.value,
-// constants.S.value [m²] and constants.rho.value [kg/m³], with the same status rule.
+// constants.S.value [m²] and constants.rho.value [kg/m³] (units 1, m^2, kg/m^3), with the same
+// status rule.
 //
 // ---- Bode data of the tip (000 eqs. 31, 32, 48) ---------------------------------------------------
 //   ipmc:      H = H1(L, jω) [m/V],  H_d = H1d(L, jω) [rad/V]   (IPMC tip)
@@ -125,6 +133,10 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
+namespace fitbench::core {
+struct FitResult;
+}
+
 namespace fitbench::sim::forward {
 
 // The tail models a fit JSON may name.
@@ -139,9 +151,11 @@ struct TipPhasors {
 // The tail's response rebuilt from a fit JSON (see the header comment for the fields read).
 class TailModel {
  public:
-  // Reads `fit` (the parsed JSON of file `source`, used in messages). Throws InputError.
+  // From the fit read from `source` (a file name, used in messages). Throws InputError.
+  static TailModel from_fit(const core::FitResult& fit, const std::string& source, bool allow_unconverged);
+  // from_fit(core::FitResult::from_json(fit, source), ...): `fit` is the parsed JSON of `source`.
   static TailModel from_json(const nlohmann::json& fit, const std::string& source, bool allow_unconverged);
-  // Reads and parses the file `path`, then from_json. Throws InputError (unreadable, not JSON, ...).
+  // from_fit(core::read_fit_json(path), path, ...). Throws InputError (unreadable, not JSON, ...).
   static TailModel read(const std::string& path, bool allow_unconverged);
 
   const std::string& model() const { return model_; }
@@ -191,7 +205,9 @@ struct BodyDrag {
   double S_m2 = 0.0;      // wetted area [m²]
   double rho_kg_m3 = 0.0; // fluid density [kg/m³]
   double force_N(double U_m_s) const { return 0.5 * C_D * rho_kg_m3 * S_m2 * U_m_s * U_m_s; }
-  // From a fit JSON of model `drag`: parameters.C_D.value, constants.S.value, constants.rho.value.
+  // From a fit of model `drag`: parameters.C_D.value, constants.S.value, constants.rho.value.
+  static BodyDrag from_fit(const core::FitResult& fit, const std::string& source, bool allow_unconverged);
+  // As TailModel's: the parsed JSON, or the file.
   static BodyDrag from_json(const nlohmann::json& fit, const std::string& source, bool allow_unconverged);
   static BodyDrag read(const std::string& path, bool allow_unconverged);
 };

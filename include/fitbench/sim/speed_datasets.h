@@ -21,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fitbench/core/fit.h"
 #include "fitbench/sim/forward.h"
 
 namespace fitbench::sim {
@@ -44,8 +45,11 @@ forward::BodyDrag speed_drag();         // 000 Table I
 std::vector<double> speed_frequencies_hz();
 constexpr double kSpeedSigma_m_s = 0.5e-3;
 
-// A fit-JSON-shaped object (model, status "converged", parameters and constants with values and SI
-// units) holding the generating parameters of `bode_stem`'s scenario: what TailModel::from_json reads.
+// A fit (model, status converged, parameters and constants with values and SI units; nothing else)
+// holding the generating parameters of `bode_stem`'s scenario: what TailModel::from_fit reads.
+core::FitResult generating_tail_fit(const std::string& bode_stem);
+// The same as the truth file's `tail` member: {"model", "status", "parameters" and "constants":
+// {name: {"value", "unit"}}}.
 nlohmann::json generating_tail_json(const std::string& bode_stem);
 
 struct SimulatedSpeed {
