@@ -29,7 +29,7 @@ find_package(CLI11 2.1 REQUIRED)
 find_package(UDUNITS2 REQUIRED)
 find_package(OpenSSL REQUIRED)   # SHA-256 of datasets for provenance
 find_package(Threads REQUIRED)   # rows of a batch residual block split over threads (--threads)
-find_package(GTest REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # Boost.Math (distributions, special functions), Boost.Random (Sobol points): headers only
 
 configure_file(include/fitbench/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/fitbench/version.h @ONLY)
@@ -45,13 +45,15 @@ if(FITBENCH_FUZZ)
   set(FITBENCH_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_library(fitbench_readers STATIC
     src/io/card.cc src/io/files.cc src/io/nist.cc src/io/table.cc src/io/units.cc src/sim/forward.cc
-    src/models/hydrodynamics.cc)
+    src/models/hydrodynamics.cc src/models/model.cc
+    src/core/fit_result.cc src/core/fit_result_reader.cc src/core/noise.cc src/core/ambient.cc
+    src/diagnostics/residuals.cc)
   target_include_directories(fitbench_readers PUBLIC
     ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_compile_options(fitbench_readers PUBLIC ${FITBENCH_FUZZ_FLAGS} PRIVATE -fsanitize=fuzzer-no-link)
   target_compile_definitions(fitbench_readers PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
   target_link_libraries(fitbench_readers PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json
-                        UDUNITS2::UDUNITS2 OpenSSL::Crypto)
+                        UDUNITS2::UDUNITS2 OpenSSL::Crypto Boost::headers)
   foreach(reader csv card nist fit_json)
     add_executable(${reader}_fuzz tests/fuzz/${reader}_fuzz.cc)
     target_link_libraries(${reader}_fuzz PRIVATE fitbench_readers)
@@ -61,57 +63,107 @@ if(FITBENCH_FUZZ)
   return()
 endif()
 
-file(GLOB_RECURSE FITBENCH_CORE_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/models/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/diagnostics/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/refine/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/report/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/tables/*.cc)
-add_library(fitbench_core ${FITBENCH_CORE_SOURCES})
-add_library(fitbench::core ALIAS fitbench_core)
-target_include_directories(fitbench_core PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/include
-  ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(fitbench_core PUBLIC Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
-                      PRIVATE UDUNITS2::UDUNITS2 OpenSSL::Crypto NLopt::nlopt)
-target_compile_options(fitbench_core PRIVATE -Wall -Wextra)
+# The library, one target per part of the house (README.md, "Layout"), each linking only the parts it
+# may use, so that the linker enforces the order models -> io, diagnostics -> core -> refine, sim,
+# tables -> report (a call against it is an undefined reference):
+#   fitbench::base         header-only: errors, constants, JSON numbers, schema and version
+#   fitbench::models       the physics (Ceres' Jets, Eigen)
+#   fitbench::io           data files, cards, units, atomic outputs (nlohmann-json, udunits2, OpenSSL)
+#   fitbench::diagnostics  residual statistics
+#   fitbench::core         parameter table, fit, result, noise models, global stage, joint fits
+#   fitbench::refine       the loop
+#   fitbench::sim          simulators and forward models
+#   fitbench::tables       the papers' published numbers
+#   fitbench::report       plots and the refine report
+#   fitbench::fitbench     all of them (what a program that uses fitbench links)
+# The Python module (python/, pybind11) links the static libraries into a shared object: with it,
+# they are compiled as position-independent code (the same arithmetic; a register less on x86-64).
+option(FITBENCH_BUILD_PYTHON "Build the Python module fitbench (python/; needs pybind11-dev, python3-dev)" ON)
+if(FITBENCH_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
+include(GNUInstallDirs)
+set(FITBENCH_GENERATED_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_library(fitbench_base INTERFACE)
+target_include_directories(fitbench_base INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${FITBENCH_GENERATED_INCLUDE}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(fitbench_base INTERFACE nlohmann_json::nlohmann_json)
+target_compile_features(fitbench_base INTERFACE cxx_std_17)
+
 # Precompiled headers: most translation units parse Ceres' Jets with Eigen (about 117000 lines once
 # preprocessed) and nlohmann-json (about 111000): that parse was a third of the library's compile
-# time and most of the small units'. Each target compiles them once (per build type and flags) and
-# every unit starts from the result. The code compiled is the same: only parsing is shared.
+# time and most of the small units'. The models' library compiles them once (per build type and
+# flags) and the layers above it start from its result (io and diagnostics, below the models, parse
+# only nlohmann-json once each). The code compiled is the same: only parsing is shared.
 set(FITBENCH_PRECOMPILED_HEADERS <algorithm> <cmath> <map> <memory> <string> <vector>
     <Eigen/Core> <ceres/jet.h> <ceres/cost_function.h> <nlohmann/json.hpp>)
-target_precompile_headers(fitbench_core PRIVATE ${FITBENCH_PRECOMPILED_HEADERS})
+set(FITBENCH_LAYERS)
+function(fitbench_layer name)
+  cmake_parse_arguments(LAYER "" "" "PUBLIC;PRIVATE" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cc)
+  add_library(fitbench_${name} ${sources})
+  add_library(fitbench::${name} ALIAS fitbench_${name})
+  set_target_properties(fitbench_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME fitbench_${name})
+  target_link_libraries(fitbench_${name} PUBLIC fitbench_base ${LAYER_PUBLIC} PRIVATE ${LAYER_PRIVATE})
+  target_compile_options(fitbench_${name} PRIVATE -Wall -Wextra)
+  if(name STREQUAL "models")
+    target_precompile_headers(fitbench_models PRIVATE ${FITBENCH_PRECOMPILED_HEADERS})
+  elseif(name STREQUAL "io" OR name STREQUAL "diagnostics")
+    # Below the models: no Ceres, no Eigen (they may not use them).
+    target_precompile_headers(fitbench_${name} PRIVATE <algorithm> <cmath> <map> <memory> <string> <vector>
+                              <nlohmann/json.hpp>)
+  else()
+    target_precompile_headers(fitbench_${name} REUSE_FROM fitbench_models)
+  endif()
+  set(FITBENCH_LAYERS ${FITBENCH_LAYERS} fitbench_${name} PARENT_SCOPE)
+endfunction()
+fitbench_layer(models PUBLIC Ceres::ceres Eigen3::Eigen Threads::Threads)
+fitbench_layer(io PRIVATE UDUNITS2::UDUNITS2 OpenSSL::Crypto)
+fitbench_layer(diagnostics PRIVATE Boost::headers)
+fitbench_layer(core PUBLIC fitbench_models fitbench_io fitbench_diagnostics PRIVATE NLopt::nlopt Boost::headers)
+fitbench_layer(refine PUBLIC fitbench_core PRIVATE Boost::headers)
+fitbench_layer(sim PUBLIC fitbench_core)
+fitbench_layer(tables PUBLIC fitbench_models)
+fitbench_layer(report PUBLIC fitbench_refine)
+add_library(fitbench_library INTERFACE)
+add_library(fitbench::fitbench ALIAS fitbench_library)
+set_target_properties(fitbench_library PROPERTIES EXPORT_NAME fitbench)
+target_link_libraries(fitbench_library INTERFACE ${FITBENCH_LAYERS})
 
 file(GLOB_RECURSE FITBENCH_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cc)
 add_executable(fitbench ${FITBENCH_CLI_SOURCES})
-target_link_libraries(fitbench PRIVATE fitbench::core CLI11::CLI11)
+target_link_libraries(fitbench PRIVATE fitbench::fitbench CLI11::CLI11)
 target_compile_options(fitbench PRIVATE -Wall -Wextra)
 target_precompile_headers(fitbench PRIVATE ${FITBENCH_PRECOMPILED_HEADERS})
 
-enable_testing()
-file(GLOB_RECURSE FITBENCH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cc)
-add_executable(fitbench_tests ${FITBENCH_TEST_SOURCES})
-# The tests compile as unity batches of eight files at -O1: the time goes into parsing the same
-# headers (Ceres' Jets, Eigen, nlohmann-json, GoogleTest) and optimising test bodies that run once;
-# the library they call keeps the build type's optimisation. Measured on 2 cores (Release): the test
-# objects took 404 s of CPU time as unity batches at -O3 and 234 s at -O1 (the README gives the whole
-# build before and after). Test files therefore share one translation unit per batch: helpers used by
-# several live once in tests/support (common.h: pi, contains).
-set_target_properties(fitbench_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
-target_compile_options(fitbench_tests PRIVATE -O1)
-target_precompile_headers(fitbench_tests PRIVATE ${FITBENCH_PRECOMPILED_HEADERS} <gtest/gtest.h>)
-target_link_libraries(fitbench_tests PRIVATE fitbench::core GTest::gtest GTest::gtest_main)
-target_compile_definitions(fitbench_tests PRIVATE
-  FITBENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-  FITBENCH_EXECUTABLE="$<TARGET_FILE:fitbench>")
-add_dependencies(fitbench_tests fitbench)
-include(GoogleTest)
-gtest_discover_tests(fitbench_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                     DISCOVERY_TIMEOUT 60)
+# The tests (GoogleTest; BUILD_TESTING from CTest, ON by default): a program that only uses the
+# library configures without GoogleTest with -DBUILD_TESTING=OFF.
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  file(GLOB_RECURSE FITBENCH_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cc)
+  add_executable(fitbench_tests ${FITBENCH_TEST_SOURCES})
+  # The tests compile as unity batches of eight files at -O1: the time goes into parsing the same
+  # headers (Ceres' Jets, Eigen, nlohmann-json, GoogleTest) and optimising test bodies that run once;
+  # the library they call keeps the build type's optimisation. Measured on 2 cores (Release): the test
+  # objects took 404 s of CPU time as unity batches at -O3 and 234 s at -O1 (the README gives the whole
+  # build before and after). Test files therefore share one translation unit per batch: helpers used by
+  # several live once in tests/support (common.h: pi, contains).
+  set_target_properties(fitbench_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  target_compile_options(fitbench_tests PRIVATE -O1)
+  target_precompile_headers(fitbench_tests PRIVATE ${FITBENCH_PRECOMPILED_HEADERS} <gtest/gtest.h>)
+  target_link_libraries(fitbench_tests PRIVATE fitbench::fitbench GTest::gtest GTest::gtest_main)
+  target_compile_definitions(fitbench_tests PRIVATE
+    FITBENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    FITBENCH_EXECUTABLE="$<TARGET_FILE:fitbench>")
+  add_dependencies(fitbench_tests fitbench)
+  include(GoogleTest)
+  gtest_discover_tests(fitbench_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                       DISCOVERY_TIMEOUT 60)
+endif()
 
 # Benchmarks (Google Benchmark, Debian libbenchmark-dev): speed and memory are measured here, never
 # asserted in unit tests.
@@ -121,7 +173,52 @@ if(benchmark_FOUND)
   foreach(source ${FITBENCH_BENCH_SOURCES})
     get_filename_component(name ${source} NAME_WE)
     add_executable(${name} ${source})
-    target_link_libraries(${name} PRIVATE fitbench::core benchmark::benchmark)
+    target_link_libraries(${name} PRIVATE fitbench::fitbench benchmark::benchmark)
     target_compile_definitions(${name} PRIVATE FITBENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endforeach()
 endif()
+
+# Programs that use the installed package (examples/, a CMake project of its own built against the
+# install tree in tools/test.sh); built here too with -DFITBENCH_BUILD_EXAMPLES=ON.
+option(FITBENCH_BUILD_EXAMPLES "Build the example programs of examples/ with this tree" OFF)
+if(FITBENCH_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(FITBENCH_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
+# Installation: headers, the libraries, the fitbench program, the JSON Schemas, and a CMake package
+# (find_package(fitbench 0.1) gives fitbench::fitbench and one target per layer).
+include(CMakePackageConfigHelpers)
+install(TARGETS fitbench_base fitbench_library ${FITBENCH_LAYERS} EXPORT fitbenchTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS fitbench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/fitbench DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(FILES ${FITBENCH_GENERATED_INCLUDE}/fitbench/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fitbench)
+install(DIRECTORY schema/ DESTINATION ${CMAKE_INSTALL_DATADIR}/fitbench/schema FILES_MATCHING PATTERN "*.json")
+set(FITBENCH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/fitbench)
+install(EXPORT fitbenchTargets NAMESPACE fitbench:: DESTINATION ${FITBENCH_CMAKE_DIR})
+configure_package_config_file(cmake/fitbenchConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/fitbenchConfig.cmake
+                              INSTALL_DESTINATION ${FITBENCH_CMAKE_DIR} PATH_VARS CMAKE_INSTALL_DATADIR)
+# 0.x: a minor version may change the API, so a request for 0.1 accepts 0.1.* only.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/fitbenchConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/fitbenchConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/fitbenchConfigVersion.cmake
+              cmake/FindUDUNITS2.cmake
+        DESTINATION ${FITBENCH_CMAKE_DIR})
+
+# A Debian package of the same install (cpack -G DEB in the build folder; tools/test.sh builds it):
+# fitbench_<version>_<arch>.deb, depending on the Debian packages of the libraries fitbench links.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME fitbench)
+set(CPACK_PACKAGE_CONTACT "fitbench developers <fitbench@invalid>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "identify the parameters of physical models of biomimetic swimming robots")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libceres-dev, libeigen3-dev, libnlopt-cxx-dev, nlohmann-json3-dev, libudunits2-dev, libssl-dev, libboost-dev")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr/local)
+include(CPack)

@@ -5,7 +5,7 @@
 set -eu
 PACKAGES="cmake g++ make pkg-config libceres-dev libeigen3-dev libnlopt-cxx-dev nlohmann-json3-dev \
 libgtest-dev libcli11-dev libudunits2-dev libboost-dev libssl-dev gnuplot-nox \
-python3-jsonschema"
+python3-jsonschema python3-dev python3-numpy python3-pytest pybind11-dev"
 if [ "${1:-}" = "fuzz" ]; then PACKAGES="$PACKAGES clang libclang-rt-14-dev"; fi
 missing=""
 for p in $PACKAGES; do

@@ -12,11 +12,38 @@ jobs="$(nproc)"
 
 # Stage 1, optimised: every test, one process per test (CTest), so that the long statistical tests
 # spread over the cores.
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+# Debian's interpreter: the one python3-numpy, python3-pytest and pybind11-dev are installed for.
+python=/usr/bin/python3
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$python" >/dev/null
 cmake --build build -j"$jobs"
 stage "optimised build done"
 ctest --test-dir build --output-on-failure -j"$jobs"
 stage "optimised tests passed"
+
+# The installed package as its users see it: cmake --install into a prefix, the examples/ project
+# configured against it with find_package(fitbench) and run on a shipped dataset, and the Python
+# module imported from the prefix and tested with pytest against the command line's documents.
+prefix="$PWD/build/prefix"
+rm -rf "$prefix" build/examples
+cmake --install build --prefix "$prefix" >/dev/null
+cmake -S examples -B build/examples -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
+cmake --build build/examples -j"$jobs"
+build/examples/fit_dataset datasets/drag_000_table1.json build/examples/drag_000_table1.json
+build/examples/predict_band build/examples/drag_000_table1.json 0.01 0.05
+site="$prefix/lib/python$("$python" -c 'import sys; print("%d.%d" % sys.version_info[:2])')/dist-packages"
+PYTHONPATH="$site" "$python" -c "import fitbench; print('python3 -c \"import fitbench\": fitbench', fitbench.__version__)"
+PYTHONPATH="$site" FITBENCH="$PWD/build/fitbench" "$python" -m pytest -q -p no:cacheprovider python/tests
+# The same install as a Debian package (CPack), which must hold the program, the CMake package and the module.
+rm -rf build/package
+(cd build && cpack -G DEB -B "$PWD/package" >/dev/null)
+deb=$(ls build/package/fitbench_*.deb)
+dpkg-deb -c "$deb" > build/package/contents.txt
+for f in ./usr/local/bin/fitbench ./usr/local/lib/cmake/fitbench/fitbenchConfig.cmake ./usr/local/include/fitbench/version.h; do
+  grep -q " $f\$" build/package/contents.txt || { echo "fitbench: $deb lacks $f" >&2; exit 1; }
+done
+grep -q "dist-packages/fitbench" build/package/contents.txt || { echo "fitbench: $deb lacks the Python module" >&2; exit 1; }
+echo "fitbench: $deb ($(du -k "$deb" | cut -f1) kB): the program, headers, libraries, CMake package and Python module"
+stage "installed package, examples and Python module passed"
 
 # The batch split over a real Slurm job array: a one-node cluster started here (munged, slurmctld,
 # slurmd; tools/slurm_test.sh installs slurm-wlm and munge, needs root, and stops every daemon it
@@ -33,7 +60,7 @@ fi
 # and without -DNDEBUG: the stage where fitbench's assert()s (its invariants) are compiled in and run.
 # Only the CLI and the test binary are built (no benchmarks).
 cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-  -DFITBENCH_SANITIZE=ON >/dev/null
+  -DFITBENCH_SANITIZE=ON -DFITBENCH_BUILD_PYTHON=OFF >/dev/null
 cmake --build build-sanitize -j"$jobs" --target fitbench fitbench_tests
 stage "instrumented build done"
 

@@ -11,10 +11,7 @@
 namespace fitbench::cli {
 
 const models::Model& find_model(const std::string& name, const std::string& where) {
-  const auto& registry = models::Registry::instance();
-  const auto* model = registry.find(name);
-  if (!model) throw InputError(where, "unknown model '" + name + "' (known models: " + registry.names() + ")");
-  return *model;
+  return models::Registry::instance().require(name, where);
 }
 
 std::pair<std::string, std::string> locate(const std::string& data, const std::string& card) {

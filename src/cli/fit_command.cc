@@ -6,7 +6,7 @@
 #include <sstream>
 #include <vector>
 
-#include "fitbench/core/take_from.h"
+#include "fitbench/core/fit_card.h"
 #include "fitbench/errors.h"
 #include "fitbench/report/plot.h"
 #include "command_support.h"
@@ -49,35 +49,10 @@ void render_plot(const FitOutcome& out, const std::string& path, fitbench::io::O
   }
 }
 
-FitOutcome run_fit(const fitbench::io::Card& card, const fitbench::core::FitOptions& options,
-                   const fitbench::core::GlobalOptions* global_options, const std::string& from) {
-  const auto& model = find_model(card.model, "card " + card.path + ": model");
-  FitOutcome out;
-  out.model = &model;
-  out.dataset = fitbench::core::load_dataset(card, model);
-  fitbench::core::ParameterTable table = fitbench::core::make_parameter_table(model, out.dataset);
-  nlohmann::json taken = nullptr;
-  if (!from.empty()) {
-    // Parameters another fit supplies, read and checked by core/take_from.h.
-    const auto file = fitbench::io::read_input_file(from, "fit JSON (given with --from)", fitbench::io::kMaxJsonFileBytes);
-    taken = fitbench::core::take_from_fit(model, table, fitbench::io::parse_json(file.bytes, from), from, file.sha256);
-  }
-  if (global_options) {
-    out.global = fitbench::core::fit_global(model, out.dataset, table, *global_options, options);
-    out.result = out.global->best;
-  } else {
-    out.result = fitbench::core::fit(model, out.dataset, table, options);
-  }
-  out.result.provenance = fitbench::core::make_provenance(out.dataset, options);
-  if (!taken.is_null()) out.result.provenance["from"] = taken;
-  nlohmann::json j = out.result.to_json();
-  if (out.global) {
-    j["global"] = out.global->to_json();
-    j["basins"] = j["global"]["basins"];
-    j["global"]["settings"] = global_options->to_json();
-    j["provenance"]["global"] = global_options->to_json();
-  }
-  out.json_text = j.dump(2) + "\n";
+FitOutcome run_fit(const io::Card& card, const core::FitOptions& options, const core::GlobalOptions* global_options,
+                   const std::string& from) {
+  FitOutcome out{core::fit_card(card, options, global_options, from), ""};
+  out.json_text = out.document.dump(2) + "\n";
   return out;
 }
 

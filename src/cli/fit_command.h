@@ -11,27 +11,20 @@
 
 #include <CLI/CLI.hpp>
 
-#include "fitbench/core/dataset.h"
-#include "fitbench/core/fit.h"
-#include "fitbench/core/global.h"
+#include "fitbench/core/fit_card.h"
 #include "fitbench/io/card.h"
 #include "fitbench/io/files.h"
 #include "fitbench/models/model.h"
 
 namespace fitbench::cli {
 
-// One fit and the JSON text it writes.
-struct FitOutcome {
-  const models::Model* model = nullptr;
-  core::Dataset dataset;
-  core::FitResult result;
-  std::optional<core::GlobalResult> global;  // with --global
+// One fit (core/fit_card.h) and the JSON text it writes.
+struct FitOutcome : core::CardFit {
   std::string json_text;
 };
 
-// Loads the card's dataset, fits it (with the global stage first when `global_options` is given;
-// with the parameters another fit supplies when `from` names its JSON) and renders the JSON.
-// Throws InputError for bad input; the fit's own outcome is its status.
+// core::fit_card(), and the JSON text. Throws InputError for bad input; the fit's own outcome is its
+// status.
 FitOutcome run_fit(const io::Card& card, const core::FitOptions& options,
                    const core::GlobalOptions* global_options = nullptr, const std::string& from = "");
 

@@ -3,9 +3,9 @@
 #include <iostream>
 #include <sstream>
 
+#include "fitbench/core/model_catalogue.h"
 #include "fitbench/core/noise.h"
 #include "fitbench/errors.h"
-#include "fitbench/json_number.h"
 #include "fitbench/models/registry.h"
 #include "command_support.h"
 
@@ -13,29 +13,23 @@ namespace fitbench::cli {
 namespace {
 
 int cmd_models(bool as_json) {
+  if (as_json) {
+    std::cout << fitbench::core::model_catalogue().dump(2) << "\n";
+    return fitbench::kExitSuccess;
+  }
   const auto& registry = fitbench::models::Registry::instance();
-  nlohmann::json j = nlohmann::json::array();
   std::ostringstream o;
   for (const auto& m : registry.all()) {
     const auto& s = m.spec;
-    nlohmann::json mj = {{"name", s.name}, {"title", s.title}, {"equation", s.equation}, {"reference", s.reference}};
     o << s.name << ": " << s.title << "\n  " << s.equation << "   (" << s.reference << ")\n";
     o << "  variables:";
-    for (const auto& v : s.inputs) {
-      o << " " << v.name << " [" << v.si_unit << "] (input, " << v.description << ");";
-      mj["variables"].push_back({{"name", v.name}, {"unit", v.si_unit}, {"role", "input"}, {"description", v.description}});
-    }
+    for (const auto& v : s.inputs) o << " " << v.name << " [" << v.si_unit << "] (input, " << v.description << ");";
     o << " " << s.output.name << " [" << (s.output.si_unit.empty() ? "any" : s.output.si_unit) << "] (output, "
       << s.output.description << ")";
-    mj["variables"].push_back({{"name", s.output.name}, {"unit", s.output.si_unit.empty() ? "any" : s.output.si_unit},
-                               {"role", "output"}, {"description", s.output.description}});
     if (!s.channels.empty()) {
       // A multi-output model: the card maps each channel, not the output.
       std::string names;
-      for (const auto& c : s.channels) {
-        names += (names.empty() ? "" : ", ") + c.name;
-        mj["channels"].push_back({{"name", c.name}, {"unit", c.si_unit}, {"description", c.description}});
-      }
+      for (const auto& c : s.channels) names += (names.empty() ? "" : ", ") + c.name;
       o << "\n  channels: " << names << " (one column each in the card's columns; stacked as " << s.output.name
         << ", with " << s.channel_variable << " = 1.." << s.channels.size() << ")";
     }
@@ -46,47 +40,30 @@ int cmd_models(bool as_json) {
       o << "    " << p.name << " [" << unit << "] " << p.description << ", bounds [" << fmt(p.lower) << ", "
         << fmt(p.upper) << "]" << (p.output_level ? ", a rest level (refine keeps it within the data's range)" : "")
         << "\n";
-      mj["parameters"].push_back({{"name", p.name}, {"unit", unit}, {"description", p.description},
-                                  {"min", fitbench::number_or_null(p.lower)},
-                                  {"max", fitbench::number_or_null(p.upper)},
-                                  {"output_level", p.output_level}});
     }
     if (!s.constants.empty()) {
       o << "  constants:\n";
       for (const auto& c : s.constants) {
         o << "    " << c.name << " [" << c.si_unit << "] " << c.description << (c.required ? " (required)" : " (optional)")
           << "\n";
-        mj["constants"].push_back({{"name", c.name}, {"unit", c.si_unit}, {"required", c.required}, {"description", c.description}});
       }
     }
     const auto effects = registry.effects_for(s.name);
     if (!effects.empty()) o << "  effects (fitbench refine; {" << s.output.name << "} is the unit of " << s.output.name << "):\n";
-    mj["effects"] = nlohmann::json::array();
     for (const auto* e : effects) {
       const auto& es = e->spec;
       o << "    " << es.name << ": " << es.title << "   " << es.equation << "\n";
       const bool limit = static_cast<bool>(e->implausible);
-      nlohmann::json ej = {{"name", es.name}, {"title", es.title}, {"equation", es.equation}, {"physics", es.physics},
-                           {"multimodal", es.multimodal}, {"physical_limit", limit}, {"parameters", nlohmann::json::array()}};
       if (limit) o << "      (refine also checks the fitted size against the data: a physical limit beyond the bounds)\n";
       for (const auto& p : es.parameters) {
         const std::string& unit = p.unit;
         o << "      " << p.name << " [" << unit << "] " << p.description << ", null " << fmt(p.default_initial)
           << ", bounds [" << fmt(p.lower) << ", " << fmt(p.upper) << "]" << (p.periodic ? " (one turn: periodic)" : "") << "\n";
-        ej["parameters"].push_back({{"name", p.name}, {"unit", unit}, {"description", p.description},
-                                    {"null", p.default_initial},
-                                    {"min", fitbench::number_or_null(p.lower)},
-                                    {"max", fitbench::number_or_null(p.upper)},
-                                    {"periodic", p.periodic}});
       }
-      mj["effects"].push_back(ej);
     }
     // Noise models (core/noise.h): the card's "noise" block; AR noise needs a sampled record.
     const bool ar_possible = s.time_series && s.channels.empty();
     const bool oscillator = ar_possible && fitbench::core::oscillator_indices(m).first >= 0;
-    mj["noise_models"] = oscillator    ? nlohmann::json{"white", "ar", "ambient_forcing"}
-                         : ar_possible ? nlohmann::json{"white", "ar"}
-                                       : nlohmann::json{"white"};
     if (ar_possible) {
       o << "  noise models (card \"noise\"; refine tries them when the card has none):\n"
         << "    white: independent errors (default)\n"
@@ -99,9 +76,8 @@ int cmd_models(bool as_json) {
         << "        {\"model\": \"ambient_forcing\", \"lambda\": 1} (intensity fitted from lambda)\n";
     }
     o << "\n";
-    j.push_back(mj);
   }
-  std::cout << (as_json ? j.dump(2) + "\n" : o.str());
+  std::cout << o.str();
   return fitbench::kExitSuccess;
 }
 

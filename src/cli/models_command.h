@@ -1,7 +1,7 @@
 #pragma once
 // `fitbench models [--json]`: every registered model with its variables, channels, parameters (units,
 // bounds), constants, the effects refine may add to it and the noise models it accepts; as text or
-// as JSON on stdout. Reads the registry only (fitbench/models/registry.h).
+// as JSON on stdout (the JSON is core::model_catalogue(), fitbench/core/model_catalogue.h).
 #include <CLI/CLI.hpp>
 
 namespace fitbench::cli {

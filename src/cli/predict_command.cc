@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "fitbench/core/fit.h"
+#include "fitbench/core/predict.h"
 #include "fitbench/errors.h"
 #include "fitbench/io/files.h"
 #include "fitbench/io/units.h"
@@ -21,13 +23,13 @@ namespace {
 namespace fw = sim::forward;
 
 struct PredictCliOptions {
-  std::string fit, output, quantity = "bode", wave = "sine", drag, S, rho;
-  std::vector<double> frequencies, range;
+  std::string fit, output, quantity, wave = "sine", drag, S, rho;
+  std::vector<double> frequencies, range, at;
   int points = 50, harmonics = 3;
   bool log = false, allow_unconverged = false, with_sigma = false;
   double amplitude = 3.3, beta = 1.0, C_D = 0.0;
   // The options, to tell whether one was given.
-  CLI::Option *frequency_opt = nullptr, *range_opt = nullptr, *points_opt = nullptr, *log_opt = nullptr,
+  CLI::Option *at_opt = nullptr, *frequency_opt = nullptr, *range_opt = nullptr, *points_opt = nullptr, *log_opt = nullptr,
               *wave_opt = nullptr, *harmonics_opt = nullptr, *amplitude_opt = nullptr, *beta_opt = nullptr,
               *drag_opt = nullptr, *cd_opt = nullptr, *s_opt = nullptr, *rho_opt = nullptr;
 };
@@ -48,25 +50,84 @@ void positive(double v, const std::string& option, const std::string& unit) {
   }
 }
 
+std::string cell(double v) {
+  if (!std::isfinite(v)) return "nan";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.12g", v == 0.0 ? 0.0 : v);
+  return buf;
+}
+
+// --quantity model: the fitted model itself at --at or a --range grid of its input, with --sigma the
+// delta-method standard error of each value (core/predict.h), as CSV: "<input> [<unit>]", then per
+// output (or channel) "<name> [<unit>]" and "<name>_sigma [<unit>]".
+std::string model_csv(const PredictCliOptions& o) {
+  core::FitResult fit = core::read_fit_json(o.fit);
+  if (!fit.converged() && !o.allow_unconverged) {
+    throw InputError(o.fit + ": status", std::string("the fit is '") + core::to_string(fit.status) +
+                                             "', not 'converged': its values are not a minimum of the fit; refit, or "
+                                             "pass --allow-unconverged to use them anyway");
+  }
+  std::vector<double> x;
+  if (given(o.at_opt)) {
+    x = o.at;
+  } else if (given(o.range_opt)) {
+    const double lo = o.range[0], hi = o.range[1];
+    if (!std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo) || (o.log && !(lo > 0.0))) {
+      throw InputError("predict --range", std::string("need LO < HI, finite") + (o.log ? ", LO > 0 with --log" : "") +
+                                              "; got " + cell(lo) + " " + cell(hi));
+    }
+    for (int i = 0; i < o.points; ++i) {
+      const double t = static_cast<double>(i) / (o.points - 1);
+      x.push_back(i == o.points - 1 ? hi : o.log ? lo * std::pow(hi / lo, t) : lo + (hi - lo) * t);
+    }
+  } else {
+    throw InputError("predict --at", "missing: give --at X1,X2,... or --range LO HI [--points N] [--log] (the model's input, SI)");
+  }
+  const core::Prediction p = core::predict(fit, x);
+  if (o.with_sigma && !p.band) std::cerr << "fitbench predict: warning: " << o.fit << ": no band: " << p.band_message << "\n";
+  std::string csv = p.input + " [" + p.input_unit + "]";
+  for (const auto& c : p.channels) {
+    csv += "," + c.name + " [" + c.unit + "]";
+    if (o.with_sigma) csv += "," + c.name + "_sigma [" + c.unit + "]";
+  }
+  csv += "\n";
+  for (std::size_t j = 0; j < x.size(); ++j) {
+    csv += cell(x[j]);
+    for (const auto& c : p.channels) {
+      csv += "," + cell(c.value[j]);
+      if (o.with_sigma) csv += "," + cell(c.stderr_value[j]);
+    }
+    csv += "\n";
+  }
+  return csv;
+}
+
 }  // namespace
 
 CLI::App* add_predict_command(CLI::App& app) {
   PredictCliOptions& o = options();
   auto* sub = app.add_subcommand(
-      "predict", "forward models of an IPMC tail from a fit JSON (ipmc, ipmc_fin): Bode data, swimming speed, efficiency (CSV)");
-  sub->add_option("FIT", o.fit, "fit JSON of model ipmc or ipmc_fin (fitbench fit -o)")->required();
-  sub->add_option("--quantity", o.quantity, "bode (default), speed or efficiency")
-      ->check(CLI::IsMember({"bode", "speed", "efficiency"}))
-      ->capture_default_str();
+      "predict", "predictions from a fit JSON with their band (any model); an IPMC tail's Bode data, swimming speed, efficiency (CSV)");
+  sub->add_option("FIT", o.fit, "fit JSON (fitbench fit -o)")->required();
+  sub->add_option("--quantity", o.quantity,
+                  "model (the fitted model at --at or --range; the default except for ipmc and ipmc_fin), bode (their "
+                  "default), speed or efficiency")
+      ->check(CLI::IsMember({"model", "bode", "speed", "efficiency"}));
+  o.at_opt = sub->add_option("--at", o.at, "--quantity model: values X1,X2,... of the model's input (SI)")
+                 ->delimiter(',')
+                 ->allow_extra_args(false)
+                 ->check(finite_number());
   o.frequency_opt = sub->add_option("--frequency", o.frequencies, "frequencies F1,F2,... [Hz], strictly increasing")
                         ->delimiter(',')
                         ->allow_extra_args(false);
-  o.range_opt = sub->add_option("--range", o.range, "LO HI [Hz]: a grid of --points frequencies")->expected(2);
+  o.range_opt = sub->add_option("--range", o.range, "LO HI: a grid of --points values of the input (frequencies [Hz] for "
+                                                    "bode, speed, efficiency)")->expected(2);
   o.points_opt = sub->add_option("--points", o.points, "number of frequencies of --range (default 50)")
                      ->capture_default_str()
                      ->check(whole_number(2, 1000000));
   o.log_opt = sub->add_flag("--log", o.log, "logarithmic --range grid");
   o.frequency_opt->excludes(o.range_opt);
+  o.at_opt->excludes(o.range_opt)->excludes(o.frequency_opt);
   o.points_opt->needs(o.range_opt);
   o.log_opt->needs(o.range_opt);
   sub->add_option("-o,--output", o.output, "CSV file to write (default: stdout)");
@@ -90,14 +151,36 @@ CLI::App* add_predict_command(CLI::App& app) {
 }
 
 int run_predict_command() {
-  const PredictCliOptions& o = options();
+  PredictCliOptions& o = options();
+  io::check_outputs({{"the fit JSON", o.fit}, {"--drag", o.drag}}, {{"-o", o.output}});
+  if (o.quantity.empty()) {
+    const std::string model = core::read_fit_json(o.fit).model;
+    o.quantity = model == "ipmc" || model == "ipmc_fin" ? "bode" : "model";
+  }
+  if (o.quantity == "model") {
+    const std::vector<const CLI::Option*> refused = {o.frequency_opt, o.wave_opt, o.harmonics_opt, o.amplitude_opt,
+                                                     o.beta_opt,      o.drag_opt, o.cd_opt,        o.s_opt, o.rho_opt};
+    for (const CLI::Option* opt : refused) {
+      if (given(opt)) {
+        throw InputError("predict " + opt->get_name(), "not used by --quantity model (give the input with --at or --range)");
+      }
+    }
+    const std::string csv = model_csv(o);
+    if (o.output.empty()) {
+      std::cout << csv;
+    } else {
+      io::write_output(o.output, csv);
+      if (!io::is_standard_output(o.output)) std::cout << "wrote " << o.output << " (the fitted model and its band)\n";
+    }
+    return kExitSuccess;
+  }
+  if (given(o.at_opt)) throw InputError("predict --at", "applies to --quantity model; give --frequency for " + o.quantity);
   fw::PredictOptions p;
   p.with_sigma = o.with_sigma;
   p.quantity = o.quantity == "speed" ? fw::Quantity::kSpeed
                : o.quantity == "efficiency" ? fw::Quantity::kEfficiency
                                             : fw::Quantity::kBode;
 
-  io::check_outputs({{"the fit JSON", o.fit}, {"--drag", o.drag}}, {{"-o", o.output}});
   const fw::TailModel tail = fw::TailModel::read(o.fit, o.allow_unconverged);
 
   // Frequencies.

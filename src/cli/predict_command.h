@@ -1,8 +1,16 @@
 #pragma once
+// `fitbench predict FIT.json [--quantity model] (--at X1,X2,... | --range LO HI [--points N] [--log])
+//  [--sigma] [-o OUT.csv] [--allow-unconverged]`: the fitted model itself, for a fit JSON of any
+// model (or of refine's final model, e.g. "tail_sine+bias"), at values of its input (SI), with --sigma
+// each value's standard error by the delta method through the fit's covariance (core/predict.h).
+// CSV header "<input> [<unit>],<output> [<unit>],<output>_sigma [<unit>]", one output per channel of
+// a multi-output model. The default quantity for every model except ipmc and ipmc_fin.
+//
 // `fitbench predict FIT.json [--quantity bode|speed|efficiency] (--frequency F1,F2,... | --range LO HI
 //  --points N [--log]) [-o OUT.csv] [--allow-unconverged] [--wave sine|square] [--harmonics N]
 //  [--amplitude V] [--beta B] [--drag DRAG.json | --C_D X --S S --rho R]`:
-// the forward models of an IPMC tail fed by a fitted parameter JSON (models `ipmc`, `ipmc_fin`);
+// the forward models of an IPMC tail fed by a fitted parameter JSON (models `ipmc`, `ipmc_fin`; bode
+// is their default quantity);
 // fitbench/sim/forward.h states the JSON fields read, the equations (000 eqs. 2–4, 49–52; 001
 // eq. 2/16 and how ours differs), units and failure modes; README "Forward models: fitbench predict".
 //

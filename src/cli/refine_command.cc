@@ -32,9 +32,7 @@ RefineOutputs refine_outputs(const fitbench::models::Model& model, const fitbenc
                              fitbench::io::OutputSet& pending) {
   RefineOutputs o;
   auto& r = o.result;
-  r = fitbench::refine::refine(model, dataset, table, options);
-  r.provenance = fitbench::core::make_provenance(dataset, options.fit);
-  r.baseline.provenance = r.final_fit.provenance = r.provenance;
+  r = fitbench::refine::refine_with_provenance(model, dataset, table, options);
   if (!plots_dir.empty()) {
     const std::vector<std::string> plot_paths = refine_plot_paths(dataset.card.data_path, plots_dir);
     fitbench::report::RefinePlotPaths paths;

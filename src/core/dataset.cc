@@ -199,6 +199,14 @@ void load_noise_model(const io::Card& card, const models::Model& model, const io
 }  // namespace
 
 Dataset load_dataset(const io::Card& card, const models::Model& model) {
+  return load_dataset(card, model, nullptr);
+}
+
+Dataset load_dataset(const io::Card& card, const models::Model& model, const io::Table& table) {
+  return load_dataset(card, model, &table);
+}
+
+Dataset load_dataset(const io::Card& card, const models::Model& model, const io::Table* given) {
   const auto& spec = model.spec;
   const io::Units& units = io::Units::instance();
   Dataset ds;
@@ -287,8 +295,10 @@ Dataset load_dataset(const io::Card& card, const models::Model& model) {
     ds.data.constants[c.name] = v;
   }
 
-  // Data file.
-  const io::Table table = io::read_table(card.data_path, card.csv);
+  // Data file (read only once the card has passed its checks), or the table given.
+  std::optional<io::Table> read;
+  if (!given) read = io::read_table(card.data_path, card.csv);
+  const io::Table& table = given ? *given : *read;
   ds.rows_in_file = table.rows();
   ds.data_sha256 = table.sha256;
   std::string header_list;

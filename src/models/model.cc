@@ -2,6 +2,8 @@
 
 #include <cassert>
 #include <cmath>
+#include <limits>
+#include <memory>
 
 #include <ceres/cost_function.h>
 
@@ -17,6 +19,31 @@ double Model::predict(const Observations& data, std::size_t i, const std::vector
   if (!ok) return std::numeric_limits<double>::quiet_NaN();
   const double observed = data.variable(spec.output.name)[i];
   return logarithmic_row(data, i) ? observed * std::exp(residual) : residual + observed;
+}
+
+std::vector<double> Model::predict(Observations data, const std::vector<double>& p, std::vector<double>* jacobian) const {
+  assert(p.size() == num_parameters());
+  const std::size_t n = data.variables.empty() ? 0 : data.variables.begin()->second.size();
+  std::vector<double>& observed = data.variables[spec.output.name];
+  observed.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (logarithmic_row(data, i)) observed[i] = 1.0;  // residual ln(prediction / 1)
+  }
+  std::unique_ptr<ceres::CostFunction> cost(make_batch_cost(data));
+  const double* blocks[] = {p.data()};
+  std::vector<double> residual(n, 0.0), d_residual(jacobian ? n * p.size() : 0, 0.0);
+  double* jacobians[] = {d_residual.data()};
+  if (!cost->Evaluate(blocks, residual.data(), jacobian ? jacobians : nullptr)) {
+    if (jacobian) jacobian->assign(n * p.size(), std::numeric_limits<double>::quiet_NaN());
+    return std::vector<double>(n, std::numeric_limits<double>::quiet_NaN());
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!logarithmic_row(data, i)) continue;
+    residual[i] = std::exp(residual[i]);  // the prediction; d prediction = prediction · d residual
+    for (std::size_t k = 0; jacobian && k < p.size(); ++k) d_residual[i * p.size() + k] *= residual[i];
+  }
+  if (jacobian) *jacobian = std::move(d_residual);
+  return residual;
 }
 
 bool Model::logarithmic_row(const Observations& data, std::size_t i) const {

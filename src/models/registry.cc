@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "fitbench/errors.h"
 #include "fitbench/models/cam_joint.h"
 #include "fitbench/models/decay.h"
 #include "fitbench/models/drag.h"
@@ -82,18 +83,24 @@ const Model* Registry::find(const std::string& name) const {
   return nullptr;
 }
 
+const Model& Registry::require(const std::string& name, const std::string& where) const {
+  const Model* model = find(name);
+  if (!model) throw InputError(where, "unknown model '" + name + "' (known models: " + names() + ")");
+  return *model;
+}
+
 namespace {
 
 // A broken registration is a programmer's bug found when the registry is built (the first use of
 // Registry::instance()): always checked, in every build, not an assert that Release compiles out.
-void require(bool holds, const std::string& what) {
+void registration_rule(bool holds, const std::string& what) {
   if (!holds) throw std::logic_error("fitbench registry: " + what);
 }
 
 }  // namespace
 
 void Registry::add_model(Model model) {
-  require(find(model.spec.name) == nullptr,
+  registration_rule(find(model.spec.name) == nullptr,
           "model " + model.spec.name + " is registered twice (give each model its own name)");
   models_.push_back(std::move(model));
 }
@@ -101,24 +108,24 @@ void Registry::add_model(Model model) {
 void Registry::add_effect(Effect effect, int declared_parameters) {
   const std::string name = effect.spec.model + "." + effect.spec.name;
   const Model* base = find(effect.spec.model);
-  require(base != nullptr, "effect " + name + ": its model " + effect.spec.model +
+  registration_rule(base != nullptr, "effect " + name + ": its model " + effect.spec.model +
                                " is not registered (register the model before its effects)");
-  require(declared_parameters == static_cast<int>(effect.num_parameters()),
+  registration_rule(declared_parameters == static_cast<int>(effect.num_parameters()),
           "effect " + name + ": kNumParameters = " + std::to_string(declared_parameters) + " but spec() lists " +
               std::to_string(effect.num_parameters()) + " parameters (make them agree)");
-  require(effect.spec.example.size() == effect.num_parameters(),
+  registration_rule(effect.spec.example.size() == effect.num_parameters(),
           "effect " + name + ": its example has " + std::to_string(effect.spec.example.size()) + " values for " +
               std::to_string(effect.num_parameters()) + " parameters (give one value per parameter)");
-  require(find_effect(effect.spec.model, effect.spec.name) == nullptr,
+  registration_rule(find_effect(effect.spec.model, effect.spec.name) == nullptr,
           "effect " + name + " is registered twice (give each effect of a model its own name)");
   for (const auto& p : effect.spec.parameters) {
-    require(base->parameter_index(p.name) < 0, "effect " + name + ": its parameter " + p.name +
+    registration_rule(base->parameter_index(p.name) < 0, "effect " + name + ": its parameter " + p.name +
                                                     " is named like a parameter of " + base->spec.name +
                                                     " (a composed model needs distinct names: rename it)");
     for (const Effect& other : effects_) {
       if (other.spec.model != effect.spec.model) continue;
       for (const auto& q : other.spec.parameters) {
-        require(q.name != p.name, "effects " + name + " and " + other.spec.model + "." + other.spec.name +
+        registration_rule(q.name != p.name, "effects " + name + " and " + other.spec.model + "." + other.spec.name +
                                       " share the parameter name " + p.name +
                                       " (they may be composed together: rename one)");
       }

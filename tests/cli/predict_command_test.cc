@@ -147,6 +147,38 @@ TEST_F(PredictCli, SpeedAndEfficiencyWithADragFit) {
   }
 }
 
+// --quantity model (the default for models other than ipmc and ipmc_fin): the fitted model at --at,
+// with --sigma the delta method through the fit's covariance. For the drag law F = ½ ρ C_D S U² both
+// are known in closed form: F at the fitted C_D, and σ_F = (F / C_D) σ_CD.
+TEST_F(PredictCli, AnyModelIsPredictedWithItsDeltaMethodBand) {
+  for (const char* ext : {".csv", ".json"}) {
+    fs::copy_file(fs::path(FITBENCH_SOURCE_DIR) / "datasets" / (std::string("drag_000_table1") + ext),
+                  work_ / (std::string("drag_000_table1") + ext));
+  }
+  ASSERT_EQ(run({"fit", "drag_000_table1.csv", "-q", "-o", "fit.json"}).exit_code, kExitSuccess);
+  const json fit = json::parse(read_bytes(work_ / "fit.json"));
+  const double C_D = fit.at("parameters").at("C_D").at("value"), se = fit.at("parameters").at("C_D").at("stderr");
+  const double rho = fit.at("constants").at("rho").at("value"), S = fit.at("constants").at("S").at("value");
+  const CliOutcome o = predict({"fit.json", "--at", "0.01,0.05,0.2", "--sigma"});
+  ASSERT_EQ(o.exit_code, kExitSuccess) << o.err;
+  std::string header;
+  const auto rows = parse_csv(o.out, &header);
+  EXPECT_EQ(header, "U [m/s],F [N],F_sigma [N]");
+  ASSERT_EQ(rows.size(), 3u);
+  for (const auto& r : rows) {
+    const double F = 0.5 * rho * C_D * S * r[0] * r[0];
+    EXPECT_NEAR(r[1], F, 1e-11 * F) << "U = " << r[0];
+    EXPECT_NEAR(r[2], F / C_D * se, 1e-11 * F / C_D * se) << "U = " << r[0];
+  }
+  // A grid, and the IPMC options refused with the model quantity.
+  const CliOutcome grid = predict({"fit.json", "--range", "0", "0.1", "--points", "5", "-o", "grid.csv"});
+  ASSERT_EQ(grid.exit_code, kExitSuccess) << grid.err;
+  EXPECT_EQ(read_bytes(work_ / "grid.csv").substr(0, 24), "U [m/s],F [N]\n0,0\n0.025,");
+  expect_bad_input({"fit.json", "--at", "0.1", "--wave", "square"},
+                   {"fitbench: error: predict --wave: not used by --quantity model (give the input with --at or --range)"});
+  expect_bad_input({"fit.json"}, {"fitbench: error: predict --at: missing: give --at X1,X2,... or --range LO HI"});
+}
+
 // --sigma: each quantity followed by its standard deviation from the fit's covariance (forward.h),
 // the same numbers as forward::predict_sigma of the same fit JSON.
 TEST_F(PredictCli, SigmaAddsTheStandardDeviationFromTheFitsCovariance) {
@@ -185,9 +217,13 @@ TEST_F(PredictCli, BadJsonPathExitsAsBadInputAndWritesNothing) {
   expect_bad_input({"broken.json", "--frequency", "1", "-o", "out.csv"}, {"broken.json", "not valid JSON"});
 }
 
+// The IPMC quantities of a fit of another model (whose default quantity is the model itself).
 TEST_F(PredictCli, UnsupportedModelExitsAsBadInputNamingTheField) {
   write_json("drag.json", drag_fit_json());
-  expect_bad_input({"drag.json", "--frequency", "1", "-o", "out.csv"}, {"drag.json: model", "ipmc, ipmc_fin"});
+  expect_bad_input({"drag.json", "--quantity", "bode", "--frequency", "1", "-o", "out.csv"},
+                   {"drag.json: model", "ipmc, ipmc_fin"});
+  expect_bad_input({"drag.json", "--frequency", "1", "-o", "out.csv"},
+                   {"fitbench: error: predict --frequency: not used by --quantity model (give the input with --at or --range)"});
 }
 
 TEST_F(PredictCli, MissingConstantExitsAsBadInputNamingTheField) {

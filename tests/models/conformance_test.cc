@@ -10,11 +10,14 @@
 #include <stdexcept>
 #include <vector>
 
+#include <Eigen/Core>
 #include <ceres/cost_function.h>
 #include <gtest/gtest.h>
 
 #include "fitbench/core/dataset.h"
 #include "fitbench/core/fit.h"
+#include "fitbench/core/predict.h"
+#include "fitbench/core/synth.h"
 #include "fitbench/models/registry.h"
 
 #include "../support/example_data.h"
@@ -205,6 +208,96 @@ TEST_P(ModelConformance, BatchCostEqualsTheRowCostsRowByRow) {
     // its own cancellations (ipmc_fin's 2×2 solve: up to 2e-14 measured on ln|H| ≈ −7).
     EXPECT_NEAR(ri_only, ri, 1e-12 * std::max(1.0, std::abs(ri))) << "row " << i;
   }
+}
+
+// The batch prediction (Model::predict over all rows, what core::predict evaluates) is the row-by-row
+// prediction, and core::predict's band is the spread of the model curve: with the parameters drawn
+// from N(p, Σ) (Σ diagonal, a standard deviation of 1e-4 of each free parameter's size), the standard
+// deviation of each prediction over 4000 draws matches the delta method's σ_i = sqrt(g_iᵀ Σ g_i)
+// within 8 % (the draws' own scatter is about 1.1 %) at every point where the model is locally
+// linear over the draws, which must be more than half of them.
+TEST_P(ModelConformance, PredictionAndItsDeltaMethodBandMatchMonteCarlo) {
+  const Model& m = model();
+  const auto d = example_data(m);
+  const std::vector<double>& p = m.spec.example.parameters;
+  const std::size_t P = p.size(), n = d.size();
+  std::vector<double> jacobian;
+  const std::vector<double> batch = m.predict(d, p, &jacobian);
+  ASSERT_EQ(batch.size(), n);
+  ASSERT_EQ(jacobian.size(), n * P);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double row = m.predict(d, i, p);
+    EXPECT_NEAR(batch[i], row, 1e-12 * std::max(1.0, std::abs(row))) << "row " << i;
+  }
+  if (m.spec.inputs.size() != 1) GTEST_SKIP() << "core::predict supports models with one input variable";
+
+  core::FitResult fit;
+  fit.model = m.spec.name;
+  fit.output_unit = "1";
+  for (const auto& [name, value] : d.constants) fit.constants[name] = {value, ""};
+  std::vector<double> sd(P, 0.0);
+  for (std::size_t k = 0; k < P; ++k) {
+    core::ParameterEstimate e;
+    e.parameter.name = m.spec.parameters[k].name;
+    e.parameter.value = p[k];
+    e.parameter.fixed = m.spec.parameters[k].fixed;
+    fit.parameters.push_back(e);
+    if (e.parameter.fixed) continue;
+    fit.free_names.push_back(e.parameter.name);
+    sd[k] = 1e-4 * std::max(std::abs(p[k]), 1e-3);
+  }
+  const auto free = static_cast<Eigen::Index>(fit.free_names.size());
+  fit.covariance = Eigen::MatrixXd::Zero(free, free);
+  Eigen::Index a = 0;
+  for (std::size_t k = 0; k < P; ++k) {
+    if (fit.parameters[k].parameter.fixed) continue;
+    fit.covariance(a, a) = sd[k] * sd[k];
+    ++a;
+  }
+  fit.covariance_available = true;
+  // The example's own input points, once (a multi-output model's rows repeat them per channel).
+  const std::vector<double>& all_x = d.variable(m.spec.inputs[0].name);
+  const std::size_t channels = std::max<std::size_t>(1, m.spec.channels.size());
+  const std::vector<double> x(all_x.begin(), all_x.begin() + static_cast<std::ptrdiff_t>(n / channels));
+  const core::Prediction band = core::predict(fit, x);
+  ASSERT_TRUE(band.band);
+  ASSERT_EQ(band.channels.size(), channels);
+
+  constexpr int kDraws = 4000;
+  core::NormalSource normal(20261218);
+  std::vector<double> sum(n, 0.0), sum2(n, 0.0), nonlinear2(n, 0.0);
+  std::vector<double> draw(P);
+  for (int t = 0; t < kDraws; ++t) {
+    for (std::size_t k = 0; k < P; ++k) draw[k] = p[k] + sd[k] * normal.next();
+    const std::vector<double> y = m.predict(d, draw, nullptr);
+    for (std::size_t i = 0; i < n; ++i) {
+      sum[i] += y[i];
+      sum2[i] += y[i] * y[i];
+      // What the first-order (delta-method) expansion misses of this draw's prediction.
+      double linear = batch[i];
+      for (std::size_t k = 0; k < P; ++k) linear += jacobian[i * P + k] * (draw[k] - p[k]);
+      nonlinear2[i] += (y[i] - linear) * (y[i] - linear);
+    }
+  }
+  std::size_t compared = 0;
+  for (std::size_t c = 0; c < channels; ++c) {
+    for (std::size_t j = 0; j < x.size(); ++j) {
+      const std::size_t i = c * x.size() + j;
+      EXPECT_NEAR(band.channels[c].value[j], batch[i], 1e-12 * std::max(1.0, std::abs(batch[i])));
+      const double mean = sum[i] / kDraws;
+      const double mc = std::sqrt(std::max(0.0, sum2[i] / kDraws - mean * mean) * kDraws / (kDraws - 1));
+      const double delta = band.channels[c].stderr_value[j];
+      // Points where the curve barely moves (a sine's zero crossing at a fixed phase) carry no band to
+      // compare, and where the model is not close to linear over the draws' spread (a saturation's
+      // kink within a few sigma) the delta method does not claim to hold: the first-order expansion
+      // must carry the draws to within a tenth of the band.
+      if (delta < 1e-9 * std::max(1.0, std::abs(mean))) continue;
+      if (std::sqrt(nonlinear2[i] / kDraws) > 0.1 * delta) continue;
+      EXPECT_NEAR(mc / delta, 1.0, 0.08) << "channel " << c << ", x = " << x[j];
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, x.size() / 2);
 }
 
 // A model that declares its rows independent (Model::rows_independent: the fitting layer then hands a

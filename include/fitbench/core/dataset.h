@@ -25,6 +25,7 @@
 #include "fitbench/core/noise.h"
 #include "fitbench/core/parameter_table.h"
 #include "fitbench/io/card.h"
+#include "fitbench/io/table.h"
 #include "fitbench/models/model.h"
 
 namespace fitbench::core {
@@ -66,6 +67,11 @@ struct Dataset {
 
 // Reads the data file the card describes and converts it to SI for `model`.
 Dataset load_dataset(const io::Card& card, const models::Model& model);
+// The same with the data already in a table (columns by header, in the units the card names), e.g.
+// arrays handed over by the Python module; `table.path` and `table.sha256` stand for the file's.
+Dataset load_dataset(const io::Card& card, const models::Model& model, const io::Table& table);
+// Either: `table` when not null, else the card's data file.
+Dataset load_dataset(const io::Card& card, const models::Model& model, const io::Table* table);
 
 // The model's parameters with the data-driven guess (if any), then the card's overrides.
 // Adds a warning to `dataset` when the model has a guess but it found nothing to start from.

@@ -194,6 +194,11 @@ struct Model {
   // logarithmic channel; the output column must exist, with any positive placeholder values, e.g.
   // ones when synthesising data).
   double predict(const Observations& data, std::size_t i, const std::vector<double>& p) const;
+  // The predictions of every row of `data` from one evaluation of the batch residual block (what
+  // the fit evaluates), with the output column set to the null observation (0, or 1 on a logarithmic
+  // channel) internally; `data` needs no output column. With `jacobian` not null, it gets
+  // ∂prediction_i/∂p_k row-major (rows × num_parameters()). All NaN when the model refuses `p`.
+  std::vector<double> predict(Observations data, const std::vector<double>& p, std::vector<double>* jacobian) const;
   // True when row i belongs to a logarithmic channel (VariableSpec::logarithmic).
   bool logarithmic_row(const Observations& data, std::size_t i) const;
   // Index of a parameter by name, or -1.

@@ -30,6 +30,9 @@ class Registry {
 
   // nullptr if there is no model called `name`.
   const Model* find(const std::string& name) const;
+  // The model called `name`; throws InputError(where, "unknown model '<name>' (known models: ...)")
+  // when there is none (a card naming a model this build does not have).
+  const Model& require(const std::string& name, const std::string& where) const;
   const std::vector<Model>& all() const { return models_; }
   // "drag, decay" — for messages.
   std::string names() const;

@@ -175,6 +175,8 @@
 #include "fitbench/core/fit.h"
 #include "fitbench/core/noise.h"
 #include "fitbench/core/parameter_table.h"
+#include "fitbench/io/card.h"
+#include "fitbench/io/table.h"
 #include "fitbench/models/effect.h"
 #include "fitbench/models/model.h"
 
@@ -334,6 +336,16 @@ struct RefineResult {
 // Runs the loop on `dataset` for base model `model` starting from `table` (make_parameter_table).
 RefineResult refine(const models::Model& model, const core::Dataset& dataset, const core::ParameterTable& table,
                     const RefineOptions& options = {});
+
+// refine() with the provenance of `dataset` (core::make_provenance) attached to the result and to its
+// baseline and final fits: what `fitbench refine` writes.
+RefineResult refine_with_provenance(const models::Model& model, const core::Dataset& dataset,
+                                    const core::ParameterTable& table, const RefineOptions& options = {});
+
+// One card's refine, as `fitbench refine` and the Python module's fitbench.refine run it: the card's
+// model (InputError when unknown), its dataset (from `table` when not null, else the card's data
+// file), the parameter table, refine_with_provenance(). Throws InputError for bad input.
+RefineResult refine_card(const io::Card& card, const RefineOptions& options = {}, const io::Table* table = nullptr);
 
 // The fold (0..K−1) of every row for K-fold cross-validation, K = min(max(folds, 2), n): for time
 // series B = max(K, min(K kCvBlocksPerFold, n / kCvMinBlockSamples)) blocks of consecutive samples
