@@ -114,7 +114,7 @@
 // 2.16, unfit for a control), drag_101..102 20261202..03, decay_100..104 20261211..15, tail_100
 // 20261220 (20261221, the first pick, gave χ²/dof = 0.64, a 1-in-120 draw), tail_101..102
 // 20261222..23, links_100 20261229 (the first pick 20261224 left A1 outside its 95% interval; see
-// scenarios.cc for 20261226..28), links_101 20261225; ipmc_000_alone 20261230, ipmc_000_tail1 20261231,
+// scenario_table.cc for 20261226..28), links_101 20261225; ipmc_000_alone 20261230, ipmc_000_tail1 20261231,
 // tail2..4 20261235..37 (the first picks 20261232..34 each left a free parameter outside its 95%
 // interval), ipmc_001_strip1..2 20261250..51, ipmc_100 20261244 (20261240, the first pick, gave χ²/dof =
 // 1.50 on 47 dof, a 1-in-70 draw; 20261243 0.64, 1 in 37), ipmc_101 20261245 and ipmc_102 20261246 (the
@@ -183,8 +183,8 @@ namespace fitbench::sim {
 struct Scenario {
   std::string stem;             // output file stem, e.g. "decay_101"
   std::string model;            // base model: "drag", "decay", "tail_sine", "link_harmonics", "ipmc" or
-                                // "ipmc_fin"; also selects the family (columns, units, physics) in
-                                // scenarios.cc
+                                // "ipmc_fin"; also selects the family (columns, units, physics):
+                                // src/sim/scenario_<family>.cc
   std::uint64_t seed = 0;       // default seed (the shipped file's)
   std::string effect;           // effect library name; "" for a clean control; "outside_library:..."
   std::string effect_physics;   // the effect in plain words (truth file only)
