@@ -62,7 +62,7 @@
 //   of parameters an experiment does not use are 0 on its rows). Residual j of the block is row j of
 //   `data`. make_rows is empty when some experiment's model has none (a model composed with effects).
 //   derived: each experiment's derived values, named "<name>[<label>]", computed on that
-//   experiment's own full Observations (the `data` argument is not used), so fit.cc's delta method
+//   experiment's own full Observations (the `data` argument is not used), so fit_white.cc's delta method
 //   propagates the joint covariance into them. canonicalize: each experiment's, on its parameters.
 //   initial_guess: none (the combined table already holds each experiment's guess).
 //

@@ -1,0 +1,13 @@
+#pragma once
+// The fit under white noise (fit_white.cc), the fit that fit() runs for a dataset without a noise
+// model and the inner fit of the noise models' prediction-error fit (fit.cc). Private to core/.
+#include "fitbench/core/fit.h"
+
+namespace fitbench::core::detail {
+
+// Least squares of the model's residuals (weighted by the card's sigmas) from the table's initial
+// values, with restarts (fit.h, "Restarts"); the statistics, diagnostics, covariance and derived
+// quantities at the best run's end.
+FitResult fit_white(const models::Model& model, const Dataset& ds, const ParameterTable& table, const FitOptions& options);
+
+}  // namespace fitbench::core::detail
