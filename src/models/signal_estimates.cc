@@ -1,4 +1,5 @@
 #include "fitbench/constants.h"
+#include "fitbench/fft.h"
 #include "fitbench/models/signal_estimates.h"
 #include "fitbench/models/sin_cos.h"
 
@@ -11,7 +12,6 @@
 #include <numeric>
 
 #include <Eigen/Dense>
-#include <unsupported/Eigen/FFT>
 
 namespace fitbench::models {
 namespace {
@@ -88,12 +88,7 @@ double spectral_peak_frequency(const std::vector<double>& y, double dt) {
 
   std::vector<double> centred(coarse_size, 0.0);
   for (std::size_t i = 0; i < n; ++i) centred[i] = y[i] - m;
-  std::vector<std::complex<double>> spectrum;
-  {
-    Eigen::FFT<double> fft;
-    fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);
-    fft.fwd(spectrum, centred);
-  }
+  const std::vector<std::complex<double>> spectrum = fft::real_dft(centred, 0.0);  // bins 0 .. coarse_size/2
   std::size_t coarse_best = 0;
   double coarse_power = -1.0;
   for (std::size_t k = (k_min + kFine - 1) / kFine; k < spectrum.size() && k * kFine < k_max; ++k) {
