@@ -2,30 +2,20 @@
 
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <iostream>
 #include <limits>
-#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "fitbench/core/dataset.h"
 #include "fitbench/core/fit.h"
 #include "fitbench/core/global.h"
-#include "fitbench/core/nist_run.h"
+#include "fitbench/core/global_benchmark.h"
 #include "fitbench/errors.h"
-#include "fitbench/io/card.h"
-#include "fitbench/io/nist.h"
-#include "fitbench/models/effect.h"
-#include "fitbench/models/nist.h"
-#include "fitbench/models/registry.h"
 
 namespace fitbench::cli {
 namespace {
-
-namespace fs = std::filesystem;
 
 struct Options {
   std::string datasets = "datasets";
@@ -35,111 +25,6 @@ struct Options {
   std::vector<std::string> nist_problems = {"Eckerle4", "Hahn1", "MGH10"};
 };
 Options options;
-
-struct Problem {
-  std::string name, description, kind, nist_file;
-  std::unique_ptr<models::Model> owned;  // a composed model
-  const models::Model* model = nullptr;
-  core::Dataset dataset;
-  core::ParameterTable table;
-  std::vector<double> truth;  // generating or certified values, for the reference fit
-};
-
-// decay's bounds in the benchmark: x0 within ±10 mm (a 1 mm tap ten times over), v0 within ±ω_max · 10 mm.
-const double kDecayBounds[5][2] = {{-0.01, 0.01}, {0.0, 0.9}, {1.0, 500.0}, {-5.0, 5.0}, {-1e-4, 1e-4}};
-
-void clamp_start(core::ParameterTable& t) {
-  for (auto& p : t.rows()) {
-    if (p.fixed) continue;
-    p.initial = p.value = std::clamp(p.initial, p.lower, p.upper);
-  }
-}
-
-bool decay_problem(Problem& p, const std::string& stem, const std::vector<const models::Effect*>& effects) {
-  const fs::path csv = fs::path(options.datasets) / (stem + ".csv");
-  if (!fs::exists(csv)) {
-    std::cerr << "bench-global: " << csv.string() << " is absent: problem " << p.name << " left out\n";
-    return false;
-  }
-  const auto card = io::read_card(io::default_card_path(csv.string()), csv.string());
-  const auto& base = *models::Registry::instance().find("decay");
-  if (!effects.empty()) {
-    p.owned = std::make_unique<models::Model>(models::compose(base, effects));
-    p.model = p.owned.get();
-  } else {
-    p.model = &base;
-  }
-  p.dataset = core::load_dataset(card, *p.model);
-  p.dataset.output_sigma.reset();  // ½ Σ r², as the peers compute it
-  p.table = core::make_parameter_table(*p.model, p.dataset);
-  for (std::size_t k = 0; k < 5; ++k) {
-    p.table[k].lower = kDecayBounds[k][0];
-    p.table[k].upper = kDecayBounds[k][1];
-  }
-  return true;
-}
-
-std::vector<Problem> problems() {
-  std::vector<Problem> out;
-  {
-    Problem p;
-    p.name = "decay_000_ipmc_water";
-    p.kind = "decay";
-    p.description = "decay, start omega = 420 rad/s, zeta = 0.7";
-    if (decay_problem(p, "decay_000_ipmc_water", {})) {
-      p.table[1].initial = p.table[1].value = 0.7;
-      p.table[2].initial = p.table[2].value = 420.0;
-      clamp_start(p.table);
-      p.truth = {0.001, 0.14, 54.0, -0.00756, 0.0};
-      out.push_back(std::move(p));
-    }
-  }
-  {
-    Problem p;
-    p.name = "decay_103+second_mode";
-    p.kind = "decay+second_mode";
-    p.description = "decay with its second_mode effect; the decay from the data-driven start, the effect from A2 = 0.1 mm, "
-                    "zeta2 = 0.3, ratio = 10 (truth 0.15 mm, 0.022, 6.3)";
-    const auto* effect = models::Registry::instance().find_effect("decay", "second_mode");
-    if (decay_problem(p, "decay_103", {effect})) {
-      p.table[5].upper = 0.01;  // A2 [m]
-      // The effect's start: a second mode of 0.1 mm at ratio 10, zeta2 0.3 (its truth: 0.15 mm, 6.3, 0.022).
-      const double effect_start[4] = {1e-4, 0.3, 10.0, 0.0};
-      for (std::size_t k = 0; k < 4; ++k) p.table[5 + k].initial = p.table[5 + k].value = effect_start[k];
-      clamp_start(p.table);
-      p.truth = {0.001, 0.14, 54.0, 0.0, 0.0, 1.5e-4, 0.022, 6.3, 0.0};
-      out.push_back(std::move(p));
-    }
-  }
-  for (const std::string& name : options.nist_problems) {
-    const fs::path file = fs::path(options.nist) / (name + ".dat");
-    if (!fs::exists(file)) {
-      std::cerr << "bench-global: " << file.string() << " is absent: problem NIST " << name << " left out\n";
-      continue;
-    }
-    const auto problem = io::read_nist(file.string());
-    const models::Model* model = models::find_nist_model(problem.name);
-    if (!model) continue;
-    Problem p;
-    p.name = "NIST " + name;
-    p.kind = "nist";
-    p.nist_file = fs::absolute(file).string();
-    p.description = name + " from NIST start 1, bounds one decade around the certified values";
-    p.model = model;
-    p.dataset = core::nist_dataset(problem, *model);
-    p.table = core::nist_parameter_table(problem, *model, 1);
-    p.truth = problem.certified_values();
-    for (std::size_t k = 0; k < p.table.size(); ++k) {
-      const double c = p.truth[k];
-      const double a = c / std::sqrt(10.0), b = c * std::sqrt(10.0);
-      p.table[k].lower = std::min(a, b);
-      p.table[k].upper = std::max(a, b);
-    }
-    clamp_start(p.table);
-    out.push_back(std::move(p));
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -161,7 +46,7 @@ int run_global_bench_command() {
     }
   }
   nlohmann::json out = {{"seeds", options.seeds}, {"problems", nlohmann::json::array()}};
-  for (auto& p : problems()) {
+  for (auto& p : core::global_benchmark_problems(options.datasets, options.nist, options.nist_problems)) {
     const auto& model = *p.model;
     nlohmann::json j = {{"name", p.name}, {"description", p.description}, {"kind", p.kind}};
     if (!p.nist_file.empty()) j["nist_file"] = p.nist_file;
@@ -172,8 +57,9 @@ int run_global_bench_command() {
       j["start"].push_back(row.initial);
     }
     if (p.kind != "nist") {
-      j["t"] = p.dataset.data.variable("t");
-      j["y"] = p.dataset.data.variable("y");
+      // The record the peer fits: the model's input and output (a decay's t [s] and y [m]).
+      j["t"] = p.dataset.data.variable(model.spec.inputs.at(0).name);
+      j["y"] = p.dataset.data.variable(model.spec.output.name);
     }
     const core::FitResult local = core::fit(model, p.dataset, p.table);
     j["local"] = {{"cost", 0.5 * local.metrics.ssr},
@@ -181,7 +67,7 @@ int run_global_bench_command() {
                   {"status", core::to_string(local.status)}};
     core::ParameterTable from_truth = p.table;
     for (std::size_t k = 0; k < from_truth.size(); ++k) from_truth[k].initial = from_truth[k].value = p.truth[k];
-    clamp_start(from_truth);
+    core::clamp_start(from_truth);
     const core::FitResult reference = core::fit(model, p.dataset, from_truth);
     double best = 0.5 * reference.metrics.ssr;
     std::vector<double> best_values = reference.values();

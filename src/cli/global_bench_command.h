@@ -10,7 +10,7 @@
 // polished cost seen by any run or by the local fit from the generating (decay) or certified (NIST)
 // values; `kind` says which model the peer evaluates ("decay", "decay+second_mode", "nist"), and
 // decay problems carry their data (t [s], y [m]) so that the peer fits the same numbers.
-// The problems (each needs its file; a problem whose file is absent is left out with a message
+// The problems (core/global_benchmark.h holds them; each needs its file; one whose file is absent is left out with a message
 // on stderr):
 //   decay_000_ipmc_water   decay, start omega = 420 rad/s, zeta = 0.7 (the rest from the data);
 //                          bounds x0 [-0.01, 0.01] m, zeta [0, 0.9], omega [1, 500] rad/s,
