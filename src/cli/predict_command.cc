@@ -1,5 +1,6 @@
 #include "predict_command.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -154,8 +155,10 @@ int run_predict_command() {
   PredictCliOptions& o = options();
   io::check_outputs({{"the fit JSON", o.fit}, {"--drag", o.drag}}, {{"-o", o.output}});
   if (o.quantity.empty()) {
+    // The IPMC forward models' own default (sim/forward.h: the models they take) is the Bode data.
     const std::string model = core::read_fit_json(o.fit).model;
-    o.quantity = model == "ipmc" || model == "ipmc_fin" ? "bode" : "model";
+    const std::vector<std::string> tails = fw::supported_models();
+    o.quantity = std::find(tails.begin(), tails.end(), model) != tails.end() ? "bode" : "model";
   }
   if (o.quantity == "model") {
     const std::vector<const CLI::Option*> refused = {o.frequency_opt, o.wave_opt, o.harmonics_opt, o.amplitude_opt,
