@@ -67,7 +67,7 @@ endif()
 # The library, one target per part of the house (README.md, "Layout"), each linking only the parts it
 # may use, so that the linker enforces the order models -> io, diagnostics -> core -> refine, sim,
 # tables -> report (a call against it is an undefined reference):
-#   fitbench::base         header-only: errors, constants, JSON numbers, schema and version
+#   fitbench::base         header-only: errors, constants, JSON numbers, schema and version, the FFT
 #   fitbench::models       the physics (Ceres' Jets, Eigen)
 #   fitbench::io           data files, cards, units, atomic outputs (nlohmann-json, udunits2, OpenSSL)
 #   fitbench::diagnostics  residual statistics
@@ -113,7 +113,7 @@ function(fitbench_layer name)
   if(name STREQUAL "models")
     target_precompile_headers(fitbench_models PRIVATE ${FITBENCH_PRECOMPILED_HEADERS})
   elseif(name STREQUAL "io" OR name STREQUAL "diagnostics")
-    # Below the models: no Ceres, no Eigen (they may not use them).
+    # Below the models, and built without Ceres or Eigen (neither uses them).
     target_precompile_headers(fitbench_${name} PRIVATE <algorithm> <cmath> <map> <memory> <string> <vector>
                               <nlohmann/json.hpp>)
   else()
