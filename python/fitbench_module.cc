@@ -19,7 +19,6 @@
 #include <pybind11/stl.h>
 
 #include <cstring>
-#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -30,6 +29,7 @@
 #include "fitbench/core/predict.h"
 #include "fitbench/errors.h"
 #include "fitbench/io/card.h"
+#include "fitbench/io/data_next_to_card.h"
 #include "fitbench/io/files.h"
 #include "fitbench/io/table.h"
 #include "fitbench/refine/refine.h"
@@ -106,16 +106,8 @@ Input read_input(const py::object& card, const py::object& data) {
   Input in;
   if (is_path(card)) {
     const std::string card_path = path_of(card);
-    if (data_path.empty() && data.is_none()) {
-      // As the command line: the data file next to the card, else the card's "data" field.
-      for (const char* ext : {".csv", ".tsv", ".txt", ".dat"}) {
-        const std::string candidate = std::filesystem::path(card_path).replace_extension(ext).string();
-        if (std::filesystem::exists(candidate)) {
-          data_path = candidate;
-          break;
-        }
-      }
-    }
+    // As `fitbench run`: the data file next to the card, else the card's "data" field.
+    if (data.is_none()) data_path = fitbench::io::data_next_to_card(card_path);
     in.card = fitbench::io::read_card(card_path, data_path);
   } else if (py::isinstance<py::dict>(card)) {
     const std::string text = from_python(card, "card").dump(2) + "\n";

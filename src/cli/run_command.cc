@@ -13,6 +13,7 @@
 #include "fitbench/core/parameter_table.h"
 #include "fitbench/errors.h"
 #include "fitbench/io/card.h"
+#include "fitbench/io/data_next_to_card.h"
 #include "fitbench/io/files.h"
 #include "fitbench/models/row_threads.h"
 #include "fitbench/report/plot.h"
@@ -288,15 +289,7 @@ int run_run_command() {
     const std::string rel = fs::relative(card_file, dir).replace_extension("").string();
     every_rel.push_back(rel);
     if (shard && k % shard->count != shard->index) continue;
-    std::string data_path;
-    for (const char* ext : {".csv", ".tsv", ".txt", ".dat"}) {
-      fs::path candidate = card_file;
-      candidate.replace_extension(ext);
-      if (fs::exists(candidate)) {
-        data_path = candidate.string();
-        break;
-      }
-    }
+    const std::string data_path = io::data_next_to_card(card_file.string());
     items.push_back({k, card_file, rel, data_path});
     std::string named_data = data_path;
     if (named_data.empty()) {
