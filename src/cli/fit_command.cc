@@ -41,19 +41,12 @@ std::string basin_report(const fitbench::core::GlobalResult& g, const fitbench::
 }  // namespace
 
 // Renders the plot to a temporary of `outputs` (committed with the command's other outputs).
-void render_plot(const FitOutcome& out, const std::string& path, fitbench::io::OutputSet& outputs) {
+void render_plot(const core::CardFit& out, const std::string& path, fitbench::io::OutputSet& outputs) {
   try {
     fitbench::report::plot_fit_svg(*out.model, out.dataset, out.result, outputs.rendered(path));
   } catch (const InputError& e) {
     outputs.rethrow_for_final(e);
   }
-}
-
-FitOutcome run_fit(const io::Card& card, const core::FitOptions& options, const core::GlobalOptions* global_options,
-                   const std::string& from) {
-  FitOutcome out{core::fit_card(card, options, global_options, from), ""};
-  out.json_text = out.document.dump(2) + "\n";
-  return out;
 }
 
 namespace {
@@ -70,10 +63,10 @@ int cmd_fit(const std::string& data, const std::string& card, const std::string&
   const fitbench::io::Card c = fitbench::io::read_card(card_path, data_path);
   fitbench::io::check_outputs({{"the data file", c.data_path}, {"the card", c.path}, {"--from", from}},
                               {{"-o", output}, {"--plot", plot}});
-  const FitOutcome out = run_fit(c, options, global, from);
+  const core::CardFit out = core::fit_card(c, options, global, from);
   fitbench::io::OutputSet written;
   if (!plot.empty()) render_plot(out, plot, written);
-  if (!output.empty()) written.add(output, out.json_text);
+  if (!output.empty()) written.add(output, out.document.dump(2) + "\n");
   written.commit_all();
   if (!quiet) {
     // With -o - (or --plot -) that output alone is on standard output; the report goes to standard error.

@@ -5,7 +5,7 @@
 // parameter set and the plot atomically, together. Exit codes: 0 converged, 1 the fit ran but failed
 // or did not converge (the JSON is still written), 2 bad input (InputError, nothing written).
 //
-// run_fit() is also what `fitbench run` fits each dataset with.
+// Both fit a card with core::fit_card (core/fit_card.h), as `fitbench run` does each dataset.
 #include <optional>
 #include <string>
 
@@ -18,18 +18,9 @@
 
 namespace fitbench::cli {
 
-// One fit (core/fit_card.h) and the JSON text it writes.
-struct FitOutcome : core::CardFit {
-  std::string json_text;
-};
-
-// core::fit_card(), and the JSON text. Throws InputError for bad input; the fit's own outcome is its
-// status.
-FitOutcome run_fit(const io::Card& card, const core::FitOptions& options,
-                   const core::GlobalOptions* global_options = nullptr, const std::string& from = "");
-
-// Renders the fit's plot to a temporary of `outputs` (committed with the command's other outputs).
-void render_plot(const FitOutcome& out, const std::string& path, io::OutputSet& outputs);
+// Renders the plot of a fit (core::fit_card) to a temporary of `outputs` (committed with the
+// command's other outputs).
+void render_plot(const core::CardFit& out, const std::string& path, io::OutputSet& outputs);
 
 // Registers the subcommand on `app`; the options live until the program ends.
 CLI::App* add_fit_command(CLI::App& app);

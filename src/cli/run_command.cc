@@ -129,7 +129,7 @@ Row process(const Item& item, const std::string& out_dir, const core::FitOptions
       return row;
     }
     const fs::path base = fs::path(out_dir) / item.rel;
-    const FitOutcome out = run_fit(card, options);
+    const core::CardFit out = core::fit_card(card, options);
     const auto& r = out.result;
     row.model = r.model;
     row.status = core::to_string(r.status);
@@ -167,7 +167,7 @@ Row process(const Item& item, const std::string& out_dir, const core::FitOptions
     }
     row.rmse = fmt(r.metrics.rmse, 3) + " " + r.output_unit;
     io::OutputSet written;
-    written.add(base.string() + ".json", out.json_text);
+    written.add(base.string() + ".json", out.document.dump(2) + "\n");
     written.add(base.string() + ".txt", r.report());
     if (settings.plots) render_plot(out, base.string() + ".svg", written);
     if (!r.converged()) row.exit_code = kExitFitFailed;
