@@ -33,6 +33,11 @@ template <typename M>
 struct has_canonicalize<M, std::void_t<decltype(M::canonicalize(std::declval<std::vector<double>&>()))>>
     : std::true_type {};
 template <typename M, typename = void>
+struct has_candidate_experiments : std::false_type {};
+template <typename M>
+struct has_candidate_experiments<
+    M, std::void_t<decltype(M::candidate_experiments(std::declval<const Observations&>()))>> : std::true_type {};
+template <typename M, typename = void>
 struct has_residual_and_jacobian : std::false_type {};
 template <typename M>
 struct has_residual_and_jacobian<M, std::void_t<decltype(std::declval<const M&>().residual_and_jacobian(
@@ -116,6 +121,9 @@ Model make_model() {
     model.derived = [](const std::vector<double>& p, const Observations& data) {
       return M::derived(p, data);
     };
+  }
+  if constexpr (detail::has_candidate_experiments<M>::value) {
+    model.candidate_experiments = [](const Observations& data) { return M::candidate_experiments(data); };
   }
   if constexpr (detail::has_canonicalize<M>::value) {
     model.canonicalize = [](std::vector<double>& p) { M::canonicalize(p); };

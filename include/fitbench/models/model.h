@@ -13,6 +13,8 @@
 //     static std::vector<double> initial_guess(const Observations&);  // data-driven start, SI
 //                                                                      // (empty: no estimate found)
 //     static void canonicalize(std::vector<double>& p);               // e.g. wrap a phase
+//     static std::vector<CandidateExperiment> candidate_experiments(const Observations&);
+//         // experiments it can simulate beyond the dataset (core/experiment_design.h)
 //     static std::vector<DerivedValue> derived(const std::vector<double>& p, const Observations&);
 //     bool residual_and_jacobian(const double* p, double* residual, double* jacobian_row) const;
 //         // the residual (equal to operator()'s with doubles) and its Jacobian row in closed form,
@@ -53,6 +55,10 @@ struct VariableSpec {
   // predictions are observation · e^{residual}. (Used for magnitudes spanning decades, e.g. a Bode
   // magnitude, where differences would let the largest values dominate.)
   bool logarithmic = false;
+  // For a channel only: the card may leave it unmapped (a dataset that did not measure it); its rows
+  // are then absent. Rows keep their channel number from the spec's order whichever channels are
+  // mapped. At least one channel must be mapped.
+  bool optional = false;
 };
 
 // A parameter to identify. Bounds encode the physics (signs, ranges); the card may narrow them.
@@ -160,6 +166,18 @@ struct DerivedValue {
   bool headline = false;
 };
 
+// An experiment the model can simulate, proposed to a user whose data leave directions of the
+// parameters free (core/experiment_design.h ranks them): rows with the model's input variables (and
+// the channel variable for a multi-output model), no output column needed.
+struct CandidateExperiment {
+  std::string name;         // short, e.g. "yaw_d0.07"
+  std::string description;  // what to measure where, e.g. "head yaw amplitude at d = 0.07 m, w = 3.6…14 rad/s"
+  Observations rows;        // the operating points, SI (constants: the dataset's)
+  // Standard deviation of one measurement of each row, SI of its channel; empty: the dataset's
+  // output sigma for its channel (or the fit's residual scale when the dataset has none).
+  std::vector<double> sigma;
+};
+
 // The type-erased model the registry holds. Built from a model struct by make_model<M>().
 struct Model {
   ModelSpec spec;
@@ -179,6 +197,10 @@ struct Model {
   // Maps parameters to their canonical representative (e.g. a phase into (−π, π]) without
   // changing any prediction; empty function when the model has no such symmetry.
   std::function<void(std::vector<double>&)> canonicalize;
+
+  // Experiments the model can simulate beyond the dataset (its other channels, other operating
+  // points), built from the dataset; empty function: the fitting layer proposes generic ones.
+  std::function<std::vector<CandidateExperiment>(const Observations&)> candidate_experiments;
 
   // True when the batch block's Jacobian comes from the struct's residual_and_jacobian, not Jets.
   bool closed_form_jacobian = false;
