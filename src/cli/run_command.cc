@@ -145,7 +145,8 @@ Row process(const Item& item, const std::string& out_dir, const core::FitOptions
       if (e.parameter.fixed || record_property(e.parameter.name)) continue;
       headline += (headline.empty() ? "" : ", ") + e.parameter.name + " = " + fmt(e.parameter.value) +
                   (e.stderr_value ? " ± " + fmt(*e.stderr_value, 2) : "") +
-                  (e.parameter.unit == "1" ? "" : " " + e.parameter.unit);
+                  (e.parameter.unit == "1" ? "" : " " + e.parameter.unit) +
+                  (e.identified == false ? " (not identified)" : "");
     }
     for (const auto& d : r.derived) {
       if (d.headline) headline += ", " + d.name + " = " + fmt(d.value) + " " + d.unit;
@@ -157,7 +158,8 @@ Row process(const Item& item, const std::string& out_dir, const core::FitOptions
     if (!truth.empty()) {
       std::string outside;
       for (const auto& e : r.parameters) {
-        if (e.parameter.fixed || !truth.contains(e.parameter.name)) continue;
+        // A parameter the data do not identify has no interval to cover anything (its headline says so).
+        if (e.parameter.fixed || !truth.contains(e.parameter.name) || e.identified == false) continue;
         const double t = truth[e.parameter.name].value("value", 0.0);
         if (!(e.ci95_low && e.ci95_high && *e.ci95_low <= t && t <= *e.ci95_high)) {
           outside += (outside.empty() ? "" : ",") + e.parameter.name;

@@ -105,7 +105,7 @@ FitResult fit_under_noise(const models::Model& model, const Dataset& ds, const P
       extended.rows().push_back(a);
     }
   }
-  FitResult result = fit_white(w, ds, extended, options);
+  FitResult result = fit_white(w, ds, extended, options, noise.fixed ? 0 : p);
 
   FitResult::Noise out;
   out.model = noise;

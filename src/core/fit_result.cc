@@ -26,6 +26,66 @@ std::string pad(const std::string& s, std::size_t width) {
   return s.size() >= width ? s + " " : s + std::string(width - s.size(), ' ');
 }
 
+// The identifiability block (core/identifiability.h): `identifiability` of the fit document.
+json identifiability_json(const Identifiability& a) {
+  json parameters = json::object();
+  for (const auto& e : a.parameters) {
+    parameters[e.name] = {{"scale", e.scale},
+                          {"size", number_or_null(e.size)},
+                          {"half_width", optional_number(e.half_width)},
+                          {"identified", e.identified}};
+  }
+  json combinations = json::array();
+  for (const auto& c : a.combinations) {
+    json coefficients = json::object();
+    for (std::size_t k = 0; k < a.scaled.size() && k < c.coefficients.size(); ++k) {
+      coefficients[a.scaled[k]] = number_or_null(c.coefficients[k]);
+    }
+    combinations.push_back({{"coefficients", coefficients},
+                            {"expression", c.expression},
+                            {"singular_value", number_or_null(c.singular_value)},
+                            {"value", number_or_null(c.value)},
+                            {"stderr", optional_number(c.stderr_value)},
+                            {"half_width", optional_number(c.half_width)},
+                            {"identified", c.identified}});
+  }
+  json singular_values = json::array();
+  for (double s : a.singular_values) singular_values.push_back(number_or_null(s));
+  json j = {{"rule", kIdentifiabilityRule},
+            {"sigma_hat", number_or_null(a.sigma_hat)},
+            {"quantile", number_or_null(a.quantile)},
+            {"threshold", number_or_null(a.threshold)},
+            {"weak_threshold", number_or_null(a.weak_threshold)},
+            {"rank_tolerance", number_or_null(a.rank_tolerance)},
+            {"numerical_rank", a.numerical_rank},
+            {"scaled", a.scaled},
+            {"singular_values", singular_values},
+            {"parameters", parameters},
+            {"combinations", combinations},
+            {"identified_combinations", a.identified_combinations()},
+            {"not_identified", a.not_identified},
+            {"held", a.held},
+            {"summary", a.summary()}};
+  if (a.experiments_ranked) {
+    json experiments = json::array();
+    for (const auto& x : a.experiments) {
+      experiments.push_back({{"name", x.name},
+                             {"description", x.description},
+                             {"rows", x.rows},
+                             {"identifies", x.identifies},
+                             {"log_det_gain", number_or_null(x.log_det_gain)},
+                             {"identified_combinations_before", x.identified_combinations_before},
+                             {"identified_combinations_after", x.identified_combinations_after},
+                             {"identified_parameters_before", x.identified_parameters_before},
+                             {"identified_parameters_after", x.identified_parameters_after},
+                             {"worst_half_width_before", optional_number(x.worst_half_width_before)},
+                             {"worst_half_width_after", optional_number(x.worst_half_width_after)}});
+    }
+    j["experiments"] = experiments;
+  }
+  return j;
+}
+
 }  // namespace
 
 const char* to_string(FitStatus status) {
@@ -82,8 +142,10 @@ json FitResult::to_json() const {
                       {"min", number_or_null(p.lower)},
                       {"max", number_or_null(p.upper)},
                       {"description", p.description}};
+    if (e.identified) params[p.name]["identified"] = *e.identified;
   }
   j["parameters"] = params;
+  if (identifiability) j["identifiability"] = identifiability_json(*identifiability);
   json cov = {{"available", covariance_available},
               {"parameters", free_names},
               {"reciprocal_condition", number_or_null(reciprocal_condition)},
@@ -207,7 +269,9 @@ std::string FitResult::report() const {
     << pad("unit", 10) << "note\n";
   for (const auto& e : parameters) {
     const auto& p = e.parameter;
-    std::string interval = (e.ci95_low && e.ci95_high) ? "[" + fmt(*e.ci95_low) + ", " + fmt(*e.ci95_high) + "]" : "-";
+    std::string interval = (e.ci95_low && e.ci95_high) ? "[" + fmt(*e.ci95_low) + ", " + fmt(*e.ci95_high) + "]"
+                           : e.identified == false           ? "not identified"
+                                                             : "-";
     std::string note = p.fixed ? "fixed" : (e.at_bound ? "AT BOUND" : "start " + fmt(p.initial, 4) + " (" + p.initial_source + ")");
     o << "  " << pad(p.name, name_width) << pad(fmt(p.value, 9), 17)
       << pad(e.stderr_value ? fmt(*e.stderr_value, 3) : "-", 13) << pad(interval, 30) << pad(p.unit, 10) << note
@@ -229,6 +293,7 @@ std::string FitResult::report() const {
       o << "\n";
     }
   }
+  if (identifiability) o << identifiability->report();
   if (!derived.empty()) {
     o << "\nDerived quantities (delta method)\n";
     std::size_t derived_width = 10;

@@ -139,6 +139,7 @@ ParameterEstimate read_estimate(const std::string& name, const Field& f) {
 
 ParameterEstimate read_parameter(const std::string& name, const Field& f) {
   ParameterEstimate e = read_estimate(name, f);
+  if (f.has("identified")) e.identified = f["identified"].boolean();
   Parameter& p = e.parameter;
   p.initial = f["initial"].number_or_nan();
   p.initial_source = f["initial_source"].string();
@@ -197,6 +198,98 @@ void read_covariance(const Field& c, FitResult& r) {
       matrix.fail("must be null when covariance.available is false");
     }
   }
+}
+
+// A name of the identifiability block: one of the document's parameters.
+std::string read_parameter_name(const Field& f, const FitResult& r) {
+  const std::string name = f.string();
+  for (const auto& p : r.parameters) {
+    if (p.parameter.name == name) return name;
+  }
+  f.fail("must name a parameter of the document (a member of parameters)");
+}
+
+RankedExperiment read_experiment(const Field& f, const FitResult& r) {
+  f.object();
+  RankedExperiment x;
+  x.name = f["name"].string();
+  x.description = f["description"].string();
+  x.rows = f["rows"].count();
+  for (const Field& n : f["identifies"].elements()) x.identifies.push_back(read_parameter_name(n, r));
+  x.log_det_gain = f["log_det_gain"].number_or_nan();
+  x.identified_combinations_before = f["identified_combinations_before"].count();
+  x.identified_combinations_after = f["identified_combinations_after"].count();
+  x.identified_parameters_before = f["identified_parameters_before"].count();
+  x.identified_parameters_after = f["identified_parameters_after"].count();
+  x.worst_half_width_before = f["worst_half_width_before"].optional_number();
+  x.worst_half_width_after = f["worst_half_width_after"].optional_number();
+  return x;
+}
+
+// identifiability (core/identifiability.h); its prose (rule, summary) is written anew by to_json.
+Identifiability read_identifiability(const Field& f, const FitResult& r) {
+  f.object();
+  Identifiability a;
+  (void)f["rule"].string();
+  (void)f["summary"].string();
+  a.sigma_hat = f["sigma_hat"].number_or_nan();
+  a.quantile = f["quantile"].number_or_nan();
+  a.threshold = f["threshold"].number_or_nan();
+  a.weak_threshold = f["weak_threshold"].number_or_nan();
+  a.rank_tolerance = f["rank_tolerance"].number_or_nan();
+  a.numerical_rank = f["numerical_rank"].count();
+  for (const Field& n : f["scaled"].elements()) a.scaled.push_back(read_parameter_name(n, r));
+  const Field singular_values = f["singular_values"];
+  for (const Field& s : singular_values.elements()) a.singular_values.push_back(s.number_or_nan());
+  if (!a.singular_values.empty() && a.singular_values.size() != a.scaled.size()) {
+    singular_values.fail("must be empty or hold one value per name in identifiability.scaled");
+  }
+  if (a.numerical_rank > a.singular_values.size()) f["numerical_rank"].fail("must be at most the number of singular values");
+  std::set<std::string> unidentified;
+  for (const auto& [name, p] : named_members(f["parameters"])) {
+    p.object();
+    IdentifiedParameter e;
+    e.name = read_parameter_name(Field(json(name), p.document(), p.path()), r);
+    const Field scale = p["scale"];
+    e.scale = scale.string();
+    if (e.scale != "relative" && e.scale != "bounds" && e.scale != "none") scale.fail("must be \"relative\", \"bounds\" or \"none\"");
+    e.size = p["size"].number_or_nan();
+    e.half_width = p["half_width"].optional_number();
+    e.identified = p["identified"].boolean();
+    if (!e.identified) unidentified.insert(e.name);
+    a.parameters.push_back(e);
+  }
+  const Field combinations = f["combinations"];
+  for (const Field& c : combinations.elements()) {
+    c.object();
+    Combination k;
+    const Field coefficients = c["coefficients"].object();
+    if (coefficients.json().size() != a.scaled.size()) coefficients.fail("must have one member per name in identifiability.scaled");
+    for (const std::string& name : a.scaled) k.coefficients.push_back(coefficients[name].number_or_nan());
+    k.expression = c["expression"].string();
+    k.singular_value = c["singular_value"].number_or_nan();
+    k.value = c["value"].number_or_nan();
+    k.stderr_value = c["stderr"].optional_number();
+    k.half_width = c["half_width"].optional_number();
+    k.identified = c["identified"].boolean();
+    a.combinations.push_back(k);
+  }
+  if (a.combinations.size() != a.singular_values.size()) combinations.fail("must hold one combination per singular value");
+  const Field count = f["identified_combinations"];
+  if (count.count() != a.identified_combinations()) {
+    count.fail("must be " + std::to_string(a.identified_combinations()) + " (the combinations marked identified)");
+  }
+  const Field not_identified = f["not_identified"];
+  for (const Field& n : not_identified.elements()) a.not_identified.push_back(read_parameter_name(n, r));
+  if (std::set<std::string>(a.not_identified.begin(), a.not_identified.end()) != unidentified) {
+    not_identified.fail("must name exactly the members of identifiability.parameters whose identified is false");
+  }
+  for (const Field& n : f["held"].elements()) a.held.push_back(read_parameter_name(n, r));
+  if (f.has("experiments")) {
+    a.experiments_ranked = true;
+    for (const Field& x : f["experiments"].elements()) a.experiments.push_back(read_experiment(x, r));
+  }
+  return a;
 }
 
 void read_metrics(const Field& m, FitResult& r) {
@@ -348,6 +441,7 @@ FitResult FitResult::from_json(const json& document, const std::string& source) 
   r.options = read_options(solver["settings"]);
   for (const auto& [name, f] : named_members(root["parameters"])) r.parameters.push_back(read_parameter(name, f));
   read_covariance(root["covariance"], r);
+  if (root.has("identifiability")) r.identifiability = read_identifiability(root["identifiability"], r);
   read_metrics(root["metrics"], r);
   for (const auto& [name, f] : named_members(root["derived"])) {
     f.object();
@@ -378,7 +472,7 @@ FitResult FitResult::from_json(const json& document, const std::string& source) 
   r.provenance = provenance.json();
   (void)root["fitbench_version"].string();
   for (auto it = document.begin(); it != document.end(); ++it) {
-    if (!written_by_to_json(it.key())) r.extra[it.key()] = it.value();
+    if (!written_by_to_json(it.key()) && it.key() != "identifiability") r.extra[it.key()] = it.value();
   }
   check_repeats(root, r);
   return r;

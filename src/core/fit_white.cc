@@ -531,8 +531,37 @@ void identifiability_and_covariance(FitResult& result, const WeightedJacobianFac
   }
 }
 
-// With the covariance: each free parameter's standard error and 95% interval, and a warning for
-// each pair that is almost fully correlated.
+// The identifiability analysis (core/identifiability.h) from the weighted Jacobian's factor, for a
+// fit that did not fail and has a noise scale (σ̂ from the card's sigma, or the residuals with dof > 0);
+// each free parameter's `identified`, and a warning naming those that are not. The table's rows from
+// `nuisance_begin` on are nuisances (noise coefficients).
+void identifiability(FitResult& result, const WeightedJacobianFactor& factor, bool usable,
+                     const std::vector<int>& free_index, std::size_t nuisance_begin) {
+  const FitMetrics& m = result.metrics;
+  if (result.status == FitStatus::kFailed || !usable) return;
+  const double sigma2 = m.weighted ? 1.0 : m.reduced_chi2;
+  const double q = quantile_975(m.weighted, m.dof);
+  if (!(sigma2 >= 0.0) || !std::isfinite(sigma2) || !std::isfinite(q)) return;
+  std::vector<FreeParameter> free;
+  for (int k : free_index) {
+    const Parameter& p = result.parameters[static_cast<std::size_t>(k)].parameter;
+    FreeParameter f{p.name, p.value, p.lower, p.upper, false, static_cast<std::size_t>(k) >= nuisance_begin};
+    f.numerically_unidentifiable = std::find(result.not_identifiable.begin(), result.not_identifiable.end(), p.name) !=
+                                   result.not_identifiable.end();
+    free.push_back(f);
+  }
+  result.identifiability = analyse_identifiability(factor.R, free, std::sqrt(sigma2), q);
+  for (const IdentifiedParameter& e : result.identifiability->parameters) {
+    for (auto& estimate : result.parameters) {
+      if (estimate.parameter.name == e.name) estimate.identified = e.identified;
+    }
+  }
+  if (!result.identifiability->not_identified.empty()) result.warnings.push_back(result.identifiability->summary());
+}
+
+// With the covariance: each free parameter's standard error, its 95% interval unless the
+// identifiability analysis found it not identified, and a warning for each pair that is almost
+// fully correlated.
 void standard_errors(FitResult& result, const std::vector<int>& free_index) {
   if (!result.covariance_available) return;
   const double t = quantile_975(result.metrics.weighted, result.metrics.dof);
@@ -540,6 +569,7 @@ void standard_errors(FitResult& result, const std::vector<int>& free_index) {
     auto& e = result.parameters[static_cast<std::size_t>(free_index[c])];
     const double se = std::sqrt(result.covariance(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(c)));
     e.stderr_value = se;
+    if (e.identified == false) continue;  // no interval that would read as one
     e.ci95_low = e.parameter.value - t * se;
     e.ci95_high = e.parameter.value + t * se;
   }
@@ -588,7 +618,8 @@ void derived_quantities(FitResult& result, const models::Model& model, const Dat
 
 namespace detail {
 
-FitResult fit_white(const models::Model& model, const Dataset& ds, const ParameterTable& table, const FitOptions& options) {
+FitResult fit_white(const models::Model& model, const Dataset& ds, const ParameterTable& table, const FitOptions& options,
+                    std::size_t nuisance) {
   assert(table.size() == model.num_parameters());
   FitResult result = describe_fit(model, ds, options);
   std::vector<double> p = table.initial_values();
@@ -616,6 +647,7 @@ FitResult fit_white(const models::Model& model, const Dataset& ds, const Paramet
   if (result.status != FitStatus::kFailed && options.diagnose_and_derive) run_diagnostics(result, model, ds);
   record_parameters(result, table, p, p_solver, free_index);
   identifiability_and_covariance(result, factor, jacobian_usable);
+  identifiability(result, factor, jacobian_usable, free_index, table.size() - std::min(nuisance, table.size()));
   standard_errors(result, free_index);
   if (model.derived && result.status != FitStatus::kFailed && options.diagnose_and_derive) {
     derived_quantities(result, model, ds, p, free_index);

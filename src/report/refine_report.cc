@@ -94,6 +94,21 @@ std::string interval(const std::optional<double>& lo, const std::optional<double
   return "[" + num_at(*lo, scale) + ", " + num_at(*hi, scale) + "]";
 }
 
+// The interval column of a parameter: "not identified" for one the fit's identifiability analysis
+// does not identify (it has no interval: core/identifiability.h).
+std::string interval_of(const core::ParameterEstimate& e) {
+  if (e.identified == false) return "not identified";
+  return interval(e.ci95_low, e.ci95_high, e.stderr_value);
+}
+
+// Whether the fit identifies parameter `name` (true when it has no verdict).
+bool identified_in(const core::FitResult& fit, const std::string& name) {
+  for (const auto& e : fit.parameters) {
+    if (e.parameter.name == name) return e.identified != false;
+  }
+  return true;
+}
+
 // About the standard error, from a 95% interval.
 std::optional<double> scale_of(const std::optional<double>& lo, const std::optional<double>& hi) {
   if (!lo || !hi) return std::nullopt;
@@ -195,7 +210,7 @@ void parameter_table(std::ostringstream& md, const refine::RefineResult& r,
     std::string value = num_at(p.value, e->stderr_value);
     if (e->at_bound) value += " (at bound)";
     const std::string se = p.fixed ? std::string("fixed") : num(e->stderr_value, 2);
-    md << "| " << code(p.name) << " | " << value << " | " << se << " | " << interval(e->ci95_low, e->ci95_high, e->stderr_value)
+    md << "| " << code(p.name) << " | " << value << " | " << se << " | " << interval_of(*e)
        << " | " << cell(display_unit(p.unit, r)) << " | " << cell(p.description) << " |\n";
   }
   md << "\n";
@@ -273,8 +288,9 @@ void bias_table(std::ostringstream& md, const refine::RefineResult& r) {
   for (const auto& b : r.bias) {
     const auto before = scale_of(b.before_low, b.before_high), after = scale_of(b.after_low, b.after_high);
     md << "| " << code(b.name) << " | " << cell(display_unit(b.unit, r)) << " | " << num_at(b.before, before) << " | "
-       << interval(b.before_low, b.before_high, before) << " | " << num_at(b.after, after) << " | "
-       << interval(b.after_low, b.after_high, after) << " | "
+       << (identified_in(r.baseline, b.name) ? interval(b.before_low, b.before_high, before) : "not identified") << " | "
+       << num_at(b.after, after) << " | "
+       << (identified_in(r.final_fit, b.name) ? interval(b.after_low, b.after_high, after) : "not identified") << " | "
        << (b.shift_in_stderr ? printf_number("%+.*g", 3, *b.shift_in_stderr) : std::string(kDash)) << " |\n";
   }
   md << "\n";

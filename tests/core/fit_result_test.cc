@@ -196,8 +196,17 @@ TEST(FitResultReport, NoUncertaintiesWithoutCovariance) {
     std::string name, value, stderr_col, interval;
     cols >> name >> value >> stderr_col >> interval;
     EXPECT_EQ(stderr_col, "-") << line;
-    EXPECT_EQ(interval, "-") << line;
+    // A parameter the numerical rule names is not identified: the interval column says so.
+    const bool named = std::find(r.not_identifiable.begin(), r.not_identifiable.end(), e.parameter.name) !=
+                       r.not_identifiable.end();
+    EXPECT_EQ(e.identified == false, named) << line;
+    if (named) {
+      EXPECT_CONTAINS(line, " not identified ");
+    } else {
+      EXPECT_EQ(interval, "-") << line;
+    }
   }
+  EXPECT_FALSE(r.not_identifiable.empty());
 }
 
 // ---------------------------------------------------------------- to_json()
@@ -207,7 +216,7 @@ TEST(FitResultJson, HasExactlyTheDocumentedKeys) {
   const json j = decay_fit().to_json();
   EXPECT_EQ(keys(j), (std::set<std::string>{"schema", "schema_version", "fitbench_version", "model", "title", "status",
                                             "solver", "parameters", "covariance", "metrics", "derived", "constants",
-                                            "noise", "diagnostics", "warnings", "provenance"}));
+                                            "noise", "diagnostics", "warnings", "provenance", "identifiability"}));
   EXPECT_EQ(j.at("schema"), "fit");  // fitbench/schema.h; schema/fit.schema.json
   EXPECT_EQ(j.at("schema_version"), 1);
   EXPECT_EQ(j["noise"], (json{{"model", "white"}, {"name", "white"}}));  // a card without a noise block
@@ -217,9 +226,13 @@ TEST(FitResultJson, HasExactlyTheDocumentedKeys) {
   EXPECT_EQ(keys(j["parameters"]), (std::set<std::string>{"x0", "zeta", "omega", "v0", "offset"}));
   for (const auto& [name, p] : j["parameters"].items()) {
     EXPECT_EQ(keys(p), (std::set<std::string>{"value", "stderr", "ci95", "unit", "fixed", "at_bound", "initial",
-                                              "initial_source", "min", "max", "description"}))
+                                              "initial_source", "min", "max", "description", "identified"}))
         << name;
   }
+  EXPECT_EQ(keys(j["identifiability"]),
+            (std::set<std::string>{"rule", "sigma_hat", "quantile", "threshold", "weak_threshold", "rank_tolerance",
+                                   "numerical_rank", "scaled", "singular_values", "parameters", "combinations",
+                                   "identified_combinations", "not_identified", "held", "summary"}));
   EXPECT_EQ(keys(j["covariance"]), (std::set<std::string>{"available", "parameters", "covariance", "correlation",
                                                           "reciprocal_condition", "not_identifiable", "message"}));
   EXPECT_EQ(keys(j["metrics"]),

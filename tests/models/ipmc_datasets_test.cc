@@ -53,6 +53,12 @@ TEST_P(IpmcShippedDataset, FitRecoversTheGeneratingParametersWithinTheirInterval
       continue;
     }
     ++free;
+    if (e.identified == false) {  // 001's strip 1 leaves r2 unidentified (its 95% half-width is 1.5 times r2)
+      std::printf("[ ipmc     ] %s %-10s %.6g ± %.3g (not identified), truth %.6g\n", stem.c_str(),
+                  e.parameter.name.c_str(), e.parameter.value, *e.stderr_value, t);
+      EXPECT_TRUE(testing_support::unidentified_band_covers(e, t, r.identifiability->quantile)) << stem << " " << e.parameter.name;
+      continue;
+    }
     ASSERT_TRUE(e.stderr_value && e.ci95_low && e.ci95_high) << stem << " " << e.parameter.name;
     std::printf("[ ipmc     ] %s %-10s %.6g ± %.3g (95%% [%.6g, %.6g]), truth %.6g, (value - truth)/se = %+.2f\n",
                 stem.c_str(), e.parameter.name.c_str(), e.parameter.value, *e.stderr_value, *e.ci95_low,

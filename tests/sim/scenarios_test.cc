@@ -277,6 +277,11 @@ TEST(SimScenarioFit, CleanControlsFitCoverTheBaseTruthWithinTheirIntervals) {
         EXPECT_EQ(e.parameter.value, t) << s.stem << " " << e.parameter.name;
         continue;
       }
+      if (e.identified == false) {  // no interval (core/identifiability.h): the band it would have been
+        EXPECT_TRUE(testing_support::unidentified_band_covers(e, t, r.identifiability->quantile))
+            << s.stem << " " << e.parameter.name << " = " << e.parameter.value;
+        continue;
+      }
       EXPECT_LE(*e.ci95_low, t) << s.stem << " " << e.parameter.name << " = " << e.parameter.value;
       EXPECT_GE(*e.ci95_high, t) << s.stem << " " << e.parameter.name << " = " << e.parameter.value;
     }

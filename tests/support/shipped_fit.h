@@ -1,5 +1,6 @@
 #pragma once
 // Test support: fit a shipped dataset (datasets/<stem>.csv with its card) as `fitbench fit` does.
+#include <cmath>
 #include <string>
 
 #include "fitbench/core/dataset.h"
@@ -45,6 +46,15 @@ inline const core::DerivedEstimate* derived(const core::FitResult& r, const std:
 
 inline bool covers(const core::ParameterEstimate& e, double truth) {
   return e.ci95_low && e.ci95_high && *e.ci95_low <= truth && truth <= *e.ci95_high;
+}
+
+// For a parameter the fit does not identify (core/identifiability.h), which has a stderr but no 95%
+// interval: the rule's own condition holds (its half-width q·stderr exceeds its size |value|, as for
+// every positive parameter these tests meet) and the truth lies within value ± q·stderr, the band
+// the interval would have been. `q` is the fit's identifiability.quantile.
+inline bool unidentified_band_covers(const core::ParameterEstimate& e, double truth, double q) {
+  return e.identified == false && !e.ci95_low && e.stderr_value && q * *e.stderr_value > std::abs(e.parameter.value) &&
+         std::abs(e.parameter.value - truth) <= q * *e.stderr_value;
 }
 
 }  // namespace fitbench::testing_support

@@ -66,6 +66,9 @@
 // Identifiability: the singular values of the weighted Jacobian with unit-norm columns. When the
 // reciprocal condition number falls below kMinReciprocalCondition, the covariance is NOT reported;
 // instead the parameters that dominate the near-null directions are named as not identifiable.
+// Then the statistical analysis of core/identifiability.h: the combinations the data determine in
+// the parameters' own sizes, and `identified` per free parameter; a parameter that is not identified
+// gets no 95% interval (ci95 absent; its stderr stays) and a warning.
 //
 // The solver's outcome is a status, never an exception (of the run reported, see above):
 //   converged      Ceres reports convergence (function, gradient or parameter tolerance reached)
@@ -81,6 +84,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fitbench/core/dataset.h"
+#include "fitbench/core/identifiability.h"
 #include "fitbench/core/noise.h"
 #include "fitbench/core/parameter_table.h"
 #include "fitbench/diagnostics/residuals.h"
@@ -133,8 +137,11 @@ const char* to_string(FitStatus status);
 struct ParameterEstimate {
   Parameter parameter;                 // name, unit, initial, best value, bounds, fixed
   std::optional<double> stderr_value;  // absent for fixed parameters or without a covariance
-  std::optional<double> ci95_low, ci95_high;
+  std::optional<double> ci95_low, ci95_high;  // absent also when the parameter is not identified
   bool at_bound = false;
+  // The identifiability analysis' verdict (identifiability.h) for a free model parameter; absent for
+  // fixed ones, noise coefficients, and fits without the analysis.
+  std::optional<bool> identified;
 };
 
 struct DerivedEstimate {
@@ -173,6 +180,10 @@ struct FitResult {
   Eigen::MatrixXd correlation;          // free × free
   double reciprocal_condition = 0.0;
   std::vector<std::string> not_identifiable;
+  // Which combinations of the free parameters the data determine, relative to the parameters' own
+  // sizes (core/identifiability.h); absent for a failed fit, an unusable Jacobian, or no noise scale
+  // (no sigma and no degrees of freedom).
+  std::optional<Identifiability> identifiability;
 
   FitMetrics metrics;
   std::vector<double> residuals;        // prediction − observation, SI, per row
