@@ -11,6 +11,7 @@
 #include "fitbench/io/files.h"
 #include "fitbench/sim/scenarios.h"
 #include "fitbench/sim/speed_datasets.h"
+#include "fitbench/sim/swim_datasets.h"
 #include "option_checks.h"
 
 namespace fitbench::cli {
@@ -44,6 +45,30 @@ int list_scenarios() {
     std::printf("%-*s %-14s %-10llu %s\n", w, d.stem.c_str(), "(speed data)", static_cast<unsigned long long>(d.seed),
                 ("speed of the tail of " + d.bode_stem + " (square wave; no card: checks fitbench predict)").c_str());
   }
+  for (const auto& d : sim::swim_datasets()) {
+    std::printf("%-*s %-14s %-10llu %s\n", w, d.stem.c_str(), "swimmer", static_cast<unsigned long long>(d.seed),
+                d.title.c_str());
+  }
+  return kExitSuccess;
+}
+
+// A swimming experiment of the swimmer model: CSV, card and truth file (sim/swim_datasets.h).
+int write_swim_dataset(const SimulateOptions& o, const sim::SwimDataset& dataset) {
+  const std::uint64_t seed = o.seed_option && o.seed_option->count() ? o.seed : dataset.seed;
+  const std::string card_path = io::default_card_path(o.output);
+  const std::string truth_path =
+      !o.truth.empty() ? o.truth : (fs::path(o.output).parent_path() / "truth" / (o.stem + ".truth.json")).string();
+  io::check_outputs({}, {{"-o", o.output}, {"the card", card_path}, {"--truth", truth_path}});
+  const std::string truth_from_card =
+      fs::path(truth_path).lexically_relative(fs::path(card_path).parent_path().empty() ? "." : fs::path(card_path).parent_path()).string();
+  const sim::SimulatedSwim out =
+      sim::simulate_swim(dataset, seed, fs::path(o.output).filename().string(), truth_from_card);
+  io::OutputSet written;
+  written.add(o.output, out.csv);
+  written.add(card_path, out.card);
+  written.add(truth_path, out.truth.dump(2) + "\n");
+  written.commit_all();
+  std::cout << "wrote " << o.output << ", " << card_path << " and " << truth_path << " (seed " << seed << ")\n";
   return kExitSuccess;
 }
 
@@ -79,11 +104,13 @@ CLI::App* add_simulate_command(CLI::App& app) {
 int run_simulate_command() {
   const SimulateOptions& o = options();
   if (o.list) return list_scenarios();
-  const std::string known = sim::scenario_stems() + ", " + sim::speed_dataset_stems();
+  const std::string known =
+      sim::scenario_stems() + ", " + sim::speed_dataset_stems() + ", " + sim::swim_dataset_stems();
   if (o.stem.empty()) throw InputError("simulate STEM", "missing: name a scenario (known: " + known + ")");
   const sim::Scenario* scenario = sim::find_scenario(o.stem);
   const sim::SpeedDataset* speed = sim::find_speed_dataset(o.stem);
-  if (!scenario && !speed) throw InputError("simulate STEM", "unknown scenario '" + o.stem + "' (known: " + known + ")");
+  const sim::SwimDataset* swim = sim::find_swim_dataset(o.stem);
+  if (!scenario && !speed && !swim) throw InputError("simulate STEM", "unknown scenario '" + o.stem + "' (known: " + known + ")");
   if (o.output.empty()) {
     throw InputError("simulate -o", "missing: give the CSV file to write, e.g. -o datasets/" + o.stem + ".csv");
   }
@@ -94,6 +121,7 @@ int run_simulate_command() {
     throw InputError("simulate -o " + o.output, "the data file must not end in .json: its card goes next to it as .json");
   }
   if (speed) return write_speed_dataset(o, *speed);
+  if (swim) return write_swim_dataset(o, *swim);
   const std::uint64_t seed = o.seed_option && o.seed_option->count() ? o.seed : scenario->seed;
   const std::string card_path = io::default_card_path(o.output);
   const std::string truth_path =

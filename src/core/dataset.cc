@@ -24,19 +24,21 @@ std::optional<std::string> decibel_reference(const std::string& unit) {
 constexpr double kNepersPerDecibel = 0.11512925464970229;  // ln(10)/20: a level of 1 dB is ln|x| + 0.1151…
 
 // Replaces the channel columns of a multi-output dataset by the stacked output and channel number
-// (models/model.h, ModelSpec::channels): channel after channel, each with every kept file row.
-void stack_channels(const models::ModelSpec& spec, Dataset& ds) {
+// (models/model.h, ModelSpec::channels): channel after channel (the card's mapped ones, `mapped`:
+// indices into spec.channels), each with every kept file row; a row's channel number is its spec
+// index + 1.
+void stack_channels(const models::ModelSpec& spec, const std::vector<std::size_t>& mapped, Dataset& ds) {
   auto& vars = ds.data.variables;
   const std::size_t n = ds.line_numbers.size();
   std::map<std::string, std::vector<double>> stacked;
   for (const auto& in : spec.inputs) {
     auto& column = stacked[in.name];
-    for (std::size_t c = 0; c < spec.channels.size(); ++c) column.insert(column.end(), vars[in.name].begin(), vars[in.name].end());
+    for (std::size_t k = 0; k < mapped.size(); ++k) column.insert(column.end(), vars[in.name].begin(), vars[in.name].end());
   }
   auto& out = stacked[spec.output.name];
   auto& channel = stacked[spec.channel_variable];
   std::vector<int> lines;
-  for (std::size_t c = 0; c < spec.channels.size(); ++c) {
+  for (const std::size_t c : mapped) {
     const auto& column = vars.at(spec.channels[c].name);
     out.insert(out.end(), column.begin(), column.end());
     channel.insert(channel.end(), n, static_cast<double>(c + 1));
@@ -215,8 +217,22 @@ Dataset load_dataset(const io::Card& card, const models::Model& model, const io:
   // The columns the card maps: the inputs, then the output or, for a multi-output model, each channel.
   const bool stacked = !spec.channels.empty();
   std::vector<models::VariableSpec> variables = spec.inputs;
+  // The channels the card maps (an optional one it leaves out is not measured), as spec indices.
+  std::vector<std::size_t> mapped;
+  std::vector<models::VariableSpec> channels;
   if (stacked) {
-    for (const auto& c : spec.channels) variables.push_back(c);
+    for (std::size_t c = 0; c < spec.channels.size(); ++c) {
+      if (spec.channels[c].optional && card.columns.count(spec.channels[c].name) == 0) continue;
+      mapped.push_back(c);
+      channels.push_back(spec.channels[c]);
+      variables.push_back(spec.channels[c]);
+    }
+    if (mapped.empty()) {
+      std::string names;
+      for (const auto& c : spec.channels) names += (names.empty() ? "" : ", ") + c.name;
+      throw InputError(card_where(card, "columns"), "maps none of the model " + spec.name + "'s measured responses (" +
+                                                        names + "): map at least one to a column of the data file");
+    }
   } else {
     variables.push_back(spec.output);
   }
@@ -232,6 +248,9 @@ Dataset load_dataset(const io::Card& card, const models::Model& model, const io:
   for (const auto& v : variables) {
     variable_names.insert(v.name);
     variable_list += (variable_list.empty() ? "" : ", ") + v.name;
+  }
+  for (const auto& c : spec.channels) {  // unmapped optional channels are variables of the model too
+    if (variable_names.insert(c.name).second) variable_list += ", " + c.name + " (optional)";
   }
   for (const auto& [name, mapping] : card.columns) {
     if (variable_names.count(name) == 0) {
@@ -344,11 +363,11 @@ Dataset load_dataset(const io::Card& card, const models::Model& model, const io:
   std::vector<std::optional<double>> channel_sigma;
   if (stacked) {
     // One dimension for all channels unless each declares its own unit (ModelSpec::channels).
-    const std::string& first = spec.channels.front().name;
+    const std::string& first = channels.front().name;
     bool own_units = true;
     for (const auto& c : spec.channels) own_units = own_units && !c.si_unit.empty();
     bool alike = true;
-    for (const auto& c : spec.channels) {
+    for (const auto& c : channels) {
       if (!own_units && ds.data.units.at(c.name) != ds.data.units.at(first)) {
         throw InputError(card_where(card, "columns." + c.name + ".unit"),
                          "'" + card.columns.at(c.name).unit + "' is not of the dimension of " + first + " ('" +
@@ -424,14 +443,16 @@ Dataset load_dataset(const io::Card& card, const models::Model& model, const io:
   }
   if (card.noise) load_noise_model(card, model, table, raw, conversions, ds);
   if (stacked) {
-    stack_channels(spec, ds);
-    ds.channels = spec.channels.size();
+    stack_channels(spec, mapped, ds);
+    ds.channels = mapped.size();
     if (!channel_sigma.empty() && channel_sigma.front()) {
       const auto& y = ds.data.variable(spec.output.name);
       const auto& channel = ds.data.variable(spec.channel_variable);
+      std::vector<std::size_t> position(spec.channels.size(), 0);  // spec index -> index in `mapped`
+      for (std::size_t k = 0; k < mapped.size(); ++k) position[mapped[k]] = k;
       for (std::size_t i = 0; i < y.size(); ++i) {
         const auto c = static_cast<std::size_t>(channel[i]) - 1;
-        const double sigma = *channel_sigma[c];
+        const double sigma = *channel_sigma[position[c]];
         const bool per_value = spec.channels[c].logarithmic && decibel_columns.count(spec.channels[c].name) == 0;
         ds.row_sigma.push_back(per_value ? sigma / std::abs(y[i]) : sigma);
       }

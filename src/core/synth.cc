@@ -52,7 +52,16 @@ std::vector<double> synthesis_parameters(const models::Model& model, const Synth
 
 models::Observations synthesize_observations(const models::Model& model, const SynthOptions& o) {
   const auto& spec = model.spec;
-  if (spec.inputs.size() != 1) throw InputError("synth", "model " + spec.name + " has several inputs; synth supports one");
+  // A model with several inputs synthesises at its example operating points (ExampleSpec::rows).
+  const bool listed = spec.inputs.size() > 1;
+  if (listed && spec.example.rows.empty()) {
+    throw InputError("synth", "model " + spec.name + " has several inputs and no example operating points");
+  }
+  if (listed && (o.input_range || o.points)) {
+    throw InputError(o.input_range ? "synth: --range" : "synth: --points",
+                     "model " + spec.name + " has several inputs: synth uses its example operating points; "
+                     "--range and --points apply to a model with one input");
+  }
   const auto& input = spec.inputs[0];
   const auto& output = spec.output;
 
@@ -70,7 +79,7 @@ models::Observations synthesize_observations(const models::Model& model, const S
     }
     data.constants[name] = v;
   }
-  const std::size_t n = o.points ? o.points : spec.example.points;
+  const std::size_t n = listed ? spec.example.rows.at(input.name).size() : o.points ? o.points : spec.example.points;
   if (n < 2) throw InputError("synth: --points", "need at least 2 points");
   if (n > kMaxSynthPoints) {
     throw InputError("synth: --points", "at most " + std::to_string(kMaxSynthPoints) + " (got " + std::to_string(n) + ")");
@@ -90,7 +99,14 @@ models::Observations synthesize_observations(const models::Model& model, const S
   auto& x = data.variables[input.name];
   auto& y = data.variables[output.name];
   for (std::size_t c = 0; c < channels; ++c) {
-    for (std::size_t i = 0; i < n; ++i) x.push_back(lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1));
+    if (listed) {
+      for (const auto& in : spec.inputs) {
+        const auto& values = spec.example.rows.at(in.name);
+        data.variables[in.name].insert(data.variables[in.name].end(), values.begin(), values.end());
+      }
+    } else {
+      for (std::size_t i = 0; i < n; ++i) x.push_back(lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n - 1));
+    }
     if (!spec.channels.empty()) data.variables[spec.channel_variable].insert(data.variables[spec.channel_variable].end(), n, static_cast<double>(c + 1));
   }
   y.assign(n * channels, 0.0);
@@ -101,7 +117,7 @@ models::Observations synthesize_observations(const models::Model& model, const S
 
   NormalSource noise(o.seed);
   for (std::size_t i = 0; i < y.size(); ++i) y[i] = model.predict(data, i, p) + o.noise_sigma * noise.next();
-  data.units[input.name] = input.si_unit;
+  for (const auto& in : spec.inputs) data.units[in.name] = in.si_unit;
   data.units[output.name] = !output.si_unit.empty() ? output.si_unit
                             : !o.output_unit.empty() ? o.output_unit
                             : !spec.example.output_unit.empty() ? spec.example.output_unit : "1";
@@ -110,6 +126,10 @@ models::Observations synthesize_observations(const models::Model& model, const S
 
 SynthData synthesize(const models::Model& model, const SynthOptions& o, const std::string& csv_file_name) {
   const auto& spec = model.spec;
+  if (spec.inputs.size() != 1) {
+    throw InputError("synth", "model " + spec.name + " has several inputs; synth writes files for a model with one "
+                              "(its simulated experiments: fitbench simulate --list)");
+  }
   const models::Observations data = synthesize_observations(model, o);
   const std::vector<double> p = synthesis_parameters(model, o);
   const auto& input = spec.inputs[0];

@@ -30,6 +30,7 @@
 #include "fitbench/models/ipmc.h"
 #include "fitbench/models/ipmc_fin.h"
 #include "fitbench/models/link_harmonics.h"
+#include "fitbench/models/swimmer.h"
 #include "fitbench/models/tail_sine.h"
 
 namespace fitbench::models {
@@ -45,6 +46,7 @@ const Registry& Registry::instance() {
     r.add<CamJoint>();
     r.add<Ipmc>();
     r.add<IpmcFin>();
+    r.add<Swimmer>();
     // One line per effect.
     r.add_effect<DragOffset>();
     r.add_effect<DragLinear>();

@@ -173,7 +173,8 @@ const char* const kStatusRule =
     "published and input numbers carry half a unit of their last printed digit; the regenerated interval spans the "
     "formula at every corner of the inputs' rounding box. match: the regenerated and published intervals overlap; "
     "deviates: they do not, and |regenerated - published| / |published| <= kDeviatesThreshold; inconsistent: beyond "
-    "it (or any disagreement beyond rounding when the published value is 0)";
+    "it (or any disagreement beyond rounding when the published value is 0); unreproducible: the paper does not "
+    "print what the number follows from (data shown only in a figure, formulas left out): nothing is regenerated";
 
 }  // namespace
 
@@ -182,6 +183,7 @@ const char* to_string(Status status) {
     case Status::kMatch: return "match";
     case Status::kDeviates: return "deviates";
     case Status::kInconsistent: return "inconsistent";
+    case Status::kUnreproducible: return "unreproducible";
   }
   return "inconsistent";
 }
@@ -218,9 +220,13 @@ nlohmann::ordered_json to_json(const std::vector<TableEntry>& entries, const std
   nlohmann::ordered_json j;
   stamp_schema(j, kTablesSchema);
   j["entries"] = nlohmann::ordered_json::array();
-  int counts[3] = {0, 0, 0};
+  int counts[4] = {0, 0, 0, 0};
   for (const TableEntry& e : entries) {
     ++counts[static_cast<int>(e.status)];
+    const bool regenerated = e.status != Status::kUnreproducible;
+    const auto number_or_null = [&](double v) {
+      return regenerated ? nlohmann::ordered_json(round6(v)) : nlohmann::ordered_json(nullptr);
+    };
     nlohmann::ordered_json ej;
     ej["id"] = e.id;
     ej["quantity"] = e.quantity;
@@ -228,8 +234,8 @@ nlohmann::ordered_json to_json(const std::vector<TableEntry>& entries, const std
     ej["published"] = round6(e.published);
     ej["published_as_printed"] = e.published_as_printed;
     ej["published_interval"] = {round6(e.published_interval.lower), round6(e.published_interval.upper)};
-    ej["regenerated"] = round6(e.regenerated);
-    ej["regenerated_interval"] = {round6(e.regenerated_interval.lower), round6(e.regenerated_interval.upper)};
+    ej["regenerated"] = number_or_null(e.regenerated);
+    ej["regenerated_interval"] = {number_or_null(e.regenerated_interval.lower), number_or_null(e.regenerated_interval.upper)};
     ej["deviation"] = e.deviation ? nlohmann::ordered_json(round6(*e.deviation)) : nlohmann::ordered_json(nullptr);
     ej["status"] = to_string(e.status);
     ej["dominant_input"] = e.dominant_input;
@@ -241,7 +247,8 @@ nlohmann::ordered_json to_json(const std::vector<TableEntry>& entries, const std
     }
     j["entries"].push_back(ej);
   }
-  j["summary"] = {{"total", entries.size()}, {"match", counts[0]}, {"deviates", counts[1]}, {"inconsistent", counts[2]}};
+  j["summary"] = {{"total", entries.size()},   {"match", counts[0]},         {"deviates", counts[1]},
+                  {"inconsistent", counts[2]}, {"unreproducible", counts[3]}};
   j["provenance"] = {
       {"tool", "fitbench tables"},
       {"version", kVersion},
@@ -273,8 +280,10 @@ std::string to_text(const std::vector<TableEntry>& entries) {
           e.quantity,
           "[" + e.unit + "]",
           fmt(e.published),
-          fmt_fixed_digits(e.regenerated),
-          "[" + fmt_fixed_digits(e.regenerated_interval.lower) + ", " + fmt_fixed_digits(e.regenerated_interval.upper) + "]",
+          e.status == Status::kUnreproducible ? "-" : fmt_fixed_digits(e.regenerated),
+          e.status == Status::kUnreproducible ? "-"
+                                              : "[" + fmt_fixed_digits(e.regenerated_interval.lower) + ", " +
+                                                    fmt_fixed_digits(e.regenerated_interval.upper) + "]",
           e.deviation ? percent(*e.deviation) : "n/a",
           to_string(e.status)};
     w_id = std::max(w_id, width(r.id));
@@ -293,13 +302,13 @@ std::string to_text(const std::vector<TableEntry>& entries) {
       << std::string(w_d - width(r.deviation), ' ') << r.deviation << gap << r.status << "\n";
   }
   o << "\nNotes:\n";
-  int counts[3] = {0, 0, 0};
+  int counts[4] = {0, 0, 0, 0};
   for (const TableEntry& e : entries) {
     ++counts[static_cast<int>(e.status)];
     o << "  " << e.id << ": " << e.note << "\n";
   }
   o << "\n" << entries.size() << " entries: " << counts[0] << " match, " << counts[1] << " deviates, " << counts[2]
-    << " inconsistent\n";
+    << " inconsistent, " << counts[3] << " unreproducible\n";
   return o.str();
 }
 

@@ -127,6 +127,10 @@ TEST_P(ModelConformance, RecoversTheTruthFromNoiseFreeData) {
   const Model& m = model();
   core::Dataset ds;
   ds.data = example_data(m);
+  for (std::size_t i = 0; !m.spec.example.channel_sigma.empty() && i < ds.data.size(); ++i) {
+    const auto c = static_cast<std::size_t>(ds.data.variable(m.spec.channel_variable)[i]) - 1;
+    ds.row_sigma.push_back(m.spec.example.channel_sigma.at(c));
+  }
   ds.card.path = "(conformance)";
   ds.card.data_path = "(conformance)";
   core::ParameterTable table;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,13 @@ const std::vector<std::string> kRequiredIds = {
     "004.table3.delta1",        "004.table3.delta2",          "004.table3.delta3",
     "004.eq17.heave_amplitude", "004.eq17.heave_phase",       "004.pitch_heave_phase",
     "004.eq14.lambda2",         "004.eq14.delta2",            "002.table2.theta_max_small",
-    "002.table2.theta_max_large", "000.table2.xi1",           "000.table2.omega1_from_Y",
+    "002.table2.theta_max_large", "002.table4.c_m_0",         "002.table4.c_m_1_3",
+    "002.table4.c_m_4_6",       "002.table4.c_m_7_9",         "002.table4.c_m_10",
+    "002.table4.c_d_0",         "002.table4.c_d_1_3",         "002.table4.c_d_4_6",
+    "002.table4.c_d_7_9",       "002.table4.c_d_10",          "002.table4.c_f_0",
+    "002.table4.c_f_1_3",       "002.table4.c_f_4_6",         "002.table4.c_f_7_9",
+    "002.table4.c_f_10",        "002.sec4_3.mae",             "002.sec4_3.rmse",
+    "000.table2.xi1",           "000.table2.omega1_from_Y",
     "000.table2.Gamma1_re",     "000.table2.Gamma1_im",       "000.cutoff_frequency",
     "000.fig9a.H1_cutoff",      "001.thrust_drag_balance"};
 
@@ -174,6 +181,7 @@ TEST(TablesRegenerate, MatchesCarriedByOneCoarseInputSayWhatTheyRestOn) {
 
 TEST(TablesRegenerate, IntervalsContainTheNominalValuesAndNotesAreGiven) {
   for (const TableEntry& e : regenerate_tables()) {
+    if (e.status == Status::kUnreproducible) continue;  // nothing regenerated: the next test
     EXPECT_LE(e.regenerated_interval.lower, e.regenerated) << e.id;
     EXPECT_GE(e.regenerated_interval.upper, e.regenerated) << e.id;
     EXPECT_LE(e.published_interval.lower, e.published) << e.id;
@@ -183,6 +191,31 @@ TEST(TablesRegenerate, IntervalsContainTheNominalValuesAndNotesAreGiven) {
     EXPECT_EQ(e.deviation.has_value(), e.published != 0.0) << e.id;
     if (e.status != Status::kMatch) EXPECT_TRUE(contains(e.note, "%")) << e.id << " must say by how much";
   }
+}
+
+// 002 Table 4 and §4.3 rest on data and formulas 002 does not print: nothing is regenerated, and the
+// note says what is missing; the MAE's note gives the swimmer model's speed at the printed λ*.
+TEST(TablesRegenerate, Paper002Table4IsUnreproducibleAndSaysWhy) {
+  int unreproducible = 0;
+  for (const TableEntry& e : regenerate_tables()) {
+    const bool table4 = e.id.rfind("002.table4.", 0) == 0 || e.id.rfind("002.sec4_3.", 0) == 0;
+    EXPECT_EQ(e.status == Status::kUnreproducible, table4) << e.id;
+    if (!table4) continue;
+    ++unreproducible;
+    EXPECT_TRUE(std::isnan(e.regenerated)) << e.id;
+    EXPECT_TRUE(contains(e.note, "22 measured speeds")) << e.id;
+    EXPECT_LE(e.published_interval.lower, e.published) << e.id;
+    EXPECT_GE(e.published_interval.upper, e.published) << e.id;
+  }
+  EXPECT_EQ(unreproducible, 17);
+  EXPECT_NEAR(entry("002.table4.c_d_10").published, 4.76729, 1e-12);
+  EXPECT_EQ(entry("002.table4.c_d_10").published_as_printed, "4.76729");
+  EXPECT_TRUE(contains(entry("002.sec4_3.mae").note, "w = 3.6 rad/s (Fig. 9a): 0.")) << entry("002.sec4_3.mae").note;
+  const auto j = to_json(select_entries(regenerate_tables(), "002.table4"), "002.table4");
+  EXPECT_TRUE(j["entries"][0]["regenerated"].is_null());
+  EXPECT_TRUE(j["entries"][0]["regenerated_interval"][0].is_null());
+  EXPECT_EQ(j["entries"][0]["status"], "unreproducible");
+  EXPECT_EQ(j["summary"]["unreproducible"], 15);
 }
 
 TEST(TablesClassify, OverlapMatchesThenTheThresholdSplitsDeviatesFromInconsistent) {
@@ -234,7 +267,8 @@ TEST(TablesJson, LayoutStatusesAndProvenance) {
     std::vector<std::string> got;
     for (const auto& item : ej.items()) got.push_back(item.key());
     EXPECT_EQ(got, keys);
-    EXPECT_TRUE(ej["status"] == "match" || ej["status"] == "deviates" || ej["status"] == "inconsistent");
+    EXPECT_TRUE(ej["status"] == "match" || ej["status"] == "deviates" || ej["status"] == "inconsistent" ||
+                ej["status"] == "unreproducible");
     EXPECT_EQ(ej["published_interval"].size(), 2u);
     for (const auto& in : ej["inputs"]) {
       for (const char* k : {"name", "value", "half_unit", "unit", "printed", "source"}) EXPECT_TRUE(in.contains(k)) << k;
@@ -244,10 +278,11 @@ TEST(TablesJson, LayoutStatusesAndProvenance) {
   EXPECT_EQ(j["entries"][1]["status"], "match");
   EXPECT_TRUE(j["entries"][3]["deviation"].is_null());  // δ1: published 0
   EXPECT_NEAR(j["entries"][1]["regenerated"].get<double>(), 0.455, 5e-4);
-  EXPECT_EQ(j["summary"]["total"], 20);
+  EXPECT_EQ(j["summary"]["total"], 37);
   EXPECT_EQ(j["summary"]["match"], 12);
   EXPECT_EQ(j["summary"]["deviates"], 2);
   EXPECT_EQ(j["summary"]["inconsistent"], 6);
+  EXPECT_EQ(j["summary"]["unreproducible"], 17);
   EXPECT_EQ(j["provenance"]["version"], std::string(kVersion));
   EXPECT_EQ(j["provenance"]["selection"], "all");
   EXPECT_EQ(j["provenance"]["deviates_threshold"].get<double>(), kDeviatesThreshold);
@@ -287,7 +322,7 @@ TEST(TablesText, OneAlignedLinePerEntryUnitsAndASummaryLast) {
   EXPECT_EQ(rows, kRequiredIds.size());
   EXPECT_TRUE(contains(text, "[rad/s]"));
   EXPECT_TRUE(contains(text, "kDeviatesThreshold = 10%"));
-  EXPECT_EQ(last, "20 entries: 12 match, 2 deviates, 6 inconsistent");
+  EXPECT_EQ(last, "37 entries: 12 match, 2 deviates, 6 inconsistent, 17 unreproducible");
 }
 
 // ---- the command line ---------------------------------------------------------------------------
@@ -314,7 +349,7 @@ TEST_F(TablesCli, WritesTheJsonAndPrintsTheReport) {
   const Outcome o = tables({"-o", "out/tables.json"});
   ASSERT_EQ(o.exit_code, kExitSuccess) << o.err;
   EXPECT_TRUE(contains(o.out, "004.table3.lambda2"));
-  EXPECT_TRUE(contains(o.out, "20 entries: 12 match, 2 deviates, 6 inconsistent"));
+  EXPECT_TRUE(contains(o.out, "37 entries: 12 match, 2 deviates, 6 inconsistent, 17 unreproducible"));
   EXPECT_TRUE(contains(o.out, "wrote out/tables.json"));
   const auto j = nlohmann::json::parse(testing_support::read_bytes(work_ / "out" / "tables.json"));
   EXPECT_EQ(j["entries"].size(), kRequiredIds.size());

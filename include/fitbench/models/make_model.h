@@ -71,7 +71,7 @@ class BatchCost final : public ceres::CostFunction {
           if (!rows_[i](p, &residuals[i])) return false;
         }
         return true;
-      });
+      }, min_rows_per_thread<M>());
     }
     double* J = jacobians[0];  // row-major: num_residuals × P
     if constexpr (detail::has_residual_and_jacobian<M>::value) {  // the model's closed-form row
@@ -80,7 +80,7 @@ class BatchCost final : public ceres::CostFunction {
           if (!rows_[i].residual_and_jacobian(p, &residuals[i], &J[i * P])) return false;
         }
         return true;
-      });
+      }, min_rows_per_thread<M>());
     }
     using Jet = ceres::Jet<double, P>;
     return for_row_chunks(rows_.size(), [&](std::size_t begin, std::size_t end) {
@@ -93,7 +93,7 @@ class BatchCost final : public ceres::CostFunction {
         for (int k = 0; k < P; ++k) J[i * P + k] = r.v[k];
       }
       return true;
-    });
+    }, min_rows_per_thread<M>());
   }
 
  private:

@@ -104,6 +104,13 @@ struct ExampleSpec {
   double input_min = 0.0, input_max = 1.0;  // range of the (first) input variable, SI
   std::size_t points = 50;
   std::string output_unit;                  // SI unit of the output for free-dimension models
+  // A model with several inputs lists its example operating points instead of a range (input name →
+  // values, all the same length; `input_min`, `input_max` and `points` then unused).
+  std::map<std::string, std::vector<double>> rows;
+  // A multi-output model whose channels differ in unit and size: a typical std. dev. of each channel
+  // (SI, in channel order), with which the conformance tests weight the example's rows, as a card's
+  // sigmas would. Empty: unweighted.
+  std::vector<double> channel_sigma;
 };
 
 struct ModelSpec {

@@ -49,7 +49,7 @@ class ModelRows final : public ResidualRows {
         if (!rows_[i](p, &r[i])) return false;
       }
       return true;
-    });
+    }, min_rows_per_thread<M>());
   }
   std::vector<M> rows_;
 };

@@ -26,6 +26,10 @@
 //   * inconsistent: beyond the threshold: the paper's own equations and inputs give a clearly
 //                   different number. When the published value is 0 the relative deviation is
 //                   undefined and any disagreement beyond rounding is `inconsistent`.
+//   * unreproducible: the paper does not print what its number follows from (measured data shown only
+//                   in a figure, formulas or settings left out): nothing is regenerated (regenerated
+//                   and its interval are null in the JSON, "-" in the report) and the note says what
+//                   is missing. Not a verdict on the paper's number.
 // The deviation reported is the nominal one, (regenerated − published) / |published|.
 //
 // Units: every input is stored in SI (angles in rad); each entry states the unit its published and
@@ -45,9 +49,9 @@ namespace fitbench::tables {
 // Relative deviation beyond which a disagreement is `inconsistent` rather than `deviates`.
 inline constexpr double kDeviatesThreshold = 0.10;
 
-enum class Status { kMatch, kDeviates, kInconsistent };
+enum class Status { kMatch, kDeviates, kInconsistent, kUnreproducible };
 
-// "match", "deviates" or "inconsistent".
+// "match", "deviates", "inconsistent" or "unreproducible".
 const char* to_string(Status status);
 
 // A closed interval [lower, upper].

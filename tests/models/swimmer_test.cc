@@ -1,0 +1,228 @@
+// The swimmer model's physics (models/swimmer_physics.h) and its steady state (models/swimmer.h,
+// models/periodic_orbit.h): conservation without viscous forces, step-size and period-map
+// convergence, derivatives through the periodic solution, thread independence, bad constants.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include <ceres/cost_function.h>
+#include <gtest/gtest.h>
+
+#include "fitbench/errors.h"
+#include "fitbench/models/registry.h"
+#include "fitbench/models/row_threads.h"
+#include "fitbench/models/swimmer.h"
+
+namespace fitbench::models {
+namespace {
+
+using swimmer::Coefficients;
+
+Observations example_constants() {
+  Observations data;
+  data.constants = Swimmer::example_constants();
+  return data;
+}
+
+std::vector<double> truth() { return Swimmer::spec().example.parameters; }
+
+// The world momentum of body and fluid over `periods` periods from the head moving at V0, with the
+// given coefficients: the largest change of each component relative to the momentum's size.
+double momentum_drift(const Coefficients<double>& c, int steps, int periods) {
+  const Observations data = example_constants();
+  const auto op = Swimmer::operating_point(data, 0.10, 0.0325, 7.0);
+  swimmer::Schedule sched = swimmer::make_schedule(op->body, op->schedule.amplitude_rad, 7.0, steps);
+  // π at t = 0 for V0 = (−0.2 m/s, 0.03 m/s, 0.4 rad/s).
+  const swimmer::Sample& g0 = sched.samples.front();
+  Eigen::Matrix3d I = g0.inertia_body;
+  Eigen::Vector3d b = g0.momentum_body;
+  for (int g = 0; g < swimmer::kGroups; ++g) {
+    I += c.c_m[g] * g0.inertia_added[g];
+    b += c.c_m[g] * g0.momentum_added[g];
+  }
+  const Eigen::Vector3d pi0 = I * Eigen::Vector3d(-0.2, 0.03, 0.4) + b;
+  double pi[3] = {pi0(0), pi0(1), pi0(2)}, pose[3] = {0.0, 0.0, 0.0};
+  const auto start = swimmer::world_momentum(op->body, g0, c, std::array<double, 6>{pi[0], pi[1], pi[2], 0, 0, 0}.data());
+  const double size = std::max({std::abs(start[0]), std::abs(start[1]), std::abs(start[2])});
+  double drift = 0.0;
+  for (int k = 0; k < periods; ++k) {
+    std::vector<std::array<double, 6>> states;
+    double piT[3];
+    EXPECT_TRUE(swimmer::integrate_period(op->body, sched, c, pi, piT, static_cast<swimmer::Outputs<double>*>(nullptr),
+                                          &states, pose));
+    for (std::size_t s = 0; s < states.size(); ++s) {
+      const auto h = swimmer::world_momentum(op->body, sched.samples[2 * (s % sched.steps)], c, states[s].data());
+      for (int a = 0; a < 3; ++a) drift = std::max(drift, std::abs(h[a] - start[a]) / size);
+    }
+    for (int a = 0; a < 3; ++a) {
+      pi[a] = states.back()[a];
+      pose[a] = states.back()[3 + a];
+    }
+  }
+  return drift;
+}
+
+Coefficients<double> coefficients(double c_m, double c_d, double c_f) {
+  Coefficients<double> c;
+  for (int g = 0; g < swimmer::kGroups; ++g) {
+    c.c_m[g] = c_m * (1.0 - 0.1 * g);
+    c.c_d[g] = c_d * (1.0 + 0.2 * g);
+    c.c_f[g] = c_f;
+  }
+  return c;
+}
+
+TEST(SwimmerPhysics, WithoutFluidTheWorldMomentumIsConserved) {
+  EXPECT_LT(momentum_drift(coefficients(0.0, 0.0, 0.0), 2048, 3), 1e-10);
+}
+
+TEST(SwimmerPhysics, WithAddedMassOnlyBodyPlusFluidMomentumIsConserved) {
+  EXPECT_LT(momentum_drift(coefficients(1.0, 0.0, 0.0), 2048, 3), 1e-10);
+}
+
+TEST(SwimmerPhysics, ViscousForcesChangeTheMomentum) {  // the check above can fail
+  EXPECT_GT(momentum_drift(coefficients(1.0, 1.5, 0.0), 256, 1), 1e-2);
+  EXPECT_GT(momentum_drift(coefficients(1.0, 0.0, 0.05), 256, 1), 1e-2);
+}
+
+TEST(SwimmerPhysics, MomentumErrorShrinksWithTheFourthPowerOfTheStep) {
+  const Coefficients<double> c = coefficients(1.0, 0.0, 0.0);
+  const double coarse = momentum_drift(c, 64, 1), fine = momentum_drift(c, 128, 1);
+  EXPECT_GT(coarse / fine, 10.0) << coarse << " " << fine;
+  EXPECT_LT(coarse / fine, 40.0) << coarse << " " << fine;
+}
+
+swimmer::SteadyState steady(double d, double a, double w, int steps, const std::vector<double>& p) {
+  Observations data = example_constants();
+  data.constants["steps_per_period"] = steps;
+  const auto op = Swimmer::operating_point(data, d, a, w);
+  swimmer::SteadyState s;
+  EXPECT_TRUE(swimmer::steady_state(*op, swimmer::coefficients_from(p.data()), s));
+  return s;
+}
+
+TEST(SwimmerSteadyState, ThePeriodMapIsSolvedTo1e10) {
+  for (const double w : {3.6, 8.0, 14.0}) {
+    const auto s = steady(0.10, 0.0325, w, 64, truth());
+    ASSERT_TRUE(s.orbit.converged);
+    double size = 0.01 * 5.0;
+    for (int k = 0; k < 3; ++k) size = std::max(size, std::abs(s.orbit.x0(k)));
+    EXPECT_LE(s.orbit.residual, 1e-10 * size);
+    EXPECT_LE(s.orbit.newton_iterations, 10);
+    EXPECT_LT(std::abs(s.outputs.net_rotation), 1e-9);  // the symmetric gait does not turn
+  }
+}
+
+TEST(SwimmerSteadyState, StepSizeConvergesAtNearlyFourthOrder) {
+  // RK4's order is 4 for a smooth right-hand side; the drag |v| v has a jump in its second derivative
+  // where v(s) changes sign along a link, and the measured order is about 3.5 (halving the step
+  // divides the error by 10 to 12 here; by 16 at order 4, by 8 at order 3).
+  const double reference = steady(0.10, 0.0325, 7.0, 4096, truth()).outputs.speed;
+  double previous = 0.0;
+  for (const int steps : {64, 128, 256}) {
+    const double error = std::abs(steady(0.10, 0.0325, 7.0, steps, truth()).outputs.speed - reference);
+    if (previous > 0.0) {
+      EXPECT_GT(previous / error, 8.0) << steps;
+      EXPECT_LT(previous / error, 20.0) << steps;
+    }
+    previous = error;
+  }
+  // The shipped cards' 64 steps: 4e-5 of the speed, a thousandth of the data's noise.
+  EXPECT_LT(std::abs(steady(0.10, 0.0325, 7.0, 64, truth()).outputs.speed - reference), 1e-4 * reference);
+}
+
+TEST(SwimmerSteadyState, QuadraticForcesMakeTheResponseScaleWithFrequency) {
+  // Inertia and quadratic forces only: time scaling t → t/λ maps solutions onto solutions, so U/w,
+  // yaw and sway do not depend on w (README, "The swimmer model": a frequency sweep at one amplitude
+  // measures one number per channel).
+  const auto slow = steady(0.07, 0.0401, 4.0, 64, truth()), fast = steady(0.07, 0.0401, 11.0, 64, truth());
+  EXPECT_NEAR(slow.outputs.speed / 4.0, fast.outputs.speed / 11.0, 1e-9 * slow.outputs.speed);
+  EXPECT_NEAR(slow.outputs.yaw, fast.outputs.yaw, 1e-9 * slow.outputs.yaw);
+  EXPECT_NEAR(slow.outputs.sway, fast.outputs.sway, 1e-9 * slow.outputs.sway);
+  // and a larger amplitude swims faster per cycle with more yaw
+  const auto large = steady(0.10, 0.0325, 4.0, 64, truth());
+  EXPECT_GT(large.outputs.speed, 1.5 * slow.outputs.speed);
+  EXPECT_GT(large.outputs.yaw, 1.5 * slow.outputs.yaw);
+}
+
+// The model's Jet derivatives (one period plus the implicit function theorem) against central
+// differences of the whole steady-state solve, for every parameter and channel.
+TEST(SwimmerSteadyState, DerivativesThroughThePeriodicSolutionMatchCentralDifferences) {
+  const Observations data = example_constants();
+  const std::vector<double> p = truth();
+  using Jet = ceres::Jet<double, Swimmer::kNumParameters>;
+  for (const int quantity : {1, 2, 3}) {
+    Swimmer row;
+    row.point = Swimmer::operating_point(data, 0.10, 0.0325, 6.0);
+    row.quantity = quantity;
+    Jet pj[Swimmer::kNumParameters];
+    for (int k = 0; k < Swimmer::kNumParameters; ++k) pj[k] = Jet(p[k], k);
+    Jet r;
+    ASSERT_TRUE(row(pj, &r));
+    double value = 0.0;
+    ASSERT_TRUE(row(p.data(), &value));
+    EXPECT_NEAR(r.a, value, 1e-12 * std::abs(value));
+    for (int k = 0; k < Swimmer::kNumParameters; ++k) {
+      const double h = 1e-5 * p[k];
+      std::vector<double> up = p, down = p;
+      up[k] += h;
+      down[k] -= h;
+      double ru = 0.0, rd = 0.0;
+      ASSERT_TRUE(row(up.data(), &ru));
+      ASSERT_TRUE(row(down.data(), &rd));
+      const double fd = (ru - rd) / (2.0 * h);
+      EXPECT_NEAR(r.v[k], fd, 1e-6 * std::abs(fd) + 1e-9 * std::abs(value) / p[k])
+          << "quantity " << quantity << ", parameter " << k;
+    }
+  }
+}
+
+TEST(SwimmerModel, RowsGiveTheSameBitsOnOneAndTwoThreads) {
+  const Model& m = *Registry::instance().find("swimmer");
+  Observations data = example_constants();
+  for (const double w : {3.6, 5.0, 8.0, 11.0, 14.0}) {
+    for (const int q : {1, 2, 3}) {
+      data.variables["d"].push_back(0.07);
+      data.variables["a"].push_back(0.0401);
+      data.variables["w"].push_back(w);
+      data.variables["quantity"].push_back(q);
+      data.variables["y"].push_back(0.0);
+    }
+  }
+  const std::unique_ptr<ceres::CostFunction> cost(m.make_batch_cost(data));
+  const std::vector<double> p = truth();
+  const double* params[1] = {p.data()};
+  const std::size_t n = data.size();
+  std::vector<double> r1(n), r2(n), J1(n * 15), J2(n * 15);
+  double* j1[1] = {J1.data()};
+  double* j2[1] = {J2.data()};
+  const int before = row_threads();
+  set_row_threads(1);
+  ASSERT_TRUE(cost->Evaluate(params, r1.data(), j1));
+  set_row_threads(2);
+  ASSERT_TRUE(cost->Evaluate(params, r2.data(), j2));
+  set_row_threads(before);
+  EXPECT_EQ(r1, r2);
+  EXPECT_EQ(J1, J2);
+}
+
+TEST(SwimmerModel, BadConstantsAreRefusedWithTheirName) {
+  Observations data = example_constants();
+  data.constants["friction_reference"] = 3.0;
+  try {
+    Swimmer::operating_point(data, 0.07, 0.0401, 5.0);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "constants.friction_reference: must be 1 (both flanks) or 2 (frontal area), got 3.000000");
+  }
+  data = example_constants();
+  data.constants["group4_first_link"] = 3.0;
+  EXPECT_THROW(Swimmer::operating_point(data, 0.07, 0.0401, 5.0), InputError);
+  data = example_constants();
+  data.constants["steps_per_period"] = 8.0;
+  EXPECT_THROW(Swimmer::operating_point(data, 0.07, 0.0401, 5.0), InputError);
+}
+
+}  // namespace
+}  // namespace fitbench::models
