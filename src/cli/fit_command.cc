@@ -18,26 +18,6 @@ namespace fs = std::filesystem;
 namespace fitbench::cli {
 namespace {
 
-// The basin catalogue of a global search, for the human report.
-std::string basin_report(const fitbench::core::GlobalResult& g, const fitbench::models::Model& model) {
-  std::ostringstream o;
-  o << "\nGlobal stage: " << g.method << ", seed " << g.seed << ", " << g.evaluations << " evaluations (budget "
-    << g.max_evaluations << "), " << (g.converged ? "converged" : "not converged") << "\n  " << g.message << "\n";
-  o << "  Basins (distinct local minima after polishing, by cost):\n";
-  std::size_t k = 0;
-  for (const auto& b : g.basins) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.9g", b.cost);
-    o << "  " << ++k << ". cost " << buf << ", reached by " << b.hits << " start" << (b.hits == 1 ? "" : "s") << ":";
-    for (std::size_t i = 0; i < b.parameters.size() && i < model.spec.parameters.size(); ++i) {
-      std::snprintf(buf, sizeof buf, "%.6g", b.parameters[i]);
-      o << " " << model.spec.parameters[i].name << " = " << buf;
-    }
-    o << "\n";
-  }
-  return o.str();
-}
-
 }  // namespace
 
 // Renders the plot to a temporary of `outputs` (committed with the command's other outputs).
@@ -73,7 +53,7 @@ int cmd_fit(const std::string& data, const std::string& card, const std::string&
     std::ostream& shown =
         fitbench::io::is_standard_output(output) || fitbench::io::is_standard_output(plot) ? std::cerr : std::cout;
     shown << out.result.report();
-    if (out.global) shown << basin_report(*out.global, *out.model);
+    if (out.global) shown << out.global->report();
     if (!output.empty() && !fitbench::io::is_standard_output(output)) shown << "\nwrote " << output << "\n";
     if (!plot.empty() && !fitbench::io::is_standard_output(plot)) shown << "wrote " << plot << "\n";
   }

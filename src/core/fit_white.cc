@@ -199,13 +199,6 @@ const PointAnalysis& analyse_point(std::optional<PointAnalysis>& cached, const m
   return *cached;
 }
 
-// Two-sided 95% quantile: Student t with `dof` degrees of freedom when the noise variance was
-// estimated from the residuals, the normal distribution when the card gave the sigma.
-double quantile_975(bool variance_known, std::size_t dof) {
-  if (variance_known) return boost::math::quantile(boost::math::normal(), 0.975);
-  if (dof == 0) return std::numeric_limits<double>::quiet_NaN();
-  return boost::math::quantile(boost::math::students_t(static_cast<double>(dof)), 0.975);
-}
 
 
 
@@ -540,7 +533,7 @@ void identifiability(FitResult& result, const WeightedJacobianFactor& factor, bo
   const FitMetrics& m = result.metrics;
   if (result.status == FitStatus::kFailed || !usable) return;
   const double sigma2 = m.weighted ? 1.0 : m.reduced_chi2;
-  const double q = quantile_975(m.weighted, m.dof);
+  const double q = ci95_quantile(m.weighted, m.dof);
   if (!(sigma2 >= 0.0) || !std::isfinite(sigma2) || !std::isfinite(q)) return;
   std::vector<FreeParameter> free;
   for (int k : free_index) {
@@ -564,7 +557,7 @@ void identifiability(FitResult& result, const WeightedJacobianFactor& factor, bo
 // fully correlated.
 void standard_errors(FitResult& result, const std::vector<int>& free_index) {
   if (!result.covariance_available) return;
-  const double t = quantile_975(result.metrics.weighted, result.metrics.dof);
+  const double t = ci95_quantile(result.metrics.weighted, result.metrics.dof);
   for (std::size_t c = 0; c < free_index.size(); ++c) {
     auto& e = result.parameters[static_cast<std::size_t>(free_index[c])];
     const double se = std::sqrt(result.covariance(static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(c)));
@@ -615,6 +608,12 @@ void derived_quantities(FitResult& result, const models::Model& model, const Dat
 }
 
 }  // namespace
+
+double ci95_quantile(bool variance_known, std::size_t dof) {
+  if (variance_known) return boost::math::quantile(boost::math::normal(), 0.975);
+  if (dof == 0) return std::numeric_limits<double>::quiet_NaN();
+  return boost::math::quantile(boost::math::students_t(static_cast<double>(dof)), 0.975);
+}
 
 namespace detail {
 

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <random>
@@ -397,7 +398,8 @@ nlohmann::json GlobalResult::to_json() const {
     basin_list.push_back({{"cost", number_or_null(b.cost)},
                           {"parameters", params},
                           {"hits", b.hits},
-                          {"status", to_string(b.status)}});
+                          {"status", to_string(b.status)},
+                          {"equivalent", b.equivalent}});
   }
   return {{"method", method},
           {"seed", seed},
@@ -408,11 +410,60 @@ nlohmann::json GlobalResult::to_json() const {
           {"starts", starts},
           {"converged", converged},
           {"stop", stop},
+          {"equivalence_level", number_or_null(equivalence_level)},
+          {"equivalent_basins", equivalent_basins},
           {"basins", basin_list},
           {"message", message}};
 }
 
+std::string GlobalResult::report() const {
+  std::ostringstream o;
+  o << "\nGlobal stage: " << method << ", seed " << seed << ", " << evaluations << " evaluations (budget "
+    << max_evaluations << "), " << (converged ? "converged" : "not converged") << "\n  " << message << "\n";
+  if (equivalent_basins > 1) {
+    o << "  " << equivalent_basins << " basins fit equally well within the noise (2 (cost - best) / sigma_hat^2 <= "
+      << format_cost(equivalence_level) << "): the data do not choose between them, and the parameters above are "
+      << "those of basin 1 only\n";
+  }
+  o << "  Basins (distinct local minima after polishing, by cost):\n";
+  std::size_t k = 0;
+  for (const auto& b : basins) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", b.cost);
+    o << "  " << ++k << ". cost " << buf << ", reached by " << b.hits << " start" << (b.hits == 1 ? "" : "s")
+      << (b.equivalent && equivalent_basins > 1 ? ", equivalent to the best" : "") << ":";
+    for (std::size_t i = 0; i < b.parameters.size() && i < best.parameters.size(); ++i) {
+      std::snprintf(buf, sizeof buf, "%.6g", b.parameters[i]);
+      o << " " << best.parameters[i].parameter.name << " = " << buf;
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
 namespace {
+
+// The equivalence set (see the header): the basins within q² of the best in 2Δcost/σ̂², and when there
+// are several, the best fit's warning.
+void mark_equivalent(GlobalResult& result) {
+  const FitMetrics& m = result.best.metrics;
+  const double sigma2 = m.weighted ? 1.0 : m.reduced_chi2;
+  const double q = ci95_quantile(m.weighted, m.dof);
+  result.equivalence_level = q * q;
+  if (result.basins.empty() || !(sigma2 > 0.0) || !std::isfinite(sigma2) || !std::isfinite(q)) return;
+  const double best = result.basins.front().cost;
+  for (Basin& b : result.basins) {
+    b.equivalent = b.status != FitStatus::kFailed && std::isfinite(b.cost) && 2.0 * (b.cost - best) / sigma2 <= q * q;
+    if (b.equivalent) ++result.equivalent_basins;
+  }
+  if (result.equivalent_basins > 1) {
+    result.best.warnings.push_back(std::to_string(result.equivalent_basins) +
+                                   " basins of the global stage fit equally well within the noise (2 (cost - best) / "
+                                   "sigma_hat^2 <= " + format_cost(result.equivalence_level) +
+                                   "): the data do not choose between them; these values are one of them (global.basins "
+                                   "lists all)");
+  }
+}
 
 // multistart (see the header): screened Sobol starts continued in order of their screened cost,
 // until the lowest basin has options.basin_hits end points or the budget is spent.
@@ -617,6 +668,7 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
   auto [basins, representative] = catalogue.sorted();
   result.basins = std::move(basins);
   result.best = std::move(polished[representative.front()].fit);
+  mark_equivalent(result);
   if (multi && options.progress) report_progress(options.progress_stream, result.evaluations, result.basins.front().cost);
 
   std::ostringstream m;

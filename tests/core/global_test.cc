@@ -9,7 +9,11 @@
 #include <gtest/gtest.h>
 
 #include "fitbench/errors.h"
+#include "fitbench/models/effect.h"
+#include "fitbench/models/make_model.h"
+#include "fitbench/models/registry.h"
 
+#include "../support/common.h"
 #include "../support/example_data.h"
 
 namespace fitbench::core {
@@ -238,16 +242,21 @@ TEST(Global, SameSeedSameRun) {
               1e-4 * (200.0 - 1.0));
 }
 
-TEST(Global, BasinCatalogueOfAMultimodalFit) {
-  // A record holding two modes (the ring-down and a weaker second mode at 2.5 ω, 0.6 of its amplitude):
-  // the single-mode decay model has a minimum at each frequency, and MLSL's local searches end in both.
-  // (Noise alone no longer makes several minima: in the (x0, zeta, omega, v0, offset) form x0, v0 and
-  // the offset enter linearly, and the noisy single ring-down this test used has one basin.)
-  const auto& m = model("decay");
-  const models::Model two_modes = models::compose(m, {models::Registry::instance().find_effect("decay", "second_mode")});
+// A record holding two modes (the ring-down and a weaker second mode at 2.5 ω, 0.6 of its amplitude):
+// the single-mode decay model has a minimum at each frequency, and MLSL's local searches end in both.
+// (Noise alone no longer makes several minima: in the (x0, zeta, omega, v0, offset) form x0, v0 and
+// the offset enter linearly, and the noisy single ring-down this test used has one basin.)
+Dataset two_mode_record() {
+  const models::Model two_modes =
+      models::compose(model("decay"), {models::Registry::instance().find_effect("decay", "second_mode")});
   std::vector<double> truth = kTruth;
   for (double v : {0.6e-3, 0.02, 2.5, 0.0}) truth.push_back(v);  // A2, zeta2, ratio, phi2
-  Dataset ds = testing_support::example_dataset(two_modes, 5e-6, 12, true, truth);
+  return testing_support::example_dataset(two_modes, 5e-6, 12, true, truth);
+}
+
+TEST(Global, BasinCatalogueOfAMultimodalFit) {
+  const auto& m = model("decay");
+  Dataset ds = two_mode_record();
   const ParameterTable table = poor_start(ds, 5.0);
   const GlobalOptions options = to_budget("mlsl", 3000);
   const GlobalResult g = fit_global(m, ds, table, options);
@@ -298,7 +307,7 @@ TEST(Global, BasinCatalogueOfAMultimodalFit) {
     EXPECT_EQ(jb["parameters"]["omega"].get<double>(), g.basins[i].parameters[2]);
     EXPECT_EQ(jb["parameters"].size(), 5u);
   }
-  EXPECT_EQ(j.size(), 11u);
+  EXPECT_EQ(j.size(), 13u);  // with equivalence_level and equivalent_basins
 }
 
 TEST(Global, EveryFreeParameterNeedsFiniteBounds) {
@@ -458,6 +467,79 @@ TEST(Global, OneParameterModelAndFixedParameters) {
   EXPECT_EQ(g.best.parameters[4].parameter.value, 0.0);
   EXPECT_EQ(g.best.parameters[3].parameter.initial_source, p[3].initial_source);
   EXPECT_NEAR(g.best.parameters[2].parameter.value, kTruth[2], 0.1);
+}
+
+// ----------------------------------------------------------------------------------------------
+// The equivalence set.
+
+// y = a² x: a and −a predict alike, so the search over [−2, 2] finds two basins of one cost.
+struct SquareSlope {
+  static constexpr int kNumParameters = 1;
+  double x, y;
+  template <typename T>
+  bool operator()(const T* p, T* residual) const {
+    residual[0] = p[0] * p[0] * x - y;
+    return true;
+  }
+  static models::ModelSpec spec() {
+    models::ModelSpec s;
+    s.name = "square_slope";
+    s.inputs = {{"x", "1", "input"}};
+    s.output = {"y", "1", "output"};
+    s.parameters = {{"a", "1", 0.5, -2.0, 2.0, "square root of the slope, either sign"}};
+    return s;
+  }
+  static SquareSlope observation(const models::Observations& d, std::size_t i) {
+    return {d.variable("x")[i], d.variable("y")[i]};
+  }
+};
+
+TEST(GlobalEquivalence, TwoMinimaOfOneCostFormTheEquivalenceSet) {
+  const models::Model m = models::make_model<SquareSlope>();
+  Dataset ds;
+  std::vector<double> x, y;
+  for (int i = 1; i <= 20; ++i) {
+    x.push_back(i);
+    y.push_back(1.44 * i + (i % 2 ? 0.05 : -0.05));
+  }
+  ds.data.variables = {{"x", x}, {"y", y}};
+  ds.data.units = {{"x", "1"}, {"y", "1"}};
+  ds.output_sigma = 0.05;
+  ds.card.path = ds.card.data_path = "(memory)";
+  ParameterTable t;
+  t.rows().push_back({"a", "1", "", 0.5, 0.5, -2.0, 2.0, false, "default"});
+  const GlobalResult g = fit_global(m, ds, t, quiet());
+  ASSERT_GE(g.basins.size(), 2u);
+  ASSERT_EQ(g.equivalent_basins, 2u);
+  EXPECT_TRUE(g.basins[0].equivalent);
+  EXPECT_TRUE(g.basins[1].equivalent);
+  EXPECT_NEAR(g.basins[0].parameters[0], -g.basins[1].parameters[0], 1e-9);
+  EXPECT_NEAR(std::abs(g.basins[0].parameters[0]), 1.2, 1e-3);
+  // The level is q² with the normal quantile (the sigma is known): χ²₀.₉₅(1).
+  EXPECT_NEAR(g.equivalence_level, 1.959963984540054 * 1.959963984540054, 1e-12);
+  const nlohmann::json j = g.to_json();
+  EXPECT_EQ(j["equivalent_basins"], 2);
+  EXPECT_EQ(j["basins"][1]["equivalent"], true);
+  EXPECT_CONTAINS(g.report(), "2 basins fit equally well within the noise");
+  bool warned = false;
+  for (const auto& w : g.best.warnings) warned = warned || testing_support::contains(w, "2 basins of the global stage fit equally well");
+  EXPECT_TRUE(warned);
+}
+
+TEST(GlobalEquivalence, AWorseBasinIsNotEquivalent) {
+  // Minima at other frequencies, all worse than the truth.
+  Dataset ds = two_mode_record();
+  const GlobalResult g = fit_global(model("decay"), ds, poor_start(ds, 5.0), to_budget("mlsl", 3000));
+  ASSERT_GE(g.basins.size(), 2u) << g.message;
+  EXPECT_EQ(g.equivalent_basins, 1u);
+  EXPECT_TRUE(g.basins[0].equivalent);
+  const double sigma2 = 1.0;  // the ring-down tells its sigma
+  for (std::size_t b = 1; b < g.basins.size(); ++b) {
+    EXPECT_FALSE(g.basins[b].equivalent) << b;
+    EXPECT_GT(2.0 * (g.basins[b].cost - g.basins[0].cost) / sigma2, g.equivalence_level) << b;
+  }
+  EXPECT_FALSE(testing_support::contains(g.report(), "fit equally well"));
+  for (const auto& w : g.best.warnings) EXPECT_FALSE(testing_support::contains(w, "fit equally well")) << w;
 }
 
 }  // namespace

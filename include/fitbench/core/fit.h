@@ -270,6 +270,11 @@ struct FitResult {
 FitResult fit(const models::Model& model, const Dataset& dataset, const ParameterTable& table,
               const FitOptions& options = {});
 
+// The 97.5% quantile q of a fit's 95% intervals: Student's t with `dof` degrees of freedom when the
+// noise variance was estimated from the residuals (NaN for dof = 0), the normal distribution (1.96)
+// when the card gave the sigma (Boost.Math).
+double ci95_quantile(bool variance_known, std::size_t dof);
+
 // The fit document in the file at `path`: io::read_input_file (a regular file of at most
 // io::kMaxJsonFileBytes), io::parse_json (a key repeated within an object is refused: the document
 // would be ambiguous), then FitResult::from_json(document, path). Throws InputError.

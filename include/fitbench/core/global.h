@@ -49,6 +49,15 @@
 // parameter agrees to max(1e-4 · bound width, 1e-6 · |value|) and the costs agree to 1e-8 relative.
 // Basins are sorted by cost (failed polishes and non-finite costs last); `best` is the representative
 // (lowest-cost fit) of the first basin.
+// Equivalence set: the basins whose cost is within the noise of the best,
+//     2 (cost − best cost) / σ̂² ≤ q²,
+// σ̂² = 1 when the dataset gives the sigma and the best fit's reduced χ² otherwise, q the best fit's ci95
+// quantile: q² = 1.96² = 3.84 = χ²₀.₉₅(1) with a known sigma, t²_{dof, 0.975} (the F(1, dof) quantile
+// of the likelihood ratio with the variance estimated) otherwise — the level at which core/profile.h
+// draws a parameter's 95% interval, so two basins are equivalent exactly when neither lies outside the
+// other's 95% likelihood region. The best basin is always in it. They are marked `equivalent`, counted in
+// `equivalent_basins`; with more than one, the best fit gets a warning that the data do not choose
+// between them and report() says so instead of presenting one answer.
 //
 // Errors (fitbench::InputError): a free parameter without finite bounds ("parameters.<name>", the first
 // such parameter), an unknown method or local_method ("global.method", "global.local_method"),
@@ -98,6 +107,7 @@ struct Basin {
   std::vector<double> parameters;  // all parameters (model order, SI, canonical) of the representative
   std::size_t hits = 0;            // how many polished starts reached it
   FitStatus status = FitStatus::kFailed;  // of the representative
+  bool equivalent = false;         // in the equivalence set of the best (see above)
 };
 
 struct GlobalResult {
@@ -113,9 +123,14 @@ struct GlobalResult {
   std::uint64_t seed = 0;
   std::string method;
   std::string message;             // what the search did and how it ended
+  double equivalence_level = 0.0;  // q² (see "Equivalence set")
+  std::size_t equivalent_basins = 0;
   // {method, seed, evaluations, search_evaluations, polish_evaluations, max_evaluations, starts, converged,
-  //  stop, basins: [{cost, parameters: {name: value}, hits, status}], message}
+  //  stop, equivalence_level, equivalent_basins, basins: [{cost, parameters: {name: value}, hits, status,
+  //  equivalent}], message}
   nlohmann::json to_json() const;
+  // The human report of the stage: method, budget, message, the equivalence set, the basins.
+  std::string report() const;
 };
 
 GlobalResult fit_global(const models::Model& model, const Dataset& dataset, const ParameterTable& table,
