@@ -18,7 +18,10 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,6 +29,8 @@
 
 #include "fitbench/core/fit_card.h"
 #include "fitbench/core/model_catalogue.h"
+#include "fitbench/models/registry.h"
+#include <ceres/cost_function.h>
 #include "fitbench/core/predict.h"
 #include "fitbench/errors.h"
 #include "fitbench/io/card.h"
@@ -134,6 +139,65 @@ py::object guarded(F&& f) {
   }
 }
 
+// A card's least-squares cost as a function of its free parameters, for other optimisers (e.g.
+// scipy's differential_evolution, tools/swimmer_de.py): cost(x) = ½ Σ w_i r_i², what fitbench's
+// global stage and Ceres minimise (core/global.h), +inf where the model refuses x. `evaluations`
+// counts the calls.
+class Objective {
+ public:
+  explicit Objective(const Input& in) {
+    model_ = &fitbench::models::Registry::instance().require(in.card.model, "card " + in.card.path + ": model");
+    dataset_ = fitbench::core::load_dataset(in.card, *model_, in.table ? &*in.table : nullptr);
+    table_ = fitbench::core::make_parameter_table(*model_, dataset_);
+    cost_.reset(model_->make_batch_cost(dataset_.data));
+    for (std::size_t k = 0; k < table_.size(); ++k) {
+      if (!table_[k].fixed) free_.push_back(k);
+    }
+  }
+  double operator()(const std::vector<double>& x) {
+    if (x.size() != free_.size()) {
+      throw fitbench::InputError("x", "needs " + std::to_string(free_.size()) + " values, one per free parameter");
+    }
+    ++evaluations_;
+    std::vector<double> p(table_.size());
+    for (std::size_t k = 0; k < table_.size(); ++k) p[k] = table_[k].initial;
+    for (std::size_t j = 0; j < free_.size(); ++j) p[free_[j]] = x[j];
+    std::vector<double> r(dataset_.data.size());
+    const double* parameters[1] = {p.data()};
+    if (!cost_->Evaluate(parameters, r.data(), nullptr)) return std::numeric_limits<double>::infinity();
+    double c = 0.0;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      const double w = dataset_.sqrt_weight(i) * r[i];
+      c += 0.5 * w * w;
+    }
+    return std::isfinite(c) ? c : std::numeric_limits<double>::infinity();
+  }
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (std::size_t k : free_) out.push_back(table_[k].name);
+    return out;
+  }
+  std::vector<std::pair<double, double>> bounds() const {
+    std::vector<std::pair<double, double>> out;
+    for (std::size_t k : free_) out.emplace_back(table_[k].lower, table_[k].upper);
+    return out;
+  }
+  std::vector<double> start() const {
+    std::vector<double> out;
+    for (std::size_t k : free_) out.push_back(table_[k].initial);
+    return out;
+  }
+  long evaluations() const { return evaluations_; }
+
+ private:
+  const fitbench::models::Model* model_ = nullptr;
+  fitbench::core::Dataset dataset_;
+  fitbench::core::ParameterTable table_;
+  std::unique_ptr<ceres::CostFunction> cost_;
+  std::vector<std::size_t> free_;
+  long evaluations_ = 0;
+};
+
 }  // namespace
 
 PYBIND11_MODULE(fitbench, m) {
@@ -186,6 +250,28 @@ PYBIND11_MODULE(fitbench, m) {
       },
       py::arg("fit"), py::arg("x"),
       "The fitted model at the inputs x (SI) with the delta-method standard error of each prediction.");
+
+  py::class_<Objective>(m, "Objective",
+                        "A card's cost 1/2 sum w r^2 as a function of its free parameters (SI), for other optimisers.")
+      .def(py::init([](const py::object& card, const py::object& data) {
+             try {
+               return std::make_unique<Objective>(read_input(card, data));
+             } catch (const fitbench::InputError& e) {
+               throw py::value_error(fitbench::printable(e.what()));
+             }
+           }),
+           py::arg("card"), py::arg("data") = py::none())
+      .def("__call__", [](Objective& o, const std::vector<double>& x) {
+             try {
+               return o(x);
+             } catch (const fitbench::InputError& e) {
+               throw py::value_error(fitbench::printable(e.what()));
+             }
+           })
+      .def_property_readonly("names", &Objective::names, "the free parameters, in order")
+      .def_property_readonly("bounds", &Objective::bounds, "(lower, upper) of each free parameter, SI")
+      .def_property_readonly("start", &Objective::start, "the card's (or the model's) start of each free parameter")
+      .def_property_readonly("evaluations", &Objective::evaluations, "calls so far");
 
   m.def("models", [] { return to_python(fitbench::core::model_catalogue()); },
         "The registered models: variables, parameters (units, bounds), constants, effects, noise models.");

@@ -43,6 +43,12 @@ int cmd_fit(const std::string& data, const std::string& card, const std::string&
   const fitbench::io::Card c = fitbench::io::read_card(card_path, data_path);
   fitbench::io::check_outputs({{"the data file", c.data_path}, {"the card", c.path}, {"--from", from}},
                               {{"-o", output}, {"--plot", plot}});
+  core::GlobalOptions card_global;  // the card's "global" block, with progress lines unless --quiet
+  if (!global && c.global) {
+    card_global = core::global_options_for(*c.global);
+    card_global.progress = !quiet;
+    global = &card_global;
+  }
   const core::CardFit out = core::fit_card(c, options, global, from);
   fitbench::io::OutputSet written;
   if (!plot.empty()) render_plot(out, plot, written);

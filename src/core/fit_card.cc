@@ -6,6 +6,14 @@
 
 namespace fitbench::core {
 
+GlobalOptions global_options_for(const io::GlobalSpec& spec, GlobalOptions base) {
+  if (spec.method) base.method = *spec.method;
+  if (spec.seed) base.seed = *spec.seed;
+  if (spec.max_evaluations) base.max_evaluations = *spec.max_evaluations;
+  if (spec.basin_hits) base.basin_hits = *spec.basin_hits;
+  return base;
+}
+
 CardFit fit_card(const io::Card& card, const FitOptions& options, const GlobalOptions* global_options,
                  const std::string& from, const io::Table* table) {
   const models::Model& model = models::Registry::instance().require(card.model, "card " + card.path + ": model");
@@ -18,6 +26,12 @@ CardFit fit_card(const io::Card& card, const FitOptions& options, const GlobalOp
     // Parameters another fit supplies, read and checked by core/take_from.h.
     const auto file = io::read_input_file(from, "fit JSON (given with --from)", io::kMaxJsonFileBytes);
     taken = take_from_fit(model, parameters, io::parse_json(file.bytes, from), from, file.sha256);
+  }
+  std::optional<GlobalOptions> from_card;
+  if (!global_options && card.global) {
+    from_card = global_options_for(*card.global);
+    from_card->progress = false;
+    global_options = &*from_card;
   }
   if (global_options) {
     out.global = fit_global(model, out.dataset, parameters, *global_options, options);

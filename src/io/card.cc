@@ -97,7 +97,7 @@ Card parse_card(const std::string& text, const std::string& card_path, const std
   const json& j = card.raw;
   if (!j.is_object()) r.fail("", std::string("must be a JSON object (got ") + j.type_name() + ")");
   r.only_keys(j, "", {"model", "title", "data", "columns", "constants", "parameters", "csv", "range",
-                      "provenance", "notes", "noise", "refine"});
+                      "provenance", "notes", "noise", "refine", "global"});
 
   if (!j.contains("model")) r.fail("model", "missing: name the model to fit (see `fitbench models`)");
   card.model = r.string(j.at("model"), "model");
@@ -241,6 +241,29 @@ Card parse_card(const std::string& text, const std::string& card_path, const std
       }
       card.refine_free_decay_check = rf.at("free_decay_check").get<bool>();
     }
+  }
+  if (j.contains("global")) {
+    const json& g = r.object(j, "global", "global");
+    r.only_keys(g, "global", {"method", "seed", "max_evaluations", "basin_hits"});
+    GlobalSpec spec;
+    if (g.contains("method")) spec.method = r.string(g.at("method"), "global.method");
+    const auto whole = [&](const char* key, long long lowest, long long highest) -> std::optional<long long> {
+      if (!g.contains(key)) return std::nullopt;
+      const json& v = g.at(key);
+      if (!v.is_number_integer() || v.get<long long>() < lowest || v.get<long long>() > highest) {
+        r.fail(std::string("global.") + key, "must be an integer from " + std::to_string(lowest) + " to " +
+                                                 std::to_string(highest) + " (got " + v.dump() + ")");
+      }
+      return v.get<long long>();
+    };
+    if (g.contains("seed")) {
+      const json& v = g.at("seed");
+      if (!v.is_number_unsigned()) r.fail("global.seed", "must be a non-negative integer (got " + v.dump() + ")");
+      spec.seed = v.get<std::uint64_t>();
+    }
+    if (const auto v = whole("max_evaluations", 0, 100000000)) spec.max_evaluations = static_cast<int>(*v);
+    if (const auto v = whole("basin_hits", 1, 1000)) spec.basin_hits = static_cast<std::size_t>(*v);
+    card.global = spec;
   }
   if (j.contains("noise")) {
     const json& nz = r.object(j, "noise", "noise");

@@ -115,6 +115,84 @@ std::string channel_panels_script(const models::Model& model, const core::Datase
   return g.str();
 }
 
+// The plot of a model with several inputs (e.g. swimmer's d, a, w): its LAST input on the x axis,
+// one series per combination of the others (swimmer: one per amplitude setting), one panel per channel
+// the data hold; the fitted values at the data's own rows, joined along x (no curve between them:
+// each is a solve of its own), and the residuals below, standardised (r_i/σ_i) when the card gave sigmas.
+std::string operating_points_script(const models::Model& model, const core::Dataset& ds, const core::FitResult& result,
+                                    const std::string& path) {
+  const auto& spec = model.spec;
+  const std::string& xname = spec.inputs.back().name;
+  const std::string xunit = ds.data.units.count(xname) ? ds.data.units.at(xname) : spec.inputs.back().si_unit;
+  const auto& x = ds.data.variable(xname);
+  const auto& y = ds.data.variable(spec.output.name);
+  const std::size_t n = std::min(x.size(), result.residuals.size());
+  std::vector<double> channel(n, 1.0);
+  if (!spec.channels.empty()) channel.assign(ds.data.variable(spec.channel_variable).begin(), ds.data.variable(spec.channel_variable).begin() + n);
+  std::vector<double> channels(channel.begin(), channel.end());
+  std::sort(channels.begin(), channels.end());
+  channels.erase(std::unique(channels.begin(), channels.end()), channels.end());
+  // The series: the other inputs' values, as a label.
+  std::vector<std::string> label(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t k = 0; k + 1 < spec.inputs.size(); ++k) {
+      label[i] += (k ? ", " : "") + spec.inputs[k].name + " = " + short_number(ds.data.variable(spec.inputs[k].name)[i]);
+    }
+  }
+  std::vector<std::string> series(label);
+  std::sort(series.begin(), series.end());
+  series.erase(std::unique(series.begin(), series.end()), series.end());
+  const auto rows_of = [&](double c, const std::string& s) {
+    std::vector<std::size_t> rows;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (channel[i] == c && label[i] == s) rows.push_back(i);
+    }
+    std::sort(rows.begin(), rows.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+    return rows;
+  };
+  std::ostringstream g;
+  const std::size_t panels = channels.size() + 1;
+  g << "set terminal svg size 900," << 260 * panels + 60 << " dynamic noenhanced font 'sans,12' background rgb 'white'\n";
+  g << "set output " << quoted(path) << "\n";
+  g << "set encoding utf8\nset grid\nset key top left\nset format y '%g'\n";
+  g << "set multiplot layout " << panels << ",1 title "
+    << quoted_title("fitbench: " + spec.name + " — " + (result.title.empty() ? ds.card.data_path : result.title)) << "\n";
+  g << "set xlabel " << quoted(xname + " [" + xunit + "]") << "\n";
+  for (const double c : channels) {
+    const models::VariableSpec& ch = spec.channels.empty() ? spec.output : spec.channels[static_cast<std::size_t>(c) - 1];
+    const std::string unit = spec.channels.empty() ? result.output_unit : ch.si_unit;
+    g << "set ylabel " << quoted(ch.name + " [" + unit + "]") << "\nplot ";
+    for (std::size_t k = 0; k < series.size(); ++k) {
+      g << (k ? ", " : "") << "'-' using 1:2 with points pt " << 7 + 2 * k << " ps 0.6 lc " << k + 1 << " title "
+        << quoted("data, " + series[k]) << ", '-' using 1:2 with linespoints pt 1 lw 1.5 lc " << k + 1 << " title "
+        << quoted("fit (" + std::string(core::to_string(result.status)) + ")");
+    }
+    g << "\n";
+    for (const std::string& sname : series) {
+      const auto rows = rows_of(c, sname);
+      for (const std::size_t i : rows) g << number(x[i]) << " " << number(y[i]) << "\n";
+      g << "e\n";
+      for (const std::size_t i : rows) g << number(x[i]) << " " << number(y[i] + result.residuals[i]) << "\n";
+      g << "e\n";
+    }
+  }
+  const bool standardised = ds.weighted();
+  g << "set ylabel " << quoted(standardised ? "residual / σ" : "residual [" + result.output_unit + "]") << "\nplot ";
+  for (std::size_t k = 0; k < channels.size(); ++k) {
+    const std::string name = spec.channels.empty() ? spec.output.name : spec.channels[static_cast<std::size_t>(channels[k]) - 1].name;
+    g << (k ? ", " : "") << "'-' using 1:2 with points pt " << 7 + 2 * k << " ps 0.6 title " << quoted(name);
+  }
+  g << ", 0 with lines lc rgb 'black' notitle\n";
+  for (const double c : channels) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (channel[i] == c) g << number(x[i]) << " " << number(result.residuals[i] * (standardised ? ds.sqrt_weight(i) : 1.0)) << "\n";
+    }
+    g << "e\n";
+  }
+  g << "unset multiplot\n";
+  return g.str();
+}
+
 }  // namespace
 
 bool gnuplot_available() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
@@ -122,8 +200,11 @@ bool gnuplot_available() { return std::system("command -v gnuplot > /dev/null 2>
 void plot_fit_svg(const models::Model& model, const core::Dataset& ds, const core::FitResult& result,
                   const std::string& path) {
   const auto& spec = model.spec;
-  if (spec.inputs.size() != 1) throw InputError(path, "plots support models with one input variable");
   if (!gnuplot_available()) throw InputError(path, "gnuplot not found: install it (Debian: apt-get install gnuplot-nox)");
+  if (spec.inputs.size() > 1) {
+    detail::run_gnuplot(operating_points_script(model, ds, result, path), path);
+    return;
+  }
   const bool has_log_channel = std::any_of(spec.channels.begin(), spec.channels.end(),
                                            [](const models::VariableSpec& c) { return c.logarithmic; });
   if (has_log_channel) {

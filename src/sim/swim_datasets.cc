@@ -130,6 +130,10 @@ SimulatedSwim simulate_swim(const SwimDataset& dataset, std::uint64_t seed, cons
   for (const auto& c : spec.constants) {
     card["constants"][c.name] = {{"value", constants.constant(c.name)}, {"unit", c.si_unit}};
   }
+  // 002 fits all fifteen coefficients: free the three the model holds by default, and search globally
+  // (the cost has a valley of equal minima where the data leave directions free).
+  for (const char* name : {"c_f_g2", "c_f_g3", "c_f_g4"}) card["parameters"][name] = {{"fixed", false}};
+  card["global"] = {{"max_evaluations", kSwimGlobalEvaluations}};
   card["provenance"] = {{"kind", "synthetic"},
                         {"generator", command},
                         {"seed", seed},

@@ -253,8 +253,8 @@ TEST_F(CardTest, UnknownTopLevelField) {
   json j = minimal_card();
   j["colour"] = "red";
   expect_error(j, "colour",
-               "unknown field (allowed here: columns, constants, csv, data, model, noise, notes, parameters, provenance, "
-               "range, refine, title)");
+               "unknown field (allowed here: columns, constants, csv, data, global, model, noise, notes, parameters, "
+               "provenance, range, refine, title)");
 }
 
 // The refine block: the free-decay check on by default, off with false; anything else is an error.
@@ -270,6 +270,29 @@ TEST_F(CardTest, RefineBlockSwitchesTheFreeDecayCheck) {
   expect_error(j, "refine.free_decay", "unknown field (allowed here: free_decay_check)");
   j["refine"] = 1;
   expect_error(j, "refine", "must be a JSON object (got number)");
+}
+
+// The global block: fit and run search globally first with these settings (core/fit_card.h).
+TEST_F(CardTest, GlobalBlockSetsTheGlobalStage) {
+  json j = minimal_card();
+  EXPECT_FALSE(read(j).global.has_value());
+  j["global"] = json::object();
+  ASSERT_TRUE(read(j).global.has_value());
+  EXPECT_FALSE(read(j).global->max_evaluations.has_value());
+  j["global"] = {{"method", "crs2"}, {"seed", 7}, {"max_evaluations", 4000}, {"basin_hits", 2}};
+  const auto g = *read(j).global;
+  EXPECT_EQ(*g.method, "crs2");
+  EXPECT_EQ(*g.seed, 7u);
+  EXPECT_EQ(*g.max_evaluations, 4000);
+  EXPECT_EQ(*g.basin_hits, 2u);
+  j["global"] = {{"basin_hits", 0}};
+  expect_error(j, "global.basin_hits", "must be an integer from 1 to 1000 (got 0)");
+  j["global"] = {{"max_evaluations", 1.5}};
+  expect_error(j, "global.max_evaluations", "must be an integer from 0 to 100000000 (got 1.5)");
+  j["global"] = {{"seed", -1}};
+  expect_error(j, "global.seed", "must be a non-negative integer (got -1)");
+  j["global"] = {{"budget", 10}};
+  expect_error(j, "global.budget", "unknown field (allowed here: basin_hits, max_evaluations, method, seed)");
 }
 
 TEST_F(CardTest, UnknownColumnField) {

@@ -235,7 +235,8 @@ TEST(TablesSelect, ByExactIdOrPrefixEndingAtADot) {
   EXPECT_EQ(select_entries(all, "004").size(), 11u);
   EXPECT_EQ(select_entries(all, "004.table3").size(), 6u);
   EXPECT_EQ(select_entries(all, "004.eq17").size(), 2u);
-  EXPECT_EQ(select_entries(all, "002").size(), 2u);
+  EXPECT_EQ(select_entries(all, "002").size(), 19u);  // Table 2 (2), Table 4 (15), §4.3 (2)
+  EXPECT_EQ(select_entries(all, "002.table4").size(), 15u);
   EXPECT_EQ(select_entries(all, "000.table2").size(), 4u);
   const auto one = select_entries(all, "004.table3.lambda2");
   ASSERT_EQ(one.size(), 1u);

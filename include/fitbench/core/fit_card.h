@@ -5,7 +5,8 @@
 //   - the parameter table (the model's data-driven guess, then the card's overrides),
 //   - with `from` (a fit JSON's path, `fitbench fit --from`): the parameters that fit supplies, held
 //     fixed (core/take_from.h), recorded in provenance.from,
-//   - the global stage first when `global_options` is given (core/global.h), else one local fit,
+//   - the global stage first when `global_options` is given (core/global.h), or else when the card has
+//     a "global" block (global_options_for(card.global), without progress lines), else one local fit,
 //   - the provenance (make_provenance), and the fit JSON `document` (FitResult::to_json, plus
 //     `global`, `basins` and provenance.global after a global stage).
 // Throws InputError for bad input (card, data, --from file); the fit's own outcome is its status.
@@ -30,6 +31,9 @@ struct CardFit {
   std::optional<GlobalResult> global;  // with a global stage
   nlohmann::json document;             // what `fitbench fit -o` writes (dumped with 2 spaces and a newline)
 };
+
+// GlobalOptions with the card's global block applied over `base`.
+GlobalOptions global_options_for(const io::GlobalSpec& spec, GlobalOptions base = {});
 
 CardFit fit_card(const io::Card& card, const FitOptions& options, const GlobalOptions* global_options = nullptr,
                  const std::string& from = "", const io::Table* table = nullptr);

@@ -21,6 +21,8 @@
 //     "provenance": {"kind": "synthetic", "source": "...", "generator": "fitbench synth ...", "seed": 1},
 //     "noise": {"model": "ar", "order": "bic"}           optional measurement-noise model (core/noise.h)
 //     "refine": {"free_decay_check": false}              optional: refine keeps every row (refine/refine.h)
+//     "global": {"max_evaluations": 4000, "seed": 7}     optional: fit (and run, refine's baseline) with the
+//                                                        global stage (core/global.h); also "method", "basin_hits"
 //     "notes": "..." or ["...", ...]                     optional, free text
 //   }
 //
@@ -48,6 +50,7 @@
 // are checked where the card meets them (fitbench/core/dataset.h).
 // Every error is a fitbench::InputError whose where() is "card <path>: <field>", e.g.
 // "card d.json: columns.F.sigma" with problem "must be > 0 (got -1)".
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -89,6 +92,15 @@ struct NoiseSpec {
   std::optional<double> lambda;         // ambient_forcing: where the intensity starts (default 1)
 };
 
+// The card's global block: `fitbench fit` and `run` search globally first, as `fit --global` does
+// (the command line's --global options replace it). Unset members take GlobalOptions' defaults.
+struct GlobalSpec {
+  std::optional<std::string> method;        // "multistart", "crs2", "isres", "mlsl"
+  std::optional<std::uint64_t> seed;
+  std::optional<int> max_evaluations;       // >= 0 (0: the default budget)
+  std::optional<std::size_t> basin_hits;    // >= 1
+};
+
 struct Card {
   std::string path;       // the card file
   std::string data_path;  // the data file it describes
@@ -105,6 +117,7 @@ struct Card {
   // "refine": {"free_decay_check": false} turns off refine's search for where a free decay begins
   // (refine/refine.h); absent: on.
   std::optional<bool> refine_free_decay_check;
+  std::optional<GlobalSpec> global;
   nlohmann::json raw;     // the card exactly as read
   std::string sha256;     // of the bytes parsed into `raw` (io/files.h: read once, hashed as read)
 };

@@ -12,8 +12,11 @@
 //                       "The swimmer model"): more amplitude settings, with speed, yaw and sway
 // Noise (one measurement at each point, a camera tracker over a few cycles): speed σ = 5 mm/s,
 // yaw σ = 0.5°, sway σ = 1 mm. Files: `datasets/<stem>.csv` (d_m, a_m, w_rad_s, then U_cm_s,
-// yaw_deg, sway_mm as measured), its card `<stem>.json` and `datasets/truth/<stem>.truth.json` (the
-// generator, seed, true coefficients, noise and noise-free responses; no fit opens it).
+// yaw_deg, sway_mm as measured), its card `<stem>.json` (all fifteen coefficients free, a global
+// stage of kSwimGlobalEvaluations) and `truth/<stem>.truth.json` (the generator, seed, true
+// coefficients, noise and noise-free responses; no fit opens it). Not yet shipped in datasets/:
+// `fitbench run` refines every dataset, and refine's held-out refits of these fifteen-parameter,
+// partly unidentified fits each run to their iteration budget (README, "The swimmer model").
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -40,6 +43,9 @@ std::vector<double> swimmer_truth();
 inline constexpr double kSwimSigmaSpeed_m_s = 0.005;
 inline constexpr double kSwimSigmaYaw_deg = 0.5;
 inline constexpr double kSwimSigmaSway_m = 0.001;
+// The cards' global budget (card "global": {"max_evaluations": ...}): the multistart's screened and
+// polished starts; the valley of equal minima is reached by the first polishes.
+inline constexpr int kSwimGlobalEvaluations = 6000;
 
 struct SimulatedSwim {
   std::string csv;
