@@ -1,6 +1,6 @@
 #pragma once
 // The layout of the JSON documents fitbench writes. Every document carries
-//   "schema": its kind ("fit", "refine", "tables", "nist", "run-shard"), and
+//   "schema": its kind ("fit", "refine", "tables", "nist", "run-shard", "profile"), and
 //   "schema_version": the version of that kind's layout (an integer),
 // and is described by schema/<kind>.schema.json (JSON Schema, draft 2020-12) in the source tree and
 // under share/fitbench/schema/ once installed. A reader checks both before it reads anything else:
@@ -19,6 +19,7 @@ inline constexpr const char* kRefineSchema = "refine";
 inline constexpr const char* kTablesSchema = "tables";
 inline constexpr const char* kNistSchema = "nist";
 inline constexpr const char* kRunShardSchema = "run-shard";  // `fitbench run --shard`'s manifest
+inline constexpr const char* kProfileSchema = "profile";      // `fitbench profile`'s document
 
 // Stamps a document of `kind` (works for nlohmann::json and nlohmann::ordered_json).
 template <typename Json>

@@ -22,6 +22,7 @@
 #include "nist_command.h"
 #include "option_checks.h"
 #include "predict_command.h"
+#include "profile_command.h"
 #include "refine_command.h"
 #include "run_command.h"
 #include "simulate_command.h"
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
   auto* bench_global = cli::add_global_bench_command(app);
   auto* hydro = cli::add_hydro_command(app);
   auto* predict = cli::add_predict_command(app);
+  auto* profile = cli::add_profile_command(app);
 
   // Every command evaluates its rows on all cores unless told otherwise; the values do not depend
   // on the thread count (models/row_threads.h).
@@ -104,6 +106,7 @@ int main(int argc, char** argv) {
     if (*bench_global) return cli::run_global_bench_command();
     if (*hydro) return cli::run_hydro_command();
     if (*predict) return cli::run_predict_command();
+    if (*profile) return cli::run_profile_command();
     if (*nist) return cli::run_nist_command();
     if (*bench) return cli::run_bench_command();
     if (*synth) return cli::run_synth_command(argc, argv);

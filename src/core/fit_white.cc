@@ -464,24 +464,10 @@ void identifiability_and_covariance(FitResult& result, const WeightedJacobianFac
   if (result.status != FitStatus::kFailed && usable) {
     // The singular values and right singular vectors of the column-normalised weighted Jacobian
     // Js = J D⁻¹ (D = column norms) are those of R D⁻¹ (J = QR), a free × free matrix.
-    const Eigen::Index F = factor.R.cols();
-    Eigen::MatrixXd Rs = factor.R;
-    std::vector<int> dead;
-    for (Eigen::Index c = 0; c < F; ++c) {
-      const double norm = factor.column_norms(c);
-      if (norm > 0.0) Rs.col(c) /= norm; else dead.push_back(static_cast<int>(c));
-    }
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Rs, Eigen::ComputeFullV);
-    const auto& s = svd.singularValues();
-    result.reciprocal_condition = (s.size() > 0 && s(0) > 0.0) ? s(s.size() - 1) / s(0) : 0.0;
-    std::vector<bool> flagged(result.free_names.size(), false);
-    for (int c : dead) flagged[static_cast<std::size_t>(c)] = true;
-    for (Eigen::Index j = 0; j < s.size(); ++j) {
-      if (s(0) > 0.0 && s(j) / s(0) >= kMinReciprocalCondition) continue;
-      for (Eigen::Index c = 0; c < svd.matrixV().rows(); ++c) {
-        if (std::abs(svd.matrixV()(c, j)) > 0.3) flagged[static_cast<std::size_t>(c)] = true;
-      }
-    }
+    const NumericalRule rule = numerical_rule(factor.R, factor.column_norms);
+    const auto& s = rule.singular_values;
+    result.reciprocal_condition = rule.reciprocal_condition;
+    const std::vector<bool>& flagged = rule.flagged;
     for (std::size_t c = 0; c < flagged.size(); ++c) {
       if (flagged[c]) result.not_identifiable.push_back(result.free_names[c]);
     }
@@ -502,7 +488,7 @@ void identifiability_and_covariance(FitResult& result, const WeightedJacobianFac
       // then unweighted).
       const Eigen::VectorXd& norms = factor.column_norms;
       const Eigen::VectorXd inv_s2 = s.array().square().inverse();
-      const Eigen::MatrixXd Vs = norms.cwiseInverse().asDiagonal() * svd.matrixV();
+      const Eigen::MatrixXd Vs = norms.cwiseInverse().asDiagonal() * rule.V;
       const double scale = m.weighted ? 1.0 : m.reduced_chi2;
       result.covariance = scale * (Vs * inv_s2.asDiagonal() * Vs.transpose());
       result.covariance = 0.5 * (result.covariance + result.covariance.transpose()).eval();

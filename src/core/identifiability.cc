@@ -156,6 +156,36 @@ Identifiability analyse_identifiability(const Eigen::MatrixXd& root, const std::
   return a;
 }
 
+NumericalRule numerical_rule(const Eigen::MatrixXd& root, const Eigen::VectorXd& column_norms) {
+  NumericalRule rule;
+  const Eigen::Index F = root.cols();
+  Eigen::MatrixXd scaled = root;
+  rule.flagged.assign(static_cast<std::size_t>(F), false);
+  if (F == 0) return rule;  // no free parameter: nothing to decompose
+  for (Eigen::Index c = 0; c < F; ++c) {
+    const double norm = column_norms(c);
+    if (norm > 0.0) {
+      scaled.col(c) /= norm;
+    } else {
+      rule.flagged[static_cast<std::size_t>(c)] = true;  // no influence at all
+    }
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeFullV);
+  rule.singular_values = svd.singularValues();
+  rule.V = svd.matrixV();
+  const Eigen::VectorXd& s = rule.singular_values;
+  rule.reciprocal_condition = (s.size() > 0 && s(0) > 0.0) ? s(s.size() - 1) / s(0) : 0.0;
+  for (Eigen::Index j = 0; j < s.size(); ++j) {
+    if (s(0) > 0.0 && s(j) / s(0) >= kMinReciprocalCondition) continue;
+    for (Eigen::Index c = 0; c < rule.V.rows(); ++c) {
+      if (std::abs(rule.V(c, j)) > kNullDirectionWeight) rule.flagged[static_cast<std::size_t>(c)] = true;
+    }
+  }
+  return rule;
+}
+
+NumericalRule numerical_rule(const Eigen::MatrixXd& root) { return numerical_rule(root, root.colwise().norm().transpose()); }
+
 double log_det_regularised(const Identifiability& analysis, double lambda) {
   double sum = 0.0;
   for (double s : analysis.singular_values) {

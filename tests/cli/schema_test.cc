@@ -56,6 +56,7 @@ TEST_F(SchemaTest, AFreshDocumentOfEveryKindValidates) {
   copy_dataset("drag_000_table1", work_ / "in");
   ASSERT_EQ(run({"run", "in", "-o", "run"}).exit_code, 0);
   ASSERT_EQ(run({"run", "in", "-o", "shard", "--shard", "1/2", "--no-refine"}).exit_code, 0);
+  ASSERT_EQ(run({"profile", "run/drag_000_table1.json", "C_D", "--out", "profiles", "-q"}).exit_code, 0);
   ASSERT_EQ(run({"tables", "-o", "tables.json"}).exit_code, 0);
   ASSERT_EQ(run({"fit", "--joint", (kSourceDir / "datasets/ipmc_000_alone.csv").string(),
                  (kSourceDir / "datasets/ipmc_000_tail1.csv").string(), "-q", "-o", "joint.json"})
@@ -73,7 +74,7 @@ TEST_F(SchemaTest, AFreshDocumentOfEveryKindValidates) {
   ASSERT_EQ(run({"fit", "decay_000_ipmc_water.csv", "--global", "--max-evaluations", "1000", "-q", "-o", "global.json"})
                 .exit_code,
             0);
-  std::vector<std::string> documents = {"run", "shard", "tables.json", "joint.json", "global.json"};
+  std::vector<std::string> documents = {"run", "shard", "tables.json", "joint.json", "global.json", "profiles"};
   const fs::path nist = kSourceDir.parent_path() / "shared" / "nist";
   if (fs::exists(nist / "Misra1a.dat")) {
     fs::create_directories(path("nist"));
@@ -86,7 +87,8 @@ TEST_F(SchemaTest, AFreshDocumentOfEveryKindValidates) {
   const RunResult r = validate(documents);
   EXPECT_EQ(r.exit_code, 0) << r.out;
   for (const std::string kind : {"run/decay_000_ipmc_water.json", "run/decay_000_ipmc_water.refine.json",
-                                 "shard/shard-1-of-2.json", "tables.json", "joint.json", "global.json"}) {
+                                 "shard/shard-1-of-2.json", "tables.json", "joint.json", "global.json",
+                                 "profiles/drag_000_table1.profile_C_D.json"}) {
     EXPECT_CONTAINS(r.out, "ok  " + kind + "\n");
   }
 }

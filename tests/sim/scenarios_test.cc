@@ -26,6 +26,8 @@
 #include "fitbench/models/effect.h"
 #include "fitbench/models/registry.h"
 
+#include "../support/shipped_fit.h"
+
 namespace fitbench::sim {
 
 // gtest prints a scenario (a test parameter) by its stem, not as bytes.

@@ -165,6 +165,20 @@ struct Identifiability {
 Identifiability analyse_identifiability(const Eigen::MatrixXd& root, const std::vector<FreeParameter>& free,
                                         double sigma_hat, double quantile);
 
+// The numerical rule of fit.h (kMinReciprocalCondition) on the weighted Jacobian's square root `root`
+// (rootᵀ root = JᵀWJ) and its columns' norms ‖J_c‖: the singular values and right singular vectors V of
+// root · diag(1/‖J_c‖) (a column of norm 0 left as it is), the reciprocal condition s_min/s_max (0 when
+// s_max = 0), and `flagged` per column: norm 0, or a component above kNullDirectionWeight on a singular
+// vector whose s/s_max is below kMinReciprocalCondition. The second form takes the norms from `root`.
+struct NumericalRule {
+  Eigen::VectorXd singular_values;
+  Eigen::MatrixXd V;
+  double reciprocal_condition = 0.0;
+  std::vector<bool> flagged;
+};
+NumericalRule numerical_rule(const Eigen::MatrixXd& root, const Eigen::VectorXd& column_norms);
+NumericalRule numerical_rule(const Eigen::MatrixXd& root);
+
 // log det(F̃ + λ I) over the scaled parameters, F̃ = BᵀB / σ̂² the scaled information after the
 // elimination (its eigenvalues are (s_i / σ̂)²): the D-optimal criterion of experiment_design.h.
 double log_det_regularised(const Identifiability& analysis, double lambda);
