@@ -207,6 +207,35 @@ TEST(SwimmerModel, RowsGiveTheSameBitsOnOneAndTwoThreads) {
   EXPECT_EQ(J1, J2);
 }
 
+// The experiments the model proposes for 002's 22 speeds: every channel at both settings over the
+// data's w, and speed and yaw at three new settings; each row predictable, each with its sigma.
+TEST(SwimmerModel, ProposesEveryChannelAtTheDatasSettingsAndNewAmplitudes) {
+  const Model& m = *Registry::instance().find("swimmer");
+  Observations data = example_constants();
+  for (const double d : {0.07, 0.10}) {
+    for (int k = 0; k < 11; ++k) {
+      data.variables["d"].push_back(d);
+      data.variables["a"].push_back(d == 0.07 ? 0.0401 : 0.0325);
+      data.variables["w"].push_back(3.6 + 1.04 * k);
+      data.variables["quantity"].push_back(1.0);
+      data.variables["y"].push_back(0.0);
+    }
+  }
+  ASSERT_TRUE(m.candidate_experiments);
+  const auto candidates = m.candidate_experiments(data);
+  ASSERT_EQ(candidates.size(), 16u);  // 5 channels x 2 settings + 2 channels x 3 new settings
+  EXPECT_EQ(candidates.front().name, "U_d0.070");
+  EXPECT_EQ(candidates[2].name, "yaw_d0.070");
+  for (const auto& c : candidates) {
+    ASSERT_EQ(c.rows.size(), 6u) << c.name;
+    ASSERT_EQ(c.sigma.size(), 6u) << c.name;
+    EXPECT_DOUBLE_EQ(c.rows.variable("w").front(), 3.6) << c.name;
+    EXPECT_DOUBLE_EQ(c.rows.variable("w").back(), 14.0) << c.name;
+    const std::vector<double> y = m.predict(c.rows, truth(), nullptr);
+    for (const double v : y) EXPECT_TRUE(std::isfinite(v) && v > 0.0) << c.name;
+  }
+}
+
 TEST(SwimmerModel, BadConstantsAreRefusedWithTheirName) {
   Observations data = example_constants();
   data.constants["friction_reference"] = 3.0;

@@ -47,6 +47,7 @@
 // Jets go through ONE period integrated from the converged state, and the implicit function theorem
 // supplies the state's own dependence: x0' = (I − Φ_x)⁻¹ ∂x(T)/∂p, output' = ∂G/∂p + ∂G/∂x0 · x0'
 // (tests/models/swimmer_test.cc holds it to central differences of the whole solve).
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -316,6 +317,56 @@ struct Swimmer {
       s.example.rows["w"].push_back(4.0 + 1.4 * k);
     }
     return s;
+  }
+
+  // Experiments to propose when the data leave directions free (core/experiment_design.h): every
+  // channel at each amplitude setting the data hold, over the data's range of w (six speeds), and speed
+  // and yaw at three new settings of d (0.05, 0.085, 0.12 m, with the lever of the nearest setting the
+  // data hold). Sigmas: the kProposedSigma* precisions above.
+  static std::vector<CandidateExperiment> candidate_experiments(const Observations& data) {
+    std::vector<CandidateExperiment> out;
+    if (data.size() == 0) return out;
+    const auto& d = data.variable("d");
+    const auto& a = data.variable("a");
+    const auto& w = data.variable("w");
+    std::vector<std::pair<double, double>> settings;
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      if (std::find(settings.begin(), settings.end(), std::pair{d[i], a[i]}) == settings.end()) settings.emplace_back(d[i], a[i]);
+    }
+    const auto [w_lo, w_hi] = std::minmax_element(w.begin(), w.end());
+    const ModelSpec s = spec();
+    const double sigma[5] = {swimmer::kProposedSigmaSpeed_m_s, swimmer::kProposedSigmaYaw_rad,
+                             swimmer::kProposedSigmaSway_m, swimmer::kProposedSigmaForce_N,
+                             swimmer::kProposedSigmaMoment_N_m};
+    const auto sweep = [&](int quantity, double dd, double aa, const std::string& where) {
+      CandidateExperiment e;
+      e.name = s.channels[quantity - 1].name + "_d" + std::to_string(dd).substr(0, 5);
+      e.description = s.channels[quantity - 1].description + " at d = " + std::to_string(dd).substr(0, 5) +
+                      " m (a = " + std::to_string(aa).substr(0, 6) + " m), six disc speeds " + where;
+      e.rows.constants = data.constants;
+      e.rows.units = data.units;
+      for (int k = 0; k < 6; ++k) {
+        e.rows.variables["d"].push_back(dd);
+        e.rows.variables["a"].push_back(aa);
+        e.rows.variables["w"].push_back(*w_lo + (*w_hi - *w_lo) * k / 5.0);
+        e.rows.variables["quantity"].push_back(quantity);
+        e.sigma.push_back(sigma[quantity - 1]);
+      }
+      out.push_back(e);
+    };
+    const std::string range = "over the data's range of w";
+    for (int q = swimmer::kSpeed; q <= swimmer::kTetherMoment; ++q) {
+      for (const auto& [dd, aa] : settings) sweep(q, dd, aa, range);
+    }
+    for (const double dd : {0.05, 0.085, 0.12}) {
+      double aa = settings.front().second, best = 1e300;
+      for (const auto& [ds, as] : settings) {
+        if (std::abs(ds - dd) < best) best = std::abs(ds - dd), aa = as;
+      }
+      sweep(swimmer::kSpeed, dd, aa, range + " (a new amplitude setting)");
+      sweep(swimmer::kYaw, dd, aa, range + " (a new amplitude setting)");
+    }
+    return out;
   }
 
   // The shipped cards' choices (documented in README.md, "The swimmer model").
