@@ -105,3 +105,20 @@ def test_predict_gives_the_command_lines_prediction_and_band(tmp_path):
         assert u == [0.01, 0.05][k]
         assert f == pytest.approx(output["values"][k], rel=1e-11)
         assert sigma == pytest.approx(output["stderr"][k], rel=1e-11)
+
+
+def test_objective_is_the_cost_the_fit_minimises():
+    # ½ χ² of the fit document at its optimum; larger away from it; the free parameters and bounds of
+    # the card's table; a wrong length is a ValueError.
+    document = fitbench.fit("datasets/decay_101.json")
+    objective = fitbench.Objective("datasets/decay_101.json")
+    free = [p for p in document["parameters"] if not document["parameters"][p]["fixed"]]
+    assert sorted(objective.names) == sorted(free)
+    x = [document["parameters"][n]["value"] for n in objective.names]
+    assert objective(x) == pytest.approx(0.5 * document["metrics"]["chi2"], rel=1e-9)
+    x[0] *= 1.01
+    assert objective(x) > 0.5 * document["metrics"]["chi2"]
+    assert objective.evaluations == 2
+    assert len(objective.bounds) == len(objective.names)
+    with pytest.raises(ValueError, match="one per free parameter"):
+        objective([1.0])

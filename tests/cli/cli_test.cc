@@ -479,8 +479,8 @@ TEST_F(CliTest, BadInputFewerRowsThanFreeParameters) {
 
 TEST_F(CliTest, BadInputUnknownCardField) {
   drag_case(kGoodDragData, [](json& c) { c["colums"] = json::object(); });
-  expect_bad_input("card d.json: colums: unknown field (allowed here: columns, constants, csv, data, model, noise, notes, "
-                   "parameters, provenance, range, refine, title)");
+  expect_bad_input("card d.json: colums: unknown field (allowed here: columns, constants, csv, data, global, model, noise, "
+                   "notes, parameters, provenance, range, refine, title)");
 }
 
 TEST_F(CliTest, BadInputUnknownParameterInOverrides) {

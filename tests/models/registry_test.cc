@@ -37,14 +37,14 @@ TEST(Registry, UnknownNamesAreNotFound) {
 }
 
 TEST(Registry, NamesInRegistrationOrder) {
-  EXPECT_EQ(Registry::instance().names(), "drag, decay, tail_sine, link_harmonics, cam_joint, ipmc, ipmc_fin");
+  EXPECT_EQ(Registry::instance().names(), "drag, decay, tail_sine, link_harmonics, cam_joint, ipmc, ipmc_fin, swimmer");
 }
 
 TEST(Registry, InstanceIsOneSharedRegistry) {
   const Registry& a = Registry::instance();
   const Registry& b = Registry::instance();
   EXPECT_EQ(&a, &b);
-  ASSERT_EQ(a.all().size(), 7u);
+  ASSERT_EQ(a.all().size(), 8u);
   EXPECT_EQ(a.all()[0].spec.name, "drag");
   EXPECT_EQ(a.all()[1].spec.name, "decay");
   // find() returns the registry's own entries, not copies.
@@ -71,7 +71,9 @@ TEST(Registry, EveryModelsCostFunctionMatchesItsSpec) {
     // One row of the model's example configuration.
     Observations d;
     d.constants = m.spec.example.constants;
-    for (const auto& v : m.spec.inputs) d.variables[v.name] = {m.spec.example.input_min};
+    for (const auto& v : m.spec.inputs) {  // a model with several inputs lists its example points
+      d.variables[v.name] = {m.spec.example.rows.empty() ? m.spec.example.input_min : m.spec.example.rows.at(v.name).front()};
+    }
     d.variables[m.spec.output.name] = {1.0};  // a positive placeholder: valid on logarithmic channels too
     if (!m.spec.channels.empty()) d.variables[m.spec.channel_variable] = {1.0};
     std::unique_ptr<ceres::CostFunction> cost(m.make_cost(d, 0));

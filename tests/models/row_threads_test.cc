@@ -52,7 +52,9 @@ TEST_F(RowThreads, ChunksCoverEveryRowOnceAndAndTheResults) {
 TEST_F(RowThreads, BatchBlocksGiveTheSameBitsOnAnyNumberOfThreads) {
   for (const auto& m : Registry::instance().all()) {
     core::SynthOptions o;
-    o.points = 2 * kMinRowsPerThread + 11;  // two chunks: the least that splits (ipmc's rows are costly)
+    // two chunks: the least that splits (ipmc's rows are costly); a model with several inputs has its
+    // example points, and a row cost that splits them (swimmer: one row per thread)
+    if (m.spec.inputs.size() == 1) o.points = 2 * kMinRowsPerThread + 11;
     o.noise_sigma = 0.0;
     o.seed = 5;
     const Observations d = core::synthesize_observations(m, o);

@@ -163,19 +163,21 @@ TEST_F(PlotTest, DecayFitUsesTheUnitsOfItsVariables) {
   EXPECT_CONTAINS(svg, "fitbench: decay \xE2\x80\x94 Ring-down");
 }
 
-TEST_F(PlotTest, ModelWithTwoInputsIsAnInputError) {
-  // No registered model has two inputs; a copy of drag with a second input stands in for one.
+TEST_F(PlotTest, ModelWithTwoInputsIsDrawnAgainstItsLastInput) {
+  // A copy of drag with a second input V stands in for a model with several inputs (swimmer: d, a, w):
+  // x is the last input, one series per value of the others.
   models::Model two = model("drag");
   two.spec.inputs.push_back({"V", "m/s", "second speed"});
-  const Fitted f = fitted_example("drag", 1e-4, "");
-  const std::string path = (dir_ / "two.svg").string();
-  try {
-    plot_fit_svg(two, f.dataset, f.result, path);
-    FAIL() << "expected fitbench::InputError";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), (path + ": plots support models with one input variable").c_str());
-  }
-  EXPECT_TRUE(entries(dir_).empty());
+  Fitted f = fitted_example("drag", 1e-4, "");
+  f.dataset.data.variables["V"] = f.dataset.data.variable("U");
+  f.dataset.data.units["V"] = "m/s";
+  const fs::path out = dir_ / "two.svg";
+  plot_fit_svg(two, f.dataset, f.result, out.string());
+  const std::string svg = read_bytes(out);
+  EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
+  EXPECT_CONTAINS(svg, "V [m/s]");
+  EXPECT_CONTAINS(svg, "data, U = ");
+  EXPECT_CONTAINS(svg, "residual [N]");
 }
 
 TEST_F(PlotTest, PathInAMissingFolderMakesGnuplotFail) {
