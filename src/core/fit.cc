@@ -10,6 +10,7 @@
 #include <ceres/ceres.h>
 
 #include "fitbench/core/ambient.h"
+#include "fitbench/core/experiment_design.h"
 #include "fitbench/errors.h"
 #include "fitbench/version.h"
 #include "fit_white.h"
@@ -273,9 +274,16 @@ FitResult fit_choosing_order(const models::Model& model, const Dataset& ds, cons
 }  // namespace
 
 FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTable& table, const FitOptions& options) {
-  if (ds.noise.white()) return fit_white(model, ds, table, options);
-  if (ds.noise.choose_order_up_to > 0) return fit_choosing_order(model, ds, table, options);
-  return fit_under_noise(model, ds, table, options);
+  FitResult result = ds.noise.white()                  ? fit_white(model, ds, table, options)
+                     : ds.noise.choose_order_up_to > 0 ? fit_choosing_order(model, ds, table, options)
+                                                       : fit_under_noise(model, ds, table, options);
+  // The experiments that would identify what the data leave free or weak (experiment_design.h).
+  if (options.diagnose_and_derive && result.converged() && result.identifiability &&
+      result.identifiability->has_free_or_weak_directions()) {
+    result.identifiability->experiments = rank_experiments(model, ds, result);
+    result.identifiability->experiments_ranked = true;
+  }
+  return result;
 }
 
 nlohmann::json make_provenance(const Dataset& ds, const FitOptions& options) {

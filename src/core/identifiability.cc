@@ -272,6 +272,19 @@ std::string Identifiability::report() const {
   }
   o << "\n  " << summary() << "\n";
   if (!held.empty()) o << "  held at their values for the scaled analysis (the numerical rule names them): " << join(held) << "\n";
+  if (experiments_ranked) {
+    o << "  experiments that would add most (gain in log det(F + q^2 I) of the scaled information F):\n";
+    if (experiments.empty()) o << "    none of the candidates could be evaluated at this estimate\n";
+    for (std::size_t i = 0; i < experiments.size(); ++i) {
+      const RankedExperiment& x = experiments[i];
+      o << "    " << i + 1 << ". " << x.description
+        << (x.identifies.empty() ? std::string(" to sharpen the weakest directions") : " to identify " + join(x.identifies))
+        << ": gain " << fmt(x.log_det_gain, 3) << "; identified combinations " << x.identified_combinations_before << " -> "
+        << x.identified_combinations_after << ", worst h "
+        << (x.worst_half_width_before ? fmt(*x.worst_half_width_before, 3) : std::string("inf")) << " -> "
+        << (x.worst_half_width_after ? fmt(*x.worst_half_width_after, 3) : std::string("inf")) << "\n";
+    }
+  }
   return o.str();
 }
 

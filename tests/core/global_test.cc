@@ -482,12 +482,7 @@ struct SquareSlope {
     return true;
   }
   static models::ModelSpec spec() {
-    models::ModelSpec s;
-    s.name = "square_slope";
-    s.inputs = {{"x", "1", "input"}};
-    s.output = {"y", "1", "output"};
-    s.parameters = {{"a", "1", 0.5, -2.0, 2.0, "square root of the slope, either sign"}};
-    return s;
+    return testing_support::xy_spec("square_slope", {{"a", "1", 0.5, -2.0, 2.0, "square root of the slope, either sign"}});
   }
   static SquareSlope observation(const models::Observations& d, std::size_t i) {
     return {d.variable("x")[i], d.variable("y")[i]};
@@ -496,19 +491,12 @@ struct SquareSlope {
 
 TEST(GlobalEquivalence, TwoMinimaOfOneCostFormTheEquivalenceSet) {
   const models::Model m = models::make_model<SquareSlope>();
-  Dataset ds;
   std::vector<double> x, y;
   for (int i = 1; i <= 20; ++i) {
     x.push_back(i);
     y.push_back(1.44 * i + (i % 2 ? 0.05 : -0.05));
   }
-  ds.data.variables = {{"x", x}, {"y", y}};
-  ds.data.units = {{"x", "1"}, {"y", "1"}};
-  ds.output_sigma = 0.05;
-  ds.card.path = ds.card.data_path = "(memory)";
-  ParameterTable t;
-  t.rows().push_back({"a", "1", "", 0.5, 0.5, -2.0, 2.0, false, "default"});
-  const GlobalResult g = fit_global(m, ds, t, quiet());
+  const GlobalResult g = fit_global(m, testing_support::xy_dataset(x, y, 0.05), testing_support::default_table(m), quiet());
   ASSERT_GE(g.basins.size(), 2u);
   ASSERT_EQ(g.equivalent_basins, 2u);
   EXPECT_TRUE(g.basins[0].equivalent);

@@ -190,12 +190,8 @@ struct ShortDecay {
     return true;
   }
   static models::ModelSpec spec() {
-    models::ModelSpec s;
-    s.name = "short_decay";
-    s.inputs = {{"x", "1", "input"}};
-    s.output = {"y", "1", "output"};
-    s.parameters = {{"A", "1", 1.0, 0.0, models::kInf, "amplitude"}, {"k", "1", 1.0, 0.0, models::kInf, "rate"}};
-    return s;
+    return testing_support::xy_spec("short_decay", {{"A", "1", 1.0, 0.0, models::kInf, "amplitude"},
+                                                    {"k", "1", 1.0, 0.0, models::kInf, "rate"}});
   }
   static ShortDecay observation(const models::Observations& d, std::size_t i) {
     return {d.variable("x")[i], d.variable("y")[i]};
@@ -204,21 +200,13 @@ struct ShortDecay {
 
 FitResult fit_short_decay(double span, double sigma) {
   static const models::Model m = models::make_model<ShortDecay>();
-  Dataset ds;
   std::vector<double> x, y;
   for (int i = 0; i < 20; ++i) {
     x.push_back(span * i / 19.0);
     // Exact data plus a fixed, alternating disturbance of sigma: a deterministic "noise".
     y.push_back(2.0 * std::exp(-1.0 * x.back()) + (i % 2 ? sigma : -sigma));
   }
-  ds.data.variables = {{"x", x}, {"y", y}};
-  ds.data.units = {{"x", "1"}, {"y", "1"}};
-  ds.output_sigma = sigma;
-  ds.card.path = ds.card.data_path = "(memory)";
-  ParameterTable t;
-  for (const auto& p : m.spec.parameters) t.rows().push_back({p.name, p.unit, p.description, p.default_initial,
-                                                              p.default_initial, p.lower, p.upper, false, "default"});
-  return fit(m, ds, t);
+  return fit(m, testing_support::xy_dataset(x, y, sigma), testing_support::default_table(m));
 }
 
 TEST(Identifiability, AFitWritesNoIntervalForAParameterItDoesNotIdentify) {

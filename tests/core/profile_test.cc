@@ -14,6 +14,7 @@
 #include "fitbench/models/make_model.h"
 
 #include "../support/common.h"
+#include "../support/example_data.h"
 
 namespace fitbench::core {
 namespace {
@@ -28,14 +29,9 @@ struct LineWithIdle {
     return true;
   }
   static models::ModelSpec spec() {
-    models::ModelSpec s;
-    s.name = "line_with_idle";
-    s.inputs = {{"x", "1", "input"}};
-    s.output = {"y", "1", "output"};
-    s.parameters = {{"a", "1", 0.0, -models::kInf, models::kInf, "intercept"},
-                    {"b", "1", 1.0, -models::kInf, models::kInf, "slope"},
-                    {"c", "1", 0.2, -1.0, 1.0, "no influence"}};
-    return s;
+    return testing_support::xy_spec("line_with_idle", {{"a", "1", 0.0, -models::kInf, models::kInf, "intercept"},
+                                                       {"b", "1", 1.0, -models::kInf, models::kInf, "slope"},
+                                                       {"c", "1", 0.2, -1.0, 1.0, "no influence"}});
   }
   static LineWithIdle observation(const models::Observations& d, std::size_t i) {
     return {d.variable("x")[i], d.variable("y")[i]};
@@ -49,25 +45,17 @@ const models::Model& line_model() {
 
 // 15 rows of y = 0.3 + 2 x plus a fixed, uneven disturbance; sigma told or not.
 Dataset line_data(bool tell_sigma) {
-  Dataset ds;
   std::vector<double> x, y;
   const double disturbance[] = {0.03, -0.05, 0.02, 0.04, -0.01, -0.06, 0.05, 0.0, -0.02, 0.03, -0.04, 0.01, 0.06, -0.03, 0.02};
   for (int i = 0; i < 15; ++i) {
     x.push_back(0.1 * i);
     y.push_back(0.3 + 2.0 * x.back() + disturbance[i]);
   }
-  ds.data.variables = {{"x", x}, {"y", y}};
-  ds.data.units = {{"x", "1"}, {"y", "1"}};
-  if (tell_sigma) ds.output_sigma = 0.04;
-  ds.card.path = ds.card.data_path = "(memory)";
-  return ds;
+  return testing_support::xy_dataset(x, y, tell_sigma ? std::optional<double>(0.04) : std::nullopt);
 }
 
 ParameterTable line_table(bool idle_free) {
-  ParameterTable t;
-  for (const auto& p : line_model().spec.parameters) {
-    t.rows().push_back({p.name, p.unit, p.description, p.default_initial, p.default_initial, p.lower, p.upper, false, "default"});
-  }
+  ParameterTable t = testing_support::default_table(line_model());
   t[2].fixed = !idle_free;
   return t;
 }

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,38 @@
 namespace fitbench::testing_support {
 
 inline const models::Model& model(const std::string& name) { return *models::Registry::instance().find(name); }
+
+// The spec of a model defined in a test: dimensionless input x, output y, and `parameters`.
+inline models::ModelSpec xy_spec(const std::string& name, const std::vector<models::ParameterSpec>& parameters) {
+  models::ModelSpec s;
+  s.name = name;
+  s.inputs = {{"x", "1", "input"}};
+  s.output = {"y", "1", "output"};
+  s.parameters = parameters;
+  return s;
+}
+
+// A dataset of one dimensionless input x and output y given row by row (a model defined in a test
+// reads "x" and "y"), with the output's sigma when given.
+inline core::Dataset xy_dataset(const std::vector<double>& x, const std::vector<double>& y,
+                                std::optional<double> sigma = std::nullopt) {
+  core::Dataset ds;
+  ds.data.variables = {{"x", x}, {"y", y}};
+  ds.data.units = {{"x", "1"}, {"y", "1"}};
+  ds.output_sigma = sigma;
+  ds.card.path = ds.card.data_path = "(memory)";
+  return ds;
+}
+
+// The parameter table of a model's own defaults: each parameter free (unless its spec holds it) at its
+// default initial value within its bounds, for models defined in a test.
+inline core::ParameterTable default_table(const models::Model& m) {
+  core::ParameterTable t;
+  for (const auto& p : m.spec.parameters) {
+    t.rows().push_back({p.name, p.unit, p.description, p.default_initial, p.default_initial, p.lower, p.upper, p.fixed, "default"});
+  }
+  return t;
+}
 
 // The model's example grid with seeded Gaussian noise of `sigma` on the output, generated at
 // `truth` (default: the example parameters). With `tell_sigma` the dataset carries the sigma, as a
