@@ -245,4 +245,13 @@ std::vector<RankedExperiment> rank_experiments(const models::Model& model, const
   return ranked;
 }
 
+void attach_experiments(const models::Model& model, const Dataset& ds, FitResult& fit) {
+  if (!fit.converged() || !fit.identifiability || fit.identifiability->experiments_ranked ||
+      !fit.identifiability->has_free_or_weak_directions()) {
+    return;
+  }
+  fit.identifiability->experiments = rank_experiments(model, ds, fit);
+  fit.identifiability->experiments_ranked = true;
+}
+
 }  // namespace fitbench::core

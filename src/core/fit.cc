@@ -278,11 +278,7 @@ FitResult fit(const models::Model& model, const Dataset& ds, const ParameterTabl
                      : ds.noise.choose_order_up_to > 0 ? fit_choosing_order(model, ds, table, options)
                                                        : fit_under_noise(model, ds, table, options);
   // The experiments that would identify what the data leave free or weak (experiment_design.h).
-  if (options.diagnose_and_derive && result.converged() && result.identifiability &&
-      result.identifiability->has_free_or_weak_directions()) {
-    result.identifiability->experiments = rank_experiments(model, ds, result);
-    result.identifiability->experiments_ranked = true;
-  }
+  if (options.diagnose_and_derive && options.rank_experiments) attach_experiments(model, ds, result);
   return result;
 }
 

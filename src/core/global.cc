@@ -14,6 +14,7 @@
 #include <ceres/cost_function.h>
 #include <nlopt.hpp>
 
+#include "fitbench/core/experiment_design.h"
 #include "fitbench/errors.h"
 
 namespace fitbench::core {
@@ -284,7 +285,9 @@ FitResult polish_from(const models::Model& model, const Dataset& ds, const Param
     start[k].initial = start[k].value = x[k];
     start[k].initial_source = "global";
   }
-  return fit(model, ds, start, options);
+  FitOptions polish = options;
+  polish.rank_experiments = false;  // ranked for the best fit only (fit_global)
+  return fit(model, ds, start, polish);
 }
 
 // The basins, grown one polished end point at a time. An end point joins the first basin whose
@@ -669,6 +672,7 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
   result.basins = std::move(basins);
   result.best = std::move(polished[representative.front()].fit);
   mark_equivalent(result);
+  if (fit_options.diagnose_and_derive && fit_options.rank_experiments) attach_experiments(model, ds, result.best);
   if (multi && options.progress) report_progress(options.progress_stream, result.evaluations, result.basins.front().cost);
 
   std::ostringstream m;

@@ -21,6 +21,7 @@
 #include <ceres/cost_function.h>
 
 #include "fitbench/core/ambient.h"
+#include "fitbench/core/experiment_design.h"
 #include "fitbench/core/noise.h"
 #include "fitbench/diagnostics/residuals.h"
 #include "fitbench/models/registry.h"
@@ -265,8 +266,11 @@ std::string baseline_warning(const core::FitResult& fit) {
 
 class Refiner {
  public:
-  Refiner(const Model& base, const core::Dataset& ds, const core::ParameterTable& table, const RefineOptions& o)
-      : base_(base), ds_(ds), table_(table), o_(o), n_(ds.size()) {}
+  // `o` runs every fit, with fit.rank_experiments off; with `rank_reported`, run() ranks the candidate
+  // experiments (core/experiment_design.h) of the two fits it reports, not of the many it tries.
+  Refiner(const Model& base, const core::Dataset& ds, const core::ParameterTable& table, const RefineOptions& o,
+          bool rank_reported)
+      : base_(base), input_(ds), ds_(ds), table_(table), o_(o), n_(ds.size()), rank_reported_(rank_reported) {}
 
   RefineResult run();
 
@@ -343,10 +347,12 @@ class Refiner {
   ErrorSummary summary(const Current& cur) const;
 
   const Model& base_;
+  const core::Dataset& input_;  // the caller's, as given: the baseline's rows
   core::Dataset ds_;  // the caller's, with the noise model refine settles on (step 0)
   const core::ParameterTable& table_;
   const RefineOptions& o_;
   std::size_t n_;
+  bool rank_reported_;
   std::vector<std::string> ambiguous_;
 };
 
@@ -1496,6 +1502,10 @@ RefineResult Refiner::run() {
                          out.verdict_detail;
   }
   out.provenance = out.baseline.provenance;
+  if (rank_reported_) {
+    core::attach_experiments(base_, input_, out.baseline);  // the base model on every row
+    core::attach_experiments(cur.model, ds_, out.final_fit);
+  }
   return out;
 }
 
@@ -1585,7 +1595,11 @@ double heldout_rmse(const Model& model, const core::Dataset& ds, const core::Par
 
 RefineResult refine(const Model& model, const core::Dataset& dataset, const core::ParameterTable& table,
                     const RefineOptions& options) {
-  return Refiner(model, dataset, table, options).run();
+  RefineOptions trial = options;
+  trial.fit.rank_experiments = false;
+  RefineResult r = Refiner(model, dataset, table, trial, options.fit.diagnose_and_derive && options.fit.rank_experiments).run();
+  r.options = options;
+  return r;
 }
 
 json FreeDecayCheck::to_json() const {

@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include "fitbench/core/global.h"
 #include "fitbench/models/make_model.h"
 
 #include "../support/common.h"
@@ -159,6 +160,32 @@ TEST(ExperimentDesign, AModelsOwnCandidatesReplaceTheGenericOnesWithTheirSigma) 
   const Eigen::Matrix2d before = scaled_information(m, p, ds.data.variable("x"), kSigma);
   const Eigen::Matrix2d added = scaled_information(m, p, std::vector<double>(4, 3.0), 0.05);
   EXPECT_NEAR(x[0].log_det_gain, log_det(before + added, lambda) - log_det(before, lambda), 1e-6);
+}
+
+// Trial fits skip the ranking (FitOptions::rank_experiments); attach_experiments ranks afterwards, and
+// the global stage ranks for the best fit it reports.
+TEST(ExperimentDesign, TrialFitsSkipTheRankingAndTheReportedFitHasIt) {
+  const models::Model m = models::make_model<PowerLaw>();
+  const Dataset ds = one_point(12);
+  FitOptions trial;
+  trial.rank_experiments = false;
+  FitResult f = fit(m, ds, testing_support::default_table(m), trial);
+  ASSERT_TRUE(f.identifiability.has_value());
+  EXPECT_FALSE(f.identifiability->experiments_ranked);
+  attach_experiments(m, ds, f);
+  ASSERT_TRUE(f.identifiability->experiments_ranked);
+  EXPECT_EQ(f.identifiability->experiments.front().name, "y_at_x=4");
+
+  ParameterTable bounded = testing_support::default_table(m);
+  bounded[0].upper = 10.0;
+  bounded[1].upper = 5.0;
+  GlobalOptions quiet;
+  quiet.progress = false;
+  const GlobalResult g = fit_global(m, ds, bounded, quiet);
+  ASSERT_TRUE(g.best.identifiability.has_value());
+  EXPECT_TRUE(g.best.identifiability->experiments_ranked);
+  ASSERT_FALSE(g.best.identifiability->experiments.empty());
+  EXPECT_EQ(g.best.identifiability->experiments.front().identifies, (std::vector<std::string>{"A", "n"}));
 }
 
 TEST(ExperimentDesign, AFitThatIdentifiesEverythingWellRanksNothing) {

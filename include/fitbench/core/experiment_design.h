@@ -3,7 +3,7 @@
 // D-optimal criterion at the current estimate (issue 15, item 4). A fit whose identifiability
 // analysis (core/identifiability.h) has a free direction, a parameter it does not identify, or a
 // scaled parameter whose 95% half-width exceeds kWeakHalfWidth gets them (core::fit, when
-// FitOptions::diagnose_and_derive): Identifiability::experiments, the JSON's
+// FitOptions::diagnose_and_derive and rank_experiments; attach_experiments below): Identifiability::experiments, the JSON's
 // identifiability.experiments, and the report's "measure X at Y to identify Z" lines.
 //
 // Candidates: the model's own (models::Model::candidate_experiments(data): its other channels and
@@ -54,5 +54,11 @@ std::vector<models::CandidateExperiment> generic_candidates(const models::Model&
 // no analysis.
 std::vector<RankedExperiment> rank_experiments(const models::Model& model, const Dataset& dataset, const FitResult& fit,
                                                std::size_t keep = kReportedExperiments);
+
+// Ranks the candidates into fit.identifiability->experiments (experiments_ranked) when `fit` converged and
+// its analysis has free or weak directions and has not ranked yet; what core::fit does when
+// FitOptions::diagnose_and_derive and rank_experiments allow, and what the global stage and refine do
+// for the fits they report.
+void attach_experiments(const models::Model& model, const Dataset& dataset, FitResult& fit);
 
 }  // namespace fitbench::core

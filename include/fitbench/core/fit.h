@@ -128,6 +128,10 @@ struct FitOptions {
   // cross-validation fits, which use only the fitted values, turn them off. Not in to_json: every
   // fit a user sees has them.
   bool diagnose_and_derive = true;
+  // With diagnose_and_derive, the candidate experiments of a fit with free or weak directions
+  // (core/experiment_design.h). Trial fits whose result no one reads (the global stage's polishes,
+  // refine's candidates) turn it off; the stage ranks for the fit it reports. Not in to_json either.
+  bool rank_experiments = true;
   nlohmann::json to_json() const;
 };
 
