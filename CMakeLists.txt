@@ -46,7 +46,7 @@ if(FITBENCH_FUZZ)
   add_library(fitbench_readers STATIC
     src/io/card.cc src/io/files.cc src/io/nist.cc src/io/table.cc src/io/units.cc src/sim/forward.cc
     src/models/hydrodynamics.cc src/models/model.cc
-    src/core/fit_result.cc src/core/fit_result_reader.cc src/core/noise.cc src/core/ambient.cc
+    src/core/fit_result.cc src/core/fit_result_reader.cc src/core/identifiability.cc src/core/noise.cc src/core/ambient.cc
     src/diagnostics/residuals.cc src/diagnostics/residual_support.cc src/diagnostics/serial_tests.cc
     src/diagnostics/noise_tests.cc src/diagnostics/spectral_test.cc)
   target_include_directories(fitbench_readers PUBLIC
