@@ -66,7 +66,8 @@ stage "instrumented build done"
 
 # What the instrumented stage leaves to the optimised one (a GoogleTest negative filter):
 #  - the statistical tests: 100 seeded refines per scenario (names containing "Statistical"), the
-#    interval coverage of every model over seeds (Coverage.NinetyFivePercent*), the simulated
+#    interval coverage of every model over seeds (Coverage.NinetyFivePercent*) and of the swimmer's
+#    identified combinations (TruthCheckSwimmer), the simulated
 #    scenarios' fits over seeds (two SimScenarioFit tests). They repeat code paths the single-dataset
 #    tests run under the sanitizers, and would take most of the CI budget there;
 #  - ShippedAmbientForcing, a refine of a 2000-sample record under the ambient-forcing likelihood (25 s
@@ -80,7 +81,7 @@ slow="$slow:SimScenarioFit.CleanControlIntervalsCoverTheBaseTruthAbout95PercentO
 slow="$slow:SimScenarioFit.EffectDatasetsLeaveTheBaseModelWellAboveTheNoise"
 slow="$slow:*ShippedUndeclaredEffect.*/decay_*:ShippedFreeDecay.*:ShippedOutsideTheLibrary.*:ShippedColouredNoise.*"
 slow="$slow:ShippedHardeningSpring.*:AttributionGuards.*:ShippedForcedStart.CardSwitchesTheCheckOff"
-slow="$slow:EffectsUnderTheNoiseModel.*:*AdversarialRefine.*"
+slow="$slow:EffectsUnderTheNoiseModel.*:*AdversarialRefine.*:TruthCheckSwimmer.*"
 
 # The tests run in one process per core (GoogleTest's sharding: test k goes to shard k mod jobs), not
 # one process per test: an instrumented process takes about 0.25 s to start, which over a thousand

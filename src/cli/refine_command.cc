@@ -76,10 +76,10 @@ int cmd_refine(const std::string& data, const std::string& card, const std::stri
   fitbench::io::check_outputs({{"the data file", c.data_path}, {"the card", c.path}}, outputs);
   const auto& model = find_model(c.model, "card " + c.path + ": model");
   fitbench::core::Dataset dataset = fitbench::core::load_dataset(c, model);
-  const fitbench::core::ParameterTable table = fitbench::core::make_parameter_table(model, dataset);
   if (model.spec.inputs.size() != 1 && !plots_dir.empty()) {
     throw InputError(plots_dir, "plots support models with one input variable");
   }
+  const fitbench::core::ParameterTable table = fitbench::refine::refine_start(c, model, dataset, options.fit, !quiet);
   if (!quiet) options.progress = &std::cerr;
   fitbench::io::OutputSet pending;
   const RefineOutputs outs = refine_outputs(model, dataset, table, options, plots_dir, report_path, pending);

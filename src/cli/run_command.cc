@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "fitbench/core/parameter_table.h"
+#include "fitbench/core/truth_check.h"
 #include "fitbench/errors.h"
 #include "fitbench/io/card.h"
 #include "fitbench/io/data_next_to_card.h"
@@ -115,6 +116,24 @@ struct Item {
   std::string data_path;  // the data file next to the card, empty if the card names it
 };
 
+// The parameters a synthetic dataset was generated with: its card's provenance.true_parameters, or the
+// "true_parameters" of the truth file its provenance.truth names (relative to the card). Empty when
+// neither gives them (a truth file of another layout, or none on this machine). Only this summary
+// reads the truth file; no fit does.
+json true_parameters(const io::Card& card) {
+  json truth = card.provenance.is_object() ? card.provenance.value("true_parameters", json::object()) : json::object();
+  if (!truth.empty() || !card.provenance.is_object() || !card.provenance.contains("truth") ||
+      !card.provenance["truth"].is_string()) {
+    return truth;
+  }
+  const fs::path file = fs::path(card.path).parent_path() / card.provenance["truth"].get<std::string>();
+  if (!fs::is_regular_file(file)) return truth;
+  const auto bytes = io::read_input_file(file.string(), "truth file", io::kMaxJsonFileBytes);
+  const json doc = io::parse_json(bytes.bytes, file.string());
+  return doc.is_object() && doc.contains("true_parameters") && doc["true_parameters"].is_object() ? doc["true_parameters"]
+                                                                                                  : truth;
+}
+
 // Fits (and refines) one dataset and writes its outputs; the row says how it went.
 Row process(const Item& item, const std::string& out_dir, const core::FitOptions& options,
             const RunSettings& settings) {
@@ -153,19 +172,14 @@ Row process(const Item& item, const std::string& out_dir, const core::FitOptions
     }
     row.headline = headline;
     // Synthetic data record the parameters they were generated with: say whether the 95% intervals
-    // cover them.
-    const auto& truth = r.provenance["data_provenance"].value("true_parameters", json::object());
+    // of what the data identify (parameters, and combinations of them) cover them (core/truth_check.h).
+    const json truth = true_parameters(card);
     if (!truth.empty()) {
-      std::string outside;
-      for (const auto& e : r.parameters) {
-        // A parameter the data do not identify has no interval to cover anything (its headline says so).
-        if (e.parameter.fixed || !truth.contains(e.parameter.name) || e.identified == false) continue;
-        const double t = truth[e.parameter.name].value("value", 0.0);
-        if (!(e.ci95_low && e.ci95_high && *e.ci95_low <= t && t <= *e.ci95_high)) {
-          outside += (outside.empty() ? "" : ",") + e.parameter.name;
-        }
+      std::map<std::string, double> at;
+      for (const auto& [name, q] : truth.items()) {
+        if (q.is_object() && q.contains("value") && q["value"].is_number()) at[name] = q["value"].get<double>();
       }
-      row.truth = outside.empty() ? "covered" : "MISSED " + outside;
+      row.truth = core::check_truth(*out.model, out.dataset, r, at).verdict();
     }
     row.rmse = fmt(r.metrics.rmse, 3) + " " + r.output_unit;
     io::OutputSet written;
@@ -178,10 +192,14 @@ Row process(const Item& item, const std::string& out_dir, const core::FitOptions
       refine::RefineOptions ro;
       ro.fit = options;
       core::Dataset dataset_copy = out.dataset;
-      const core::ParameterTable table = core::make_parameter_table(*out.model, dataset_copy);
+      core::ParameterTable table = core::make_parameter_table(*out.model, dataset_copy);
+      // After the card's global stage, refine starts where the fit's polish did (refine::refine_start).
+      if (out.global) core::start_from(table, out.result, "global");
       const std::string md_path = base.string() + ".refine.md";
+      // Refine's plots draw one input variable; the fit's own plot shows a model with several.
+      const bool refine_plots = settings.plots && out.model->spec.inputs.size() == 1;
       const RefineOutputs ref = refine_outputs(*out.model, out.dataset, table, ro,
-                                               settings.plots ? base.parent_path().string() : "", md_path, written);
+                                               refine_plots ? base.parent_path().string() : "", md_path, written);
       written.add(base.string() + ".refine.json", ref.json_text);
       written.add(md_path, ref.markdown);
       row.refine = ref.result.verdict;

@@ -14,6 +14,14 @@ GlobalOptions global_options_for(const io::GlobalSpec& spec, GlobalOptions base)
   return base;
 }
 
+void start_from(ParameterTable& table, const FitResult& fit, const std::string& source) {
+  for (std::size_t k = 0; k < table.size() && k < fit.parameters.size(); ++k) {
+    if (table[k].fixed) continue;
+    table[k].initial = table[k].value = fit.parameters[k].parameter.value;
+    table[k].initial_source = source;
+  }
+}
+
 CardFit fit_card(const io::Card& card, const FitOptions& options, const GlobalOptions* global_options,
                  const std::string& from, const io::Table* table) {
   const models::Model& model = models::Registry::instance().require(card.model, "card " + card.path + ": model");

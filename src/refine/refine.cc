@@ -1179,7 +1179,11 @@ RefineResult Refiner::run() {
   say("baseline fit of " + base_.spec.name);
   core::FitResult baseline = core::fit(base_, ds_, table_, o_.fit);
   const core::ParameterTable base_table = table_at(table_, baseline.values());
-  const double base_heldout = heldout_rmse(base_, ds_, base_table, o_.folds, o_.fit);
+  const auto all = o_.candidates.empty() ? models::Registry::instance().effects_for(base_.spec.name) : o_.candidates;
+  // The held-out error judges candidates against the current model: with none to judge, its K refits
+  // are skipped (refine.h, ErrorSummary::heldout_rmse). A free-decay window computes its own.
+  const bool judges_candidates = !all.empty() || noise_applicable();
+  const double base_heldout = judges_candidates ? heldout_rmse(base_, ds_, base_table, o_.folds, o_.fit) : kNaN;
   Current cur = make_current({}, table_, std::move(baseline), base_heldout);
   out.baseline = cur.fit;
   out.before = summary(cur);
@@ -1208,7 +1212,6 @@ RefineResult Refiner::run() {
   // round 1 may carry it; the window is adopted only if none is accepted.
   bool window_pending = window_fit.has_value() && !out.free_decay.adopted;
   std::size_t optimum_restarts = 0;
-  const auto all = o_.candidates.empty() ? models::Registry::instance().effects_for(base_.spec.name) : o_.candidates;
   if (cur.fit.converged()) {
     // The noise model competes with the effects in every round until one is adopted; it does not
     // count against max_effects.

@@ -14,22 +14,21 @@ RefineResult refine_with_provenance(const models::Model& model, const core::Data
   return r;
 }
 
+core::ParameterTable refine_start(const io::Card& card, const models::Model& model, core::Dataset& dataset,
+                                  const core::FitOptions& options, bool progress) {
+  core::ParameterTable parameters = core::make_parameter_table(model, dataset);
+  if (card.global) {
+    core::GlobalOptions global = core::global_options_for(*card.global);
+    global.progress = progress;
+    core::start_from(parameters, core::fit_global(model, dataset, parameters, global, options).best, "global");
+  }
+  return parameters;
+}
+
 RefineResult refine_card(const io::Card& card, const RefineOptions& options, const io::Table* table) {
   const models::Model& model = models::Registry::instance().require(card.model, "card " + card.path + ": model");
   core::Dataset dataset = core::load_dataset(card, model, table);
-  core::ParameterTable parameters = core::make_parameter_table(model, dataset);
-  if (card.global) {
-    // The card asks for a global search (io/card.h): refine starts from its best point, as fit does.
-    core::GlobalOptions global = core::global_options_for(*card.global);
-    global.progress = false;
-    const core::GlobalResult g = core::fit_global(model, dataset, parameters, global, options.fit);
-    for (std::size_t k = 0; k < parameters.size() && k < g.best.parameters.size(); ++k) {
-      if (parameters[k].fixed) continue;
-      parameters[k].initial = parameters[k].value = g.best.parameters[k].parameter.value;
-      parameters[k].initial_source = "global";
-    }
-  }
-  return refine_with_provenance(model, dataset, parameters, options);
+  return refine_with_provenance(model, dataset, refine_start(card, model, dataset, options.fit, false), options);
 }
 
 }  // namespace fitbench::refine

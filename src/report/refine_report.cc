@@ -184,7 +184,10 @@ void before_after(std::ostringstream& md, const refine::RefineResult& r) {
   md << "| AICc | " << fixed(b.aicc) << " | " << fixed(a.aicc) << " | " << fixed(a.aicc - b.aicc, 1, true) << " |\n";
   md << "| BIC | " << fixed(b.bic) << " | " << fixed(a.bic) << " | " << fixed(a.bic - b.bic, 1, true) << " |\n";
   md << "| " << with_unit("held-out rmse", unit) << " (" << folds << "-fold) | " << num(b.heldout_rmse) << " | "
-     << num(a.heldout_rmse) << " | " << percent_change(b.heldout_rmse, a.heldout_rmse) << " |\n";
+     << num(a.heldout_rmse) << " | "
+     << (std::isnan(b.heldout_rmse) && r.candidates.empty() ? "not computed: no candidate to judge"
+                                                          : percent_change(b.heldout_rmse, a.heldout_rmse))
+     << " |\n";
   md << "| runs test p | " << pval(b.runs_p) << " | " << pval(a.runs_p) << " | |\n";
   md << "| Ljung\xE2\x80\x93" "Box p | " << pval(b.ljung_box_p) << " | " << pval(a.ljung_box_p) << " | |\n";
   md << "| spectral peak p | " << pval(b.spectral_peak_p) << " | " << pval(a.spectral_peak_p) << " | |\n";

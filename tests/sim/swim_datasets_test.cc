@@ -50,10 +50,10 @@ TEST(SwimDatasets, TheSpeedsScatterAboutTheTruthByTheStatedNoise) {
     }
     EXPECT_EQ(row, d.d_m.size()) << d.stem;
   }
-  // 68 speeds: chi2 within its central 99.8 % (about 68 ± 3.1 sqrt(136))
-  EXPECT_EQ(n, 68u);
-  EXPECT_GT(chi2, 68.0 - 3.1 * std::sqrt(136.0));
-  EXPECT_LT(chi2, 68.0 + 3.1 * std::sqrt(136.0));
+  // 66 speeds: chi2 within its central 99.8 % (about 66 ± 3.1 sqrt(132))
+  EXPECT_EQ(n, 66u);
+  EXPECT_GT(chi2, 66.0 - 3.1 * std::sqrt(132.0));
+  EXPECT_LT(chi2, 66.0 + 3.1 * std::sqrt(132.0));
 }
 
 }  // namespace

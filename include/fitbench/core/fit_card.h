@@ -35,6 +35,10 @@ struct CardFit {
 // GlobalOptions with the card's global block applied over `base`.
 GlobalOptions global_options_for(const io::GlobalSpec& spec, GlobalOptions base = {});
 
+// Sets the free parameters of `table` (value and initial guess) to `fit`'s, recording `source` as their
+// initial_source: how refine starts from the best point of a card's global stage.
+void start_from(ParameterTable& table, const FitResult& fit, const std::string& source);
+
 CardFit fit_card(const io::Card& card, const FitOptions& options, const GlobalOptions* global_options = nullptr,
                  const std::string& from = "", const io::Table* table = nullptr);
 

@@ -292,7 +292,9 @@ struct FreeDecayCheck {
 
 struct ErrorSummary {
   double rmse = 0.0, max_abs_error = 0.0, r2 = 0.0, aicc = 0.0, bic = 0.0;
-  double heldout_rmse = 0.0;  // K-fold cross-validation as in the acceptance test
+  // K-fold cross-validation as in the acceptance test; NaN (JSON null) when refine has nothing to judge
+  // with it: the model has no candidate effects and no noise model applies (refine then skips the K refits).
+  double heldout_rmse = 0.0;
   double runs_p = 1.0, ljung_box_p = 1.0, spectral_peak_p = 1.0;  // NaN where not applicable
   bool white = true;
   std::string diagnosis;      // the residual diagnostics' one-line verdict
@@ -342,9 +344,16 @@ RefineResult refine(const models::Model& model, const core::Dataset& dataset, co
 RefineResult refine_with_provenance(const models::Model& model, const core::Dataset& dataset,
                                     const core::ParameterTable& table, const RefineOptions& options = {});
 
+// The table refine starts from for `card`: the model's guess with the card's overrides
+// (core::make_parameter_table), then, when the card has a "global" block, the best point of that global
+// stage (core::start_from, initial_source "global"), as `fitbench fit` starts its polish there.
+// `progress`: the global stage's progress lines on standard error.
+core::ParameterTable refine_start(const io::Card& card, const models::Model& model, core::Dataset& dataset,
+                                  const core::FitOptions& options, bool progress);
+
 // One card's refine, as `fitbench refine` and the Python module's fitbench.refine run it: the card's
 // model (InputError when unknown), its dataset (from `table` when not null, else the card's data
-// file), the parameter table, refine_with_provenance(). Throws InputError for bad input.
+// file), refine_start(), refine_with_provenance(). Throws InputError for bad input.
 RefineResult refine_card(const io::Card& card, const RefineOptions& options = {}, const io::Table* table = nullptr);
 
 // The fold (0..K−1) of every row for K-fold cross-validation, K = min(max(folds, 2), n): for time

@@ -9,14 +9,17 @@
 //                       a2 = 0.0325 m, eleven disc speeds each from 3.6 to 14 rad/s), speed only
 //   swim_002_speed_yaw  the same points, speed and the head's yaw amplitude
 //   swim_002_rich       what the experiment ranking of swim_002_speed_yaw recommends (README,
-//                       "The swimmer model"): more amplitude settings, with speed, yaw and sway
+//                       "The swimmer model"): the same points, speed and yaw swimming freely, then
+//                       held at the nose on a force-torque sensor: the first-harmonic amplitudes of
+//                       the lateral force and of the yaw moment about the nose
 // Noise (one measurement at each point, a camera tracker over a few cycles): speed σ = 5 mm/s,
-// yaw σ = 0.5°, sway σ = 1 mm. Files: `datasets/<stem>.csv` (d_m, a_m, w_rad_s, then U_cm_s,
-// yaw_deg, sway_mm as measured), its card `<stem>.json` (all fifteen coefficients free, a global
-// stage of kSwimGlobalEvaluations) and `truth/<stem>.truth.json` (the generator, seed, true
-// coefficients, noise and noise-free responses; no fit opens it). Not yet shipped in datasets/:
-// `fitbench run` refines every dataset, and refine's held-out refits of these fifteen-parameter,
-// partly unidentified fits each run to their iteration budget (README, "The swimmer model").
+// yaw σ = 0.5°; tethered: force σ = 0.1 N, moment σ = 0.05 N m (the ranking's own precisions,
+// Swimmer::kProposedSigma*). Files: `datasets/<stem>.csv` (d_m, a_m, w_rad_s, then U_cm_s,
+// yaw_deg, side_force_N, tether_moment_N_m as measured), its card `<stem>.json` (a global stage
+// of kSwimGlobalEvaluations; all fifteen coefficients free as in 002, except in swim_002_rich, which
+// holds the three tail frictions as the model does by default: freed, its polish ran 1500 iterations
+// along a flat valley without converging) and `truth/<stem>.truth.json` (the
+// generator, seed, true coefficients, noise and noise-free responses; no fit opens it).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -29,7 +32,9 @@ struct SwimDataset {
   std::string stem;
   std::uint64_t seed = 0;
   std::string title;
-  bool yaw = false, sway = false;
+  bool yaw = false, tether = false;  // channels beyond the speed
+  // The card frees c_f_g2..4 as 002 does (all fifteen coefficients); otherwise the model holds them.
+  bool free_tail_friction = true;
   std::vector<double> d_m, a_m, w_rad_s;  // the operating points
 };
 
@@ -42,7 +47,6 @@ std::vector<double> swimmer_truth();
 
 inline constexpr double kSwimSigmaSpeed_m_s = 0.005;
 inline constexpr double kSwimSigmaYaw_deg = 0.5;
-inline constexpr double kSwimSigmaSway_m = 0.001;
 // The cards' global budget (card "global": {"max_evaluations": ...}): the multistart's screened and
 // polished starts; the valley of equal minima is reached by the first polishes.
 inline constexpr int kSwimGlobalEvaluations = 6000;
