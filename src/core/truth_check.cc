@@ -32,9 +32,14 @@ TruthCheck check_truth(const models::Model& model, const Dataset& dataset, const
   }
   if (!fitted.identifiability || fitted.noise) return out;
   const Identifiability& a = fitted.identifiability.value();
+  bool every_scaled_identified = true;
   for (const std::string& name : a.scaled) {
     if (!truth.count(name)) return out;  // a scaled parameter without a true value: nothing to check
+    for (const IdentifiedParameter& e : a.parameters) {
+      if (e.name == name && !e.identified) every_scaled_identified = false;
+    }
   }
+  if (every_scaled_identified) return out;  // their own intervals, checked above, say it all
   // Columns: the model's parameters by name; S the scaled ones, U the eliminated ("none", not held).
   std::map<std::string, std::size_t> column;
   for (std::size_t k = 0; k < model.spec.parameters.size(); ++k) column[model.spec.parameters[k].name] = k;

@@ -16,7 +16,8 @@
 //     c_i(truth) − c_i(θ̂) = −u_iᵀ W^½ ε / s_i to first order in the noise ε, so it is inside ±h_i in
 //     95 % of experiments wherever the truth lies along the valley. A parameter at a bound breaks the
 //     interior condition, and its combinations can miss (the fit warns about such a parameter).
-//     Covered when |c_i(truth) − c_i(θ̂)| ≤ h_i, the 95 % half-width. A fit under a noise model
+//     Covered when |c_i(truth) − c_i(θ̂)| ≤ h_i, the 95 % half-width. Combinations are checked only
+//     when a scaled parameter is not identified; otherwise the parameters' own intervals say it all. A fit under a noise model
 //     (whose combinations are of the innovations) is not checked for combinations.
 // Used by `fitbench run`'s truth column and the swimmer's coverage test over seeds.
 #include <cstddef>
