@@ -33,7 +33,9 @@ def main():
 
     with tempfile.NamedTemporaryFile(suffix=".json") as out:
         t0 = time.perf_counter()
-        subprocess.run([a.fitbench, "fit", a.card, "-q", "-o", out.name], check=False)
+        # fitbench fit takes the data file; the card next to it (same stem) is found there.
+        data = a.card[: -len(".json")] + ".csv" if a.card.endswith(".json") else a.card
+        subprocess.run([a.fitbench, "fit", data, "-q", "-o", out.name], check=True)
         fb_time = time.perf_counter() - t0
         doc = json.load(open(out.name))
     fb_evals = doc["global"]["evaluations"]
