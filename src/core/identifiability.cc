@@ -195,37 +195,6 @@ double log_det_regularised(const Identifiability& analysis, double lambda) {
   return sum;
 }
 
-std::optional<double> Identifiability::value_at(const Combination& combination,
-                                               const std::map<std::string, double>& at) const {
-  double value = 0.0;
-  for (std::size_t k = 0; k < scaled.size() && k < combination.coefficients.size(); ++k) {
-    const auto given = at.find(scaled[k]);
-    const auto entry = std::find_if(parameters.begin(), parameters.end(),
-                                    [&](const IdentifiedParameter& p) { return p.name == scaled[k]; });
-    if (given == at.end() || entry == parameters.end()) return std::nullopt;
-    const double theta = given->second;
-    if (!std::isfinite(theta)) return std::nullopt;
-    if (entry->scale == kRelative) {
-      if (theta == 0.0) return std::nullopt;  // a sign-definite parameter's bounds keep its sign
-      value += combination.coefficients[k] * std::log(std::abs(theta));
-    } else {
-      value += combination.coefficients[k] * theta / entry->size;
-    }
-  }
-  return value;
-}
-
-std::vector<std::size_t> Identifiability::combinations_missing(const std::map<std::string, double>& at) const {
-  std::vector<std::size_t> missing;
-  for (std::size_t i = 0; i < combinations.size(); ++i) {
-    const Combination& c = combinations[i];
-    if (!c.identified || !c.half_width) continue;
-    const std::optional<double> v = value_at(c, at);
-    if (!v || !(std::abs(*v - c.value) <= *c.half_width)) missing.push_back(i + 1);
-  }
-  return missing;
-}
-
 std::size_t Identifiability::identified_combinations() const {
   return static_cast<std::size_t>(std::count_if(combinations.begin(), combinations.end(),
                                                 [](const Combination& c) { return c.identified; }));

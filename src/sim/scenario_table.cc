@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fitbench/models/ipmc.h"
+#include "fitbench/sim/stem_table.h"
 
 namespace fitbench::sim {
 namespace {
@@ -582,21 +583,10 @@ const std::vector<Scenario>& scenarios() {
   return table;
 }
 
-const Scenario* find_scenario(const std::string& stem) {
-  for (const auto& s : scenarios()) {
-    if (s.stem == stem) return &s;
-  }
-  return nullptr;
-}
+const Scenario* find_scenario(const std::string& stem) { return find_by_stem(scenarios(), stem); }
 
-std::string scenario_stems() {
-  std::string list;
-  for (const auto& s : scenarios()) list += (list.empty() ? "" : ", ") + s.stem;
-  return list;
-}
+std::string scenario_stems() { return list_stems(scenarios()); }
 
-std::string generator_command(const Scenario& s, std::uint64_t seed) {
-  return "fitbench simulate " + s.stem + " --seed " + std::to_string(seed) + " -o datasets/" + s.stem + ".csv";
-}
+std::string generator_command(const Scenario& s, std::uint64_t seed) { return simulate_command(s.stem, seed); }
 
 }  // namespace fitbench::sim

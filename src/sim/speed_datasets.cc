@@ -8,6 +8,7 @@
 #include "fitbench/errors.h"
 #include "fitbench/models/registry.h"
 #include "fitbench/sim/scenarios.h"
+#include "fitbench/sim/stem_table.h"
 
 namespace fitbench::sim {
 
@@ -21,18 +22,9 @@ const std::vector<SpeedDataset>& speed_datasets() {
   return table;
 }
 
-const SpeedDataset* find_speed_dataset(const std::string& stem) {
-  for (const auto& d : speed_datasets()) {
-    if (d.stem == stem) return &d;
-  }
-  return nullptr;
-}
+const SpeedDataset* find_speed_dataset(const std::string& stem) { return find_by_stem(speed_datasets(), stem); }
 
-std::string speed_dataset_stems() {
-  std::string out;
-  for (const auto& d : speed_datasets()) out += (out.empty() ? "" : ", ") + d.stem;
-  return out;
-}
+std::string speed_dataset_stems() { return list_stems(speed_datasets()); }
 
 forward::Drive speed_drive() { return {forward::Wave::kSquare, 3.3, 3}; }
 
@@ -97,8 +89,7 @@ SimulatedSpeed simulate_speed(const SpeedDataset& dataset, std::uint64_t seed) {
   for (const auto& row : forward::predict_table(tail, out.f_hz, options)) out.clean_m_s.push_back(row.at(1));
 
   core::NormalSource noise(seed);
-  const std::string command = "fitbench simulate " + dataset.stem + " --seed " + std::to_string(seed) +
-                              " -o datasets/" + dataset.stem + ".csv";
+  const std::string command = simulate_command(dataset.stem, seed);
   const std::string tail_number = dataset.bode_stem.substr(dataset.bode_stem.size() - 1);
   std::ostringstream csv;
   csv << "# Robotic fish of 000 with hybrid tail " << tail_number

@@ -8,6 +8,7 @@
 #include "fitbench/core/synth.h"
 #include "fitbench/models/registry.h"
 #include "fitbench/models/swimmer.h"
+#include "fitbench/sim/stem_table.h"
 
 namespace fitbench::sim {
 
@@ -50,18 +51,9 @@ const std::vector<SwimDataset>& swim_datasets() {
   return table;
 }
 
-const SwimDataset* find_swim_dataset(const std::string& stem) {
-  for (const auto& d : swim_datasets()) {
-    if (d.stem == stem) return &d;
-  }
-  return nullptr;
-}
+const SwimDataset* find_swim_dataset(const std::string& stem) { return find_by_stem(swim_datasets(), stem); }
 
-std::string swim_dataset_stems() {
-  std::string out;
-  for (const auto& d : swim_datasets()) out += (out.empty() ? "" : ", ") + d.stem;
-  return out;
-}
+std::string swim_dataset_stems() { return list_stems(swim_datasets()); }
 
 std::vector<double> swimmer_truth() { return models::Swimmer::spec().example.parameters; }
 
@@ -72,8 +64,7 @@ SimulatedSwim simulate_swim(const SwimDataset& dataset, std::uint64_t seed, cons
   models::Observations constants;
   constants.constants = models::Swimmer::example_constants();
   core::NormalSource noise(seed);
-  const std::string command = "fitbench simulate " + dataset.stem + " --seed " + std::to_string(seed) +
-                              " -o datasets/" + dataset.stem + ".csv";
+  const std::string command = simulate_command(dataset.stem, seed);
   std::ostringstream csv;
   csv << "# 002's wire-driven robotic fish swimming freely in a 3 m x 2 m pool; an overhead camera tracks markers on\n"
       << "# the head; each row is one operating point in steady swimming (disc diameter d, wire-law lever a, disc speed w)\n"

@@ -3,6 +3,7 @@
 // truth's predictions; the swimmer over seeds measures the coverage of its combinations.
 #include "fitbench/core/truth_check.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <filesystem>
@@ -75,10 +76,10 @@ TEST(TruthCheck, IdentifiedCombinationsAreJudgedThroughTheTruthsPredictions) {
   ASSERT_EQ(a.identified_combinations(), 1u);
   ASSERT_EQ(a.combinations.size(), 2u);
   const std::map<std::string, double> truth = {{"a", 3.0}, {"b", 3.0}, {"c", 0.5}};
-  // The linear value at the truth: far outside.
-  const double at_truth = *a.value_at(a.combinations[0], truth);
+  // The linear value at the truth, Σ_k v_k ln θ_k (both scale "relative"): far outside.
+  const auto& v = a.combinations[0].coefficients;
+  const double at_truth = v[0] * std::log(truth.at("a")) + v[1] * std::log(truth.at("b"));
   EXPECT_GT(std::abs(at_truth - a.combinations[0].value), 10.0 * *a.combinations[0].half_width);
-  EXPECT_EQ(a.combinations_missing(truth), std::vector<std::size_t>{1});
   const TruthCheck check = check_truth(sum_slope(), ds, fitted, truth);
   EXPECT_EQ(check.combinations_checked, 1u);
   // The Jacobian is rank-deficient: the fit withholds the covariance, so no parameter has an interval.
@@ -99,6 +100,25 @@ TEST(TruthCheck, ATruthTheDataContradictIsNamed) {
   const TruthCheck partial = check_truth(sum_slope(), ds, fitted, {{"a", 3.0}, {"c", 0.5}});
   EXPECT_EQ(partial.combinations_checked, 0u);
   EXPECT_EQ(partial.verdict(), "covered");
+}
+
+// The shift is exact for this model: a truth whose slope differs from the fit's by δ moves the
+// combination (a, b)/√(a² + b²) (in ln a, ln b) by δ/√(â² + b̂²). At 0.9 half-widths it is covered, at
+// 1.1 it is missed, wherever along the valley the truth's a and b lie.
+TEST(TruthCheck, TheShiftIsTheSlopeDifferenceAlongTheCombination) {
+  const Dataset ds = sum_slope_data(0.01);
+  const FitResult fitted = fit(sum_slope(), ds, testing_support::default_table(sum_slope()));
+  ASSERT_TRUE(fitted.converged());
+  const double a = fitted.values()[0], b = fitted.values()[1], c = fitted.values()[2];
+  const double h = *fitted.identifiability->combinations[0].half_width;
+  for (const double share : {0.1, 0.5, 0.9}) {
+    for (const auto& [fraction, covered] : {std::pair{0.9, true}, std::pair{1.1, false}}) {
+      const double slope = a + b + fraction * h * std::hypot(a, b);
+      const TruthCheck check =
+          check_truth(sum_slope(), ds, fitted, {{"a", share * slope}, {"b", (1.0 - share) * slope}, {"c", c}});
+      EXPECT_EQ(check.covered(), covered) << "share " << share << ", " << fraction << " half-widths";
+    }
+  }
 }
 
 // ----------------------------------------------------------------------------------------------

@@ -57,7 +57,6 @@
 // threshold), gets candidate experiments ranked (core/experiment_design.h). The threshold is stated
 // in the JSON.
 #include <cstddef>
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -150,14 +149,6 @@ struct Identifiability {
   std::vector<FreeParameter> free;
 
   std::size_t identified_combinations() const;
-  // Σ_k v_k φ_k of `combination` at other parameter values `at` (name → SI value), with the optimum's
-  // scales and sizes: what the combination's value would be there. None when `at` lacks a scaled
-  // parameter, gives one a value that is not finite, or gives a relative one 0.
-  std::optional<double> value_at(const Combination& combination, const std::map<std::string, double>& at) const;
-  // The identified combinations whose 95 % interval, value ± half-width, does not contain their value
-  // at `at` (1-based positions in `combinations`); one that cannot be evaluated there counts as missed.
-  // How a simulation's truth is checked against what the data identify.
-  std::vector<std::size_t> combinations_missing(const std::map<std::string, double>& at) const;
   // Free directions, or a scaled parameter with h_k > weak_threshold.
   bool has_free_or_weak_directions() const;
   // The largest h_k of the scaled parameters; none when one is infinite (or there are none).
