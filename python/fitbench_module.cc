@@ -20,7 +20,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,7 +29,6 @@
 #include "fitbench/core/fit_card.h"
 #include "fitbench/core/model_catalogue.h"
 #include "fitbench/models/registry.h"
-#include <ceres/cost_function.h>
 #include "fitbench/core/predict.h"
 #include "fitbench/errors.h"
 #include "fitbench/io/card.h"
@@ -149,7 +147,7 @@ class Objective {
     model_ = &fitbench::models::Registry::instance().require(in.card.model, "card " + in.card.path + ": model");
     dataset_ = fitbench::core::load_dataset(in.card, *model_, in.table ? &*in.table : nullptr);
     table_ = fitbench::core::make_parameter_table(*model_, dataset_);
-    cost_.reset(model_->make_batch_cost(dataset_.data));
+    cost_ = std::make_unique<fitbench::core::LeastSquaresCost>(*model_, dataset_);
     for (std::size_t k = 0; k < table_.size(); ++k) {
       if (!table_[k].fixed) free_.push_back(k);
     }
@@ -162,15 +160,7 @@ class Objective {
     std::vector<double> p(table_.size());
     for (std::size_t k = 0; k < table_.size(); ++k) p[k] = table_[k].initial;
     for (std::size_t j = 0; j < free_.size(); ++j) p[free_[j]] = x[j];
-    std::vector<double> r(dataset_.data.size());
-    const double* parameters[1] = {p.data()};
-    if (!cost_->Evaluate(parameters, r.data(), nullptr)) return std::numeric_limits<double>::infinity();
-    double c = 0.0;
-    for (std::size_t i = 0; i < r.size(); ++i) {
-      const double w = dataset_.sqrt_weight(i) * r[i];
-      c += 0.5 * w * w;
-    }
-    return std::isfinite(c) ? c : std::numeric_limits<double>::infinity();
+    return (*cost_)(p);
   }
   std::vector<std::string> names() const {
     std::vector<std::string> out;
@@ -193,7 +183,7 @@ class Objective {
   const fitbench::models::Model* model_ = nullptr;
   fitbench::core::Dataset dataset_;
   fitbench::core::ParameterTable table_;
-  std::unique_ptr<ceres::CostFunction> cost_;
+  std::unique_ptr<fitbench::core::LeastSquaresCost> cost_;
   std::vector<std::size_t> free_;
   long evaluations_ = 0;
 };
@@ -261,13 +251,7 @@ PYBIND11_MODULE(fitbench, m) {
              }
            }),
            py::arg("card"), py::arg("data") = py::none())
-      .def("__call__", [](Objective& o, const std::vector<double>& x) {
-             try {
-               return o(x);
-             } catch (const fitbench::InputError& e) {
-               throw py::value_error(fitbench::printable(e.what()));
-             }
-           })
+      .def("__call__", [](Objective& o, const std::vector<double>& x) { return guarded([&] { return py::float_(o(x)); }); })
       .def_property_readonly("names", &Objective::names, "the free parameters, in order")
       .def_property_readonly("bounds", &Objective::bounds, "(lower, upper) of each free parameter, SI")
       .def_property_readonly("start", &Objective::start, "the card's (or the model's) start of each free parameter")

@@ -1,9 +1,7 @@
 #include "fit_command.h"
 
-#include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 #include <vector>
 
 #include "fitbench/core/fit_card.h"
@@ -16,9 +14,6 @@
 namespace fs = std::filesystem;
 
 namespace fitbench::cli {
-namespace {
-
-}  // namespace
 
 // Renders the plot to a temporary of `outputs` (committed with the command's other outputs).
 void render_plot(const core::CardFit& out, const std::string& path, fitbench::io::OutputSet& outputs) {
@@ -45,8 +40,7 @@ int cmd_fit(const std::string& data, const std::string& card, const std::string&
                               {{"-o", output}, {"--plot", plot}});
   core::GlobalOptions card_global;  // the card's "global" block, with progress lines unless --quiet
   if (!global && c.global) {
-    card_global = core::global_options_for(*c.global);
-    card_global.progress = !quiet;
+    card_global = core::global_options_for(*c.global, !quiet);
     global = &card_global;
   }
   const core::CardFit out = core::fit_card(c, options, global, from);

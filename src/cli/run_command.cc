@@ -194,7 +194,7 @@ Row process(const Item& item, const std::string& out_dir, const core::FitOptions
       core::Dataset dataset_copy = out.dataset;
       core::ParameterTable table = core::make_parameter_table(*out.model, dataset_copy);
       // After the card's global stage, refine starts where the fit's polish did (refine::refine_start).
-      if (out.global) core::start_from(table, out.result, "global");
+      if (out.global) table.start_at(out.result.values(), "global");
       const std::string md_path = base.string() + ".refine.md";
       // Refine's plots draw one input variable; the fit's own plot shows a model with several.
       const bool refine_plots = settings.plots && out.model->spec.inputs.size() == 1;

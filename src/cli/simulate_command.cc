@@ -35,6 +35,7 @@ int list_scenarios() {
   std::size_t width = 4;
   for (const auto& s : sim::scenarios()) width = std::max(width, s.stem.size());
   for (const auto& d : sim::speed_datasets()) width = std::max(width, d.stem.size());
+  for (const auto& d : sim::swim_datasets()) width = std::max(width, d.stem.size());
   const int w = static_cast<int>(width);
   std::printf("%-*s %-14s %-10s %s\n", w, "stem", "model", "seed", "effect (also in the truth file; never on the card)");
   for (const auto& s : sim::scenarios()) {

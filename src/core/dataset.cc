@@ -58,6 +58,14 @@ const Parameter* ParameterTable::find(const std::string& name) const {
   return nullptr;
 }
 
+void ParameterTable::start_at(const std::vector<double>& values, const std::string& source) {
+  for (std::size_t k = 0; k < rows_.size() && k < values.size(); ++k) {
+    if (rows_[k].fixed) continue;
+    rows_[k].initial = rows_[k].value = values[k];
+    rows_[k].initial_source = source;
+  }
+}
+
 std::size_t ParameterTable::num_free() const {
   return static_cast<std::size_t>(std::count_if(rows_.begin(), rows_.end(), [](const Parameter& p) { return !p.fixed; }));
 }

@@ -6,20 +6,14 @@
 
 namespace fitbench::core {
 
-GlobalOptions global_options_for(const io::GlobalSpec& spec, GlobalOptions base) {
+GlobalOptions global_options_for(const io::GlobalSpec& spec, bool progress) {
+  GlobalOptions base;
+  base.progress = progress;
   if (spec.method) base.method = *spec.method;
   if (spec.seed) base.seed = *spec.seed;
   if (spec.max_evaluations) base.max_evaluations = *spec.max_evaluations;
   if (spec.basin_hits) base.basin_hits = *spec.basin_hits;
   return base;
-}
-
-void start_from(ParameterTable& table, const FitResult& fit, const std::string& source) {
-  for (std::size_t k = 0; k < table.size() && k < fit.parameters.size(); ++k) {
-    if (table[k].fixed) continue;
-    table[k].initial = table[k].value = fit.parameters[k].parameter.value;
-    table[k].initial_source = source;
-  }
 }
 
 CardFit fit_card(const io::Card& card, const FitOptions& options, const GlobalOptions* global_options,
@@ -37,8 +31,7 @@ CardFit fit_card(const io::Card& card, const FitOptions& options, const GlobalOp
   }
   std::optional<GlobalOptions> from_card;
   if (!global_options && card.global) {
-    from_card = global_options_for(*card.global);
-    from_card->progress = false;
+    from_card = global_options_for(*card.global, false);
     global_options = &*from_card;
   }
   if (global_options) {

@@ -489,7 +489,7 @@ void identifiability_and_covariance(FitResult& result, const WeightedJacobianFac
       const Eigen::VectorXd& norms = factor.column_norms;
       const Eigen::VectorXd inv_s2 = s.array().square().inverse();
       const Eigen::MatrixXd Vs = norms.cwiseInverse().asDiagonal() * rule.V;
-      const double scale = m.weighted ? 1.0 : m.reduced_chi2;
+      const double scale = noise_variance(m);
       result.covariance = scale * (Vs * inv_s2.asDiagonal() * Vs.transpose());
       result.covariance = 0.5 * (result.covariance + result.covariance.transpose()).eval();
       const Eigen::Index F = result.covariance.rows();
@@ -518,7 +518,7 @@ void identifiability(FitResult& result, const WeightedJacobianFactor& factor, bo
                      const std::vector<int>& free_index, std::size_t nuisance_begin) {
   const FitMetrics& m = result.metrics;
   if (result.status == FitStatus::kFailed || !usable) return;
-  const double sigma2 = m.weighted ? 1.0 : m.reduced_chi2;
+  const double sigma2 = noise_variance(m);
   const double q = ci95_quantile(m.weighted, m.dof);
   if (!(sigma2 >= 0.0) || !std::isfinite(sigma2) || !std::isfinite(q)) return;
   std::vector<FreeParameter> free;
@@ -600,6 +600,8 @@ double ci95_quantile(bool variance_known, std::size_t dof) {
   if (dof == 0) return std::numeric_limits<double>::quiet_NaN();
   return boost::math::quantile(boost::math::students_t(static_cast<double>(dof)), 0.975);
 }
+
+double noise_variance(const FitMetrics& metrics) { return metrics.weighted ? 1.0 : metrics.reduced_chi2; }
 
 namespace detail {
 

@@ -18,6 +18,36 @@
 #include "fitbench/errors.h"
 
 namespace fitbench::core {
+
+LeastSquaresCost::LeastSquaresCost(const models::Model& model, const Dataset& ds)
+    : weight_(ds.uniform_weight()),
+      row_sigma_(ds.row_sigma),
+      cost_(model.make_batch_cost(ds.data)),
+      residuals_(ds.size()),
+      jacobian_(ds.size() * model.num_parameters()) {}
+
+LeastSquaresCost::~LeastSquaresCost() = default;
+
+double LeastSquaresCost::operator()(const std::vector<double>& p, double* gradient) {
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  const double* blocks[] = {p.data()};
+  double* jacobians[] = {jacobian_.data()};
+  if (gradient) std::fill(gradient, gradient + p.size(), 0.0);
+  if (!cost_->Evaluate(blocks, residuals_.data(), gradient ? jacobians : nullptr)) return kInfinity;
+  double sum = 0.0;
+  const std::size_t P = p.size();
+  for (std::size_t i = 0; i < residuals_.size(); ++i) {
+    const double r = row_sigma_.empty() ? residuals_[i] : residuals_[i] / row_sigma_[i];
+    sum += r * r;
+    if (gradient) {
+      const double g = row_sigma_.empty() ? weight_ * r : weight_ * r / row_sigma_[i];
+      for (std::size_t k = 0; k < P; ++k) gradient[k] += g * jacobian_[i * P + k];
+    }
+  }
+  const double value = 0.5 * weight_ * sum;
+  return std::isfinite(value) ? value : kInfinity;
+}
+
 namespace {
 
 constexpr int kProgressEvery = 1000;
@@ -67,44 +97,6 @@ struct UnitBox {
   }
 };
 
-// ½ Σ w r² over the dataset, with the cost functions built once.
-class Objective {
- public:
-  Objective(const models::Model& model, const Dataset& ds)
-      : weight_(ds.uniform_weight()),
-        row_sigma_(ds.row_sigma),
-        cost_(model.make_batch_cost(ds.data)),
-        residuals_(ds.size()),
-        jacobian_(ds.size() * model.num_parameters()) {}
-
-  // `gradient` (size of p, or nullptr) receives ∂cost/∂p. Non-finite or failed evaluations give +inf.
-  double operator()(const std::vector<double>& p, double* gradient) {
-    const double* blocks[] = {p.data()};
-    double* jacobians[] = {jacobian_.data()};
-    if (gradient) std::fill(gradient, gradient + p.size(), 0.0);
-    if (!cost_->Evaluate(blocks, residuals_.data(), gradient ? jacobians : nullptr)) return kInfinity;
-    double sum = 0.0;
-    const std::size_t P = p.size();
-    for (std::size_t i = 0; i < residuals_.size(); ++i) {
-      const double r = row_sigma_.empty() ? residuals_[i] : residuals_[i] / row_sigma_[i];
-      sum += r * r;
-      if (gradient) {
-        const double g = row_sigma_.empty() ? weight_ * r : weight_ * r / row_sigma_[i];
-        for (std::size_t k = 0; k < P; ++k) gradient[k] += g * jacobian_[i * P + k];
-      }
-    }
-    const double value = 0.5 * weight_ * sum;
-    return std::isfinite(value) ? value : kInfinity;
-  }
-
- private:
-  static constexpr double kInfinity = std::numeric_limits<double>::infinity();
-  double weight_;                 // uniform 1/σ² (1 with per-row sigmas, which scale each residual)
-  std::vector<double> row_sigma_;  // Dataset::row_sigma
-  std::unique_ptr<ceres::CostFunction> cost_;  // every row, one block (models::BatchCost)
-  std::vector<double> residuals_, jacobian_;
-};
-
 // The lowest-cost points seen, pairwise at least `min_distance` apart (Chebyshev, unit box).
 class Archive {
  public:
@@ -148,8 +140,8 @@ class Archive {
 
 // Everything the NLopt callback needs.
 struct Search {
-  Search(Objective* objective, const UnitBox& box) : objective(objective), box(box) {}
-  Objective* objective;
+  Search(LeastSquaresCost* objective, const UnitBox& box) : objective(objective), box(box) {}
+  LeastSquaresCost* objective;
   UnitBox box;                        // its `full` is overwritten per evaluation
   std::vector<double> full_gradient;
 
@@ -280,11 +272,7 @@ int spent(const FitResult& r, std::size_t free) {
 FitResult polish_from(const models::Model& model, const Dataset& ds, const ParameterTable& table,
                       const std::vector<double>& x, const FitOptions& options) {
   ParameterTable start = table;
-  for (std::size_t k = 0; k < start.size(); ++k) {
-    if (start[k].fixed) continue;
-    start[k].initial = start[k].value = x[k];
-    start[k].initial_source = "global";
-  }
+  start.start_at(x, "global");
   FitOptions polish = options;
   polish.rank_experiments = false;  // ranked for the best fit only (fit_global)
   return fit(model, ds, start, polish);
@@ -450,7 +438,7 @@ namespace {
 // are several, the best fit's warning.
 void mark_equivalent(GlobalResult& result) {
   const FitMetrics& m = result.best.metrics;
-  const double sigma2 = m.weighted ? 1.0 : m.reduced_chi2;
+  const double sigma2 = noise_variance(m);
   const double q = ci95_quantile(m.weighted, m.dof);
   result.equivalence_level = q * q;
   if (result.basins.empty() || !(sigma2 > 0.0) || !std::isfinite(sigma2) || !std::isfinite(q)) return;
@@ -604,7 +592,7 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
   } else if (multi) {
     multistart(model, ds, table, options, fit_options, box, result, polished, catalogue);
   } else {
-    Objective objective(model, ds);
+    LeastSquaresCost objective(model, ds);
     Search search(&objective, box);
     search.archive = Archive(options.polish, options.min_distance);
     search.track_local_searches = mlsl && options.local_method == "lbfgs";

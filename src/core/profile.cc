@@ -139,7 +139,7 @@ ProfileResult profile_likelihood(const models::Model& model, const Dataset& ds, 
                                            std::to_string(options.points));
   }
   const FitMetrics& m = fit_result.metrics;
-  const double sigma2 = m.weighted ? 1.0 : m.reduced_chi2;
+  const double sigma2 = noise_variance(m);
   r.quantile = ci95_quantile(m.weighted, m.dof);
   if (!(sigma2 > 0.0) || !std::isfinite(sigma2) || !std::isfinite(r.quantile)) {
     throw InputError("profile", "the fit has no noise scale (no sigma in the card and no degrees of freedom left): a "

@@ -65,16 +65,20 @@ TruthCheck check_truth(const models::Model& model, const Dataset& dataset, const
     return out;
   }
   // Weighted: B = W^½ J_S D and W^½ Δf, Δf = r(truth) − r(θ̂), with J_U's span projected out.
+  std::vector<std::size_t> scaled_column;
+  std::vector<double> size;
+  for (const std::string& name : a.scaled) {
+    scaled_column.push_back(column.at(name));
+    size.push_back(std::find_if(a.parameters.begin(), a.parameters.end(), [&](const IdentifiedParameter& x) {
+                     return x.name == name;
+                   })->size);
+  }
   Eigen::MatrixXd B(n, a.scaled.size()), JU(n, eliminated.size());
   Eigen::VectorXd df(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double w = dataset.sqrt_weight(i);
     df(i) = w * (r_true[i] - r_hat[i]);
-    for (std::size_t k = 0; k < a.scaled.size(); ++k) {
-      const IdentifiedParameter& e = *std::find_if(a.parameters.begin(), a.parameters.end(),
-                                                   [&](const IdentifiedParameter& x) { return x.name == a.scaled[k]; });
-      B(i, k) = w * jac[i * P + column.at(a.scaled[k])] * e.size;
-    }
+    for (std::size_t k = 0; k < a.scaled.size(); ++k) B(i, k) = w * jac[i * P + scaled_column[k]] * size[k];
     for (std::size_t k = 0; k < eliminated.size(); ++k) JU(i, k) = w * jac[i * P + eliminated[k]];
   }
   if (!eliminated.empty()) {

@@ -18,9 +18,10 @@ core::ParameterTable refine_start(const io::Card& card, const models::Model& mod
                                   const core::FitOptions& options, bool progress) {
   core::ParameterTable parameters = core::make_parameter_table(model, dataset);
   if (card.global) {
-    core::GlobalOptions global = core::global_options_for(*card.global);
-    global.progress = progress;
-    core::start_from(parameters, core::fit_global(model, dataset, parameters, global, options).best, "global");
+    const core::GlobalOptions global = core::global_options_for(*card.global, progress);
+    core::FitOptions discarded = options;
+    discarded.rank_experiments = false;  // only the best point's values are used
+    parameters.start_at(core::fit_global(model, dataset, parameters, global, discarded).best.values(), "global");
   }
   return parameters;
 }

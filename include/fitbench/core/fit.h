@@ -279,6 +279,10 @@ FitResult fit(const models::Model& model, const Dataset& dataset, const Paramete
 // when the card gave the sigma (Boost.Math).
 double ci95_quantile(bool variance_known, std::size_t dof);
 
+// The noise variance σ̂² the covariance is scaled by: 1 when the card gave the sigma (the weights are
+// then 1/σ²), else the reduced χ² (NaN without degrees of freedom).
+double noise_variance(const FitMetrics& metrics);
+
 // The fit document in the file at `path`: io::read_input_file (a regular file of at most
 // io::kMaxJsonFileBytes), io::parse_json (a key repeated within an object is refused: the document
 // would be ambiguous), then FitResult::from_json(document, path). Throws InputError.

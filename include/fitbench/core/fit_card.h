@@ -6,7 +6,7 @@
 //   - with `from` (a fit JSON's path, `fitbench fit --from`): the parameters that fit supplies, held
 //     fixed (core/take_from.h), recorded in provenance.from,
 //   - the global stage first when `global_options` is given (core/global.h), or else when the card has
-//     a "global" block (global_options_for(card.global), without progress lines), else one local fit,
+//     a "global" block (global_options_for(card.global, false): without progress lines), else one local fit,
 //   - the provenance (make_provenance), and the fit JSON `document` (FitResult::to_json, plus
 //     `global`, `basins` and provenance.global after a global stage).
 // Throws InputError for bad input (card, data, --from file); the fit's own outcome is its status.
@@ -32,12 +32,9 @@ struct CardFit {
   nlohmann::json document;             // what `fitbench fit -o` writes (dumped with 2 spaces and a newline)
 };
 
-// GlobalOptions with the card's global block applied over `base`.
-GlobalOptions global_options_for(const io::GlobalSpec& spec, GlobalOptions base = {});
-
-// Sets the free parameters of `table` (value and initial guess) to `fit`'s, recording `source` as their
-// initial_source: how refine starts from the best point of a card's global stage.
-void start_from(ParameterTable& table, const FitResult& fit, const std::string& source);
+// GlobalOptions with the card's global block applied over the defaults; `progress`: progress lines on
+// standard error.
+GlobalOptions global_options_for(const io::GlobalSpec& spec, bool progress);
 
 CardFit fit_card(const io::Card& card, const FitOptions& options, const GlobalOptions* global_options = nullptr,
                  const std::string& from = "", const io::Table* table = nullptr);

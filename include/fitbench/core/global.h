@@ -65,10 +65,15 @@
 // `message` and in the polished fits' statuses.
 #include <cstdint>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+namespace ceres {
+class CostFunction;
+}
 
 #include "fitbench/core/dataset.h"
 #include "fitbench/core/fit.h"
@@ -76,6 +81,25 @@
 #include "fitbench/models/model.h"
 
 namespace fitbench::core {
+
+// ½ Σ w r² of `model` on `ds` (w the dataset's weights: 1/σ² or per-row sigmas), the cost the global
+// stage and Ceres minimise, with the model's cost function built once. Also what the Python module's
+// fitbench.Objective hands to other optimisers. `p` holds every model parameter; `gradient` (size of
+// p, or nullptr) receives ∂cost/∂p. A failed or non-finite evaluation gives +inf. Not thread-safe (it
+// keeps its scratch).
+class LeastSquaresCost {
+ public:
+  LeastSquaresCost(const models::Model& model, const Dataset& ds);
+  ~LeastSquaresCost();
+  double operator()(const std::vector<double>& p, double* gradient = nullptr);
+
+ private:
+  double weight_;                 // uniform 1/σ² (1 with per-row sigmas, which scale each residual)
+  std::vector<double> row_sigma_;  // Dataset::row_sigma
+  std::unique_ptr<ceres::CostFunction> cost_;  // every row, one block (models::BatchCost)
+  std::vector<double> residuals_, jacobian_;
+};
+
 
 // The default budget per searched dimension (max_evaluations = 0).
 inline constexpr int kEvaluationsPerDimension = 2000;

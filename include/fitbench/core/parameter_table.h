@@ -33,6 +33,10 @@ class ParameterTable {
   std::size_t num_free() const;
   std::vector<double> values() const;
   std::vector<double> initial_values() const;
+  // The free parameters start at `values` (one per parameter, in the table's order): their value and
+  // initial guess are set, their initial_source becomes `source` (e.g. "global": refine and the
+  // polish starting from a point of the global stage). Fixed parameters keep theirs.
+  void start_at(const std::vector<double>& values, const std::string& source);
 
  private:
   std::vector<Parameter> rows_;

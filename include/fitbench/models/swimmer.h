@@ -86,7 +86,6 @@ inline constexpr double kProposedSigmaMoment_N_m = 0.05;
 struct OperatingPoint {
   Body body;
   Schedule schedule;
-  double d_m = 0.0, a_m = 0.0;
 };
 
 // The steady state at double coefficients: the periodic momentum, the outputs, and the derivatives
@@ -222,8 +221,6 @@ struct Swimmer {
                                                                          double a_m, double w_rad_s) {
     auto op = std::make_shared<swimmer::OperatingPoint>();
     op->body = swimmer::make_body(choices(data));
-    op->d_m = d_m;
-    op->a_m = a_m;
     const int steps = static_cast<int>(std::lround(data.constant("steps_per_period")));
     op->schedule = swimmer::make_schedule(
         op->body, kinematics::wire_tail_amplitude_rad(a_m, data.constant("epsilon"), d_m), w_rad_s, steps);
@@ -335,9 +332,6 @@ struct Swimmer {
     }
     const auto [w_lo, w_hi] = std::minmax_element(w.begin(), w.end());
     const ModelSpec s = spec();
-    const double sigma[5] = {swimmer::kProposedSigmaSpeed_m_s, swimmer::kProposedSigmaYaw_rad,
-                             swimmer::kProposedSigmaSway_m, swimmer::kProposedSigmaForce_N,
-                             swimmer::kProposedSigmaMoment_N_m};
     const auto sweep = [&](int quantity, double dd, double aa, const std::string& where) {
       CandidateExperiment e;
       e.name = s.channels[quantity - 1].name + "_d" + std::to_string(dd).substr(0, 5);
@@ -350,7 +344,7 @@ struct Swimmer {
         e.rows.variables["a"].push_back(aa);
         e.rows.variables["w"].push_back(*w_lo + (*w_hi - *w_lo) * k / 5.0);
         e.rows.variables["quantity"].push_back(quantity);
-        e.sigma.push_back(sigma[quantity - 1]);
+        e.sigma.push_back(s.example.channel_sigma[static_cast<std::size_t>(quantity - 1)]);
       }
       out.push_back(e);
     };

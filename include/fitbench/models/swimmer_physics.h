@@ -349,16 +349,15 @@ void derivative(const Body& b, const Sample& g, const Coefficients<T>& c, const 
 
 // The loads on a tether that holds the head still while the tail beats (a thrust-stand test): with
 // V0 = 0 the tether supplies Ṗ − F_viscous, Ṗ = ḃ(t) (the prescribed motion's momentum, added mass
-// included). Over one period:
-//   thrust      −mean F_x,viscous [N]: the mean forward pull (added-mass forces average to zero;
-//               zero for a time-reversible gait such as θ = k sin wt, as every force here is odd in
-//               the velocities)
+// included). Over one period (there is no mean forward pull to report: added-mass forces average to
+// zero, and the viscous ones do too for a time-reversible gait such as θ = k sin wt, every force here
+// being odd in the velocities):
 //   side_force  first-harmonic amplitude of the tether's lateral force [N]
 //   moment      first-harmonic amplitude of the tether's yaw moment about the nose [N m]
 // (first harmonics of ḃ from those of b: iω B₁; sums over the steps t_k, as for Outputs).
 template <typename T>
 struct TetherLoads {
-  T thrust, side_force, moment;
+  T side_force, moment;
 };
 
 template <typename T>
@@ -367,7 +366,7 @@ TetherLoads<T> tether_loads(const Body& b, const Schedule& sched, const Coeffici
   const int n = sched.steps;
   const T zero(0.0);
   const T V0[3] = {zero, zero, zero};
-  T mean_fx(0.0), side_c(0.0), side_s(0.0), moment_c(0.0), moment_s(0.0);
+  T side_c(0.0), side_s(0.0), moment_c(0.0), moment_s(0.0);
   for (int k = 0; k < n; ++k) {
     const Sample& g = sched.samples[2 * k];
     T F[3];
@@ -377,7 +376,6 @@ TetherLoads<T> tether_loads(const Body& b, const Schedule& sched, const Coeffici
       momentum[0] += c.c_m[grp] * g.momentum_added[grp](1);
       momentum[1] += c.c_m[grp] * g.momentum_added[grp](2);
     }
-    mean_fx += F[0];
     // tether = ḃ − F: first harmonic of ḃ is iω times that of b; accumulate b and −F separately
     side_c += -F[1] * sched.cos_wt[k];
     side_s += -F[1] * sched.sin_wt[k];
@@ -390,7 +388,6 @@ TetherLoads<T> tether_loads(const Body& b, const Schedule& sched, const Coeffici
     moment_s += -sched.omega_rad_s * momentum[1] * sched.cos_wt[k];
   }
   TetherLoads<T> out;
-  out.thrust = -mean_fx / double(n);
   out.side_force = (2.0 / n) * sqrt(side_c * side_c + side_s * side_s);
   out.moment = (2.0 / n) * sqrt(moment_c * moment_c + moment_s * moment_s);
   return out;

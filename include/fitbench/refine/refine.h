@@ -346,7 +346,7 @@ RefineResult refine_with_provenance(const models::Model& model, const core::Data
 
 // The table refine starts from for `card`: the model's guess with the card's overrides
 // (core::make_parameter_table), then, when the card has a "global" block, the best point of that global
-// stage (core::start_from, initial_source "global"), as `fitbench fit` starts its polish there.
+// stage (ParameterTable::start_at, initial_source "global"), as `fitbench fit` starts its polish there.
 // `progress`: the global stage's progress lines on standard error.
 core::ParameterTable refine_start(const io::Card& card, const models::Model& model, core::Dataset& dataset,
                                   const core::FitOptions& options, bool progress);

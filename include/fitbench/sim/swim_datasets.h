@@ -33,8 +33,6 @@ struct SwimDataset {
   std::uint64_t seed = 0;
   std::string title;
   bool yaw = false, tether = false;  // channels beyond the speed
-  // The card frees c_f_g2..4 as 002 does (all fifteen coefficients); otherwise the model holds them.
-  bool free_tail_friction = true;
   std::vector<double> d_m, a_m, w_rad_s;  // the operating points
 };
 
