@@ -39,7 +39,7 @@ int cmd_models(bool as_json) {
       const std::string unit = p.unit == "{" + s.output.name + "}" ? "unit of " + s.output.name : p.unit;
       o << "    " << p.name << " [" << unit << "] " << p.description << ", bounds [" << fmt(p.lower) << ", "
         << fmt(p.upper) << "]" << (p.output_level ? ", a rest level (refine keeps it within the data's range)" : "")
-        << "\n";
+        << (p.fixed ? ", held at its start unless the card frees it (\"fixed\": false)" : "") << "\n";
     }
     if (!s.constants.empty()) {
       o << "  constants:\n";

@@ -61,7 +61,8 @@ std::string summary_table(const std::vector<Row>& rows, const RunSettings& setti
     table << cell(r.name, wn) << cell(r.model, wm) << cell(r.status, ws) << cell(r.rmse, wr) << cell(r.truth, wt)
           << cell(r.refine, wf) << r.headline << "\n";
   }
-  table << "\ntruth: for synthetic datasets, whether the 95% intervals cover the parameters the data were generated with\n";
+  table << "\ntruth: for synthetic datasets, whether the 95% intervals of the identified parameters and combinations cover\n"
+           "       the parameters the data were generated with (MISSED names what does not)\n";
   if (settings.refine) {
     table << "refine: the verdict of fitbench refine (white: nothing to explain; explained +effect: the effect added and the\n"
              "        residual is white; unexplained: structure remains that no known effect explains); see <name>.refine.md\n";

@@ -192,6 +192,10 @@ TEST_F(CliTest, ModelsListsDragAndDecayWithParametersAndUnits) {
   EXPECT_CONTAINS(r.out, "    offset [unit of y] sensor offset (rest level), bounds [-inf, inf], a rest level (refine keeps it "
                          "within the data's range)\n");
   EXPECT_CONTAINS(r.out, "      phi2 [rad] second-mode phase at t = 0, null 0, bounds [-3.1416, 3.1416] (one turn: periodic)\n");
+  // A parameter the model holds by default says so (swimmer's tail frictions).
+  EXPECT_CONTAINS(r.out, "    c_f_g2 [1] axial friction coefficient of group 2 (default L1-L3), bounds [0.001, 1], held at its "
+                         "start unless the card frees it (\"fixed\": false)\n");
+  EXPECT_CONTAINS(r.out, "    c_f_g1 [1] axial friction coefficient of group 1 (default L0, the head), bounds [0.001, 1]\n");
   EXPECT_CONTAINS(r.out, "    second_mode: Second bending mode");
   EXPECT_CONTAINS(r.out, "    ambient_forcing: the oscillator shaken by white force noise plus white measurement noise;\n");
   // Every registered effect, under its model, with its parameters' units, null values and bounds.
