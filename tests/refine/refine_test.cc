@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "fitbench/core/synth.h"
+#include "fitbench/models/make_model.h"
 #include "fitbench/models/drag.h"
 #include "fitbench/models/registry.h"
 
@@ -251,6 +252,42 @@ TEST(RefineTest, MaxEffectsZeroAddsNothing) {
   EXPECT_TRUE(r.effects_added.empty());
   EXPECT_TRUE(r.candidates.empty());
   EXPECT_EQ(r.verdict, "unexplained") << "the baseline residual of this dataset is structured: " << r.before.diagnosis;
+}
+
+
+// y = a x + b, a model defined here: no effects are registered for it, and it is not a time series.
+struct StraightLine {
+  static constexpr int kNumParameters = 2;
+  double x, y;
+  template <typename T>
+  bool operator()(const T* p, T* residual) const {
+    residual[0] = p[0] * x + p[1] - y;
+    return true;
+  }
+  static models::ModelSpec spec() {
+    return testing_support::xy_spec("refine_test_line", {{"a", "1", 1.0, -models::kInf, models::kInf, "slope"},
+                                                         {"b", "1", 0.0, -models::kInf, models::kInf, "intercept"}});
+  }
+  static StraightLine observation(const models::Observations& d, std::size_t i) {
+    return {d.variable("x")[i], d.variable("y")[i]};
+  }
+};
+
+// With no candidate effect and no noise model to try, the held-out error would judge nothing: refine
+// skips its K refits (NaN, JSON null) and says why; a model with effects still gets it.
+TEST(RefineTest, WithNothingToJudgeTheHeldOutErrorIsNotComputed) {
+  static const Model line = models::make_model<StraightLine>();
+  std::vector<double> x, y;
+  for (int i = 0; i < 12; ++i) {
+    x.push_back(i);
+    y.push_back(2.0 * i + 1.0 + (i % 2 ? 0.01 : -0.01));
+  }
+  const auto r = run_refine(line, testing_support::xy_dataset(x, y, 0.01));
+  EXPECT_TRUE(r.candidates.empty());
+  EXPECT_TRUE(std::isnan(r.before.heldout_rmse));
+  EXPECT_TRUE(r.to_json()["before"]["heldout_rmse"].is_null());
+  const auto with_effects = run_refine(drag(), drag_data(drag(), {0.12}, 12));
+  EXPECT_TRUE(std::isfinite(with_effects.before.heldout_rmse));
 }
 
 }  // namespace
