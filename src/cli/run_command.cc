@@ -183,6 +183,10 @@ Row process(const Item& item, const std::string& out_dir, const core::FitOptions
       row.truth = core::check_truth(*out.model, out.dataset, r, at).verdict();
     }
     row.rmse = fmt(r.metrics.rmse, 3) + " " + r.output_unit;
+    if (r.output_unit.empty() && !r.metrics.channels.empty()) {  // mixed units: each channel's own
+      row.rmse.clear();
+      for (const auto& c : r.metrics.channels) row.rmse += (row.rmse.empty() ? "" : ", ") + c.name + " " + fmt(c.rmse, 3) + " " + c.unit;
+    }
     io::OutputSet written;
     written.add(base.string() + ".json", out.document.dump(2) + "\n");
     written.add(base.string() + ".txt", r.report());

@@ -400,7 +400,17 @@ Dataset load_dataset(const io::Card& card, const models::Model& model, const io:
     } else {
       ds.output_sigma.reset();
     }
-    ds.data.units[spec.output.name] = own_units ? spec.output.si_unit : ds.data.units.at(first);
+    // With their own units, the residuals' unit is the one the mapped channels share (a logarithmic
+    // channel's residual is in "1"), else the output's ("" when the spec gives none: mixed units).
+    std::string residual_unit = ds.data.units.at(first);
+    if (own_units) {
+      const auto unit_of = [&](const models::VariableSpec& c) { return c.logarithmic ? std::string("1") : ds.data.units.at(c.name); };
+      residual_unit = unit_of(channels.front());
+      for (const auto& c : channels) {
+        if (unit_of(c) != residual_unit) residual_unit = spec.output.si_unit;
+      }
+    }
+    ds.data.units[spec.output.name] = residual_unit;
     ds.data.units[spec.channel_variable] = "1";
   }
 

@@ -184,6 +184,17 @@ json FitResult::to_json() const {
                   {"weighted", metrics.weighted},
                   {"output", output_variable},
                   {"unit", output_unit}};
+  if (!metrics.channels.empty()) {
+    json by_channel = json::array();
+    for (const auto& c : metrics.channels) {
+      by_channel.push_back({{"name", c.name},
+                            {"unit", c.unit},
+                            {"n", c.n},
+                            {"rmse", number_or_null(c.rmse)},
+                            {"max_abs_error", number_or_null(c.max_abs_error)}});
+    }
+    j["metrics"]["channels"] = by_channel;
+  }
   json derived_json = json::object();
   for (const auto& d : derived) {
     derived_json[d.name] = {{"value", number_or_null(d.value)},
@@ -307,9 +318,16 @@ std::string FitResult::report() const {
   o << "  n " << metrics.n << ", free parameters " << metrics.k << ", dof " << metrics.dof
     << (metrics.weighted ? ", weighted by the card's sigma" : ", unweighted (covariance scaled by the residual variance)")
     << "\n";
-  o << "  rmse " << fmt(metrics.rmse) << " " << output_unit << ", max |error| " << fmt(metrics.max_abs_error) << " "
-    << output_unit << ", R^2 " << fmt(metrics.r2, 8)
-    << ", reduced chi^2 " << fmt(metrics.reduced_chi2) << "\n";
+  if (output_unit.empty() && !metrics.channels.empty()) {  // the channels' units differ: no overall rmse
+    o << "  R^2 " << fmt(metrics.r2, 8) << ", reduced chi^2 " << fmt(metrics.reduced_chi2) << "\n";
+  } else {
+    o << "  rmse " << fmt(metrics.rmse) << " " << output_unit << ", max |error| " << fmt(metrics.max_abs_error) << " "
+      << output_unit << ", R^2 " << fmt(metrics.r2, 8) << ", reduced chi^2 " << fmt(metrics.reduced_chi2) << "\n";
+  }
+  for (const auto& c : metrics.channels) {
+    o << "  channel " << c.name << ": " << c.n << " rows, rmse " << fmt(c.rmse) << " " << c.unit << ", max |error| "
+      << fmt(c.max_abs_error) << " " << c.unit << "\n";
+  }
   o << "  AICc " << fmt(metrics.aicc, 8) << ", BIC " << fmt(metrics.bic, 8) << "\n";
   if (noise) {
     o << "\nNoise model " << noise->model.name() << (noise->model.source.empty() ? "" : "  (" + noise->model.source + ")")

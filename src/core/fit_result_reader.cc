@@ -310,6 +310,19 @@ void read_metrics(const Field& m, FitResult& r) {
   x.weighted = m["weighted"].boolean();
   r.output_variable = m["output"].string();
   r.output_unit = m["unit"].string();
+  x.channels.clear();
+  if (m.has("channels")) {  // written only for rows from several channels
+    for (const Field& c : m["channels"].elements()) {
+      c.object();
+      FitMetrics::Channel k;
+      k.name = c["name"].string();
+      k.unit = c["unit"].string();
+      k.n = c["n"].count();
+      k.rmse = c["rmse"].number_or_nan();
+      k.max_abs_error = c["max_abs_error"].number_or_nan();
+      x.channels.push_back(k);
+    }
+  }
 }
 
 // The coefficients of an AR(p) (ar1..arp) or of ambient forcing (lambda), in that order.

@@ -411,6 +411,28 @@ void compute_metrics(FitResult& result, const models::Model& model, const Datase
   m.aic = log_term + 2.0 * k;
   m.aicc = (n - k - 1.0) > 0.0 ? m.aic + 2.0 * k * (k + 1.0) / (n - k - 1.0) : std::numeric_limits<double>::quiet_NaN();
   m.bic = log_term + k * std::log(n);
+  m.channels.clear();
+  if (ds.channels > 1) {
+    const auto& channel = ds.data.variable(model.spec.channel_variable);
+    const std::size_t count = model.spec.channels.size();
+    std::vector<FitMetrics::Channel> by(count);
+    std::vector<double> ssr(count, 0.0);
+    for (std::size_t i = 0; i < m.n; ++i) {
+      const auto c = static_cast<std::size_t>(channel[i]) - 1;
+      assert(c < count);
+      ++by[c].n;
+      ssr[c] += result.residuals[i] * result.residuals[i];
+      by[c].max_abs_error = std::max(by[c].max_abs_error, std::abs(result.residuals[i]));
+    }
+    for (std::size_t c = 0; c < count; ++c) {
+      if (by[c].n == 0) continue;  // an optional channel the card left out
+      const models::VariableSpec& spec = model.spec.channels[c];
+      by[c].name = spec.name;
+      by[c].unit = spec.logarithmic ? "1" : spec.si_unit.empty() ? ds.output_unit(model) : spec.si_unit;
+      by[c].rmse = std::sqrt(ssr[c] / static_cast<double>(by[c].n));
+      m.channels.push_back(by[c]);
+    }
+  }
 }
 
 // The residual diagnostics (diagnostics/residuals.h) against the model's first input.

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <sstream>
 
 #include <ceres/cost_function.h>
 
@@ -11,10 +12,27 @@
 
 namespace fitbench::core {
 
+namespace {
+std::string significant(double v, int digits) {
+  std::ostringstream s;
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+}  // namespace
+
 std::string TruthCheck::verdict() const {
   std::string missed;
   for (const auto& name : parameters_missed) missed += (missed.empty() ? "" : ",") + name;
-  for (const std::size_t i : combinations_missed) missed += (missed.empty() ? "" : ",") + ("combination " + std::to_string(i));
+  for (const std::size_t i : combinations_missed) {
+    missed += (missed.empty() ? "" : ",") + ("combination " + std::to_string(i));
+    for (const Shift& s : shifts) {
+      if (s.combination != i) continue;
+      missed += " (" + significant(std::abs(s.half_widths), 3) + " h";
+      if (std::abs(s.from_gradient) >= 0.1) missed += ", " + significant(s.from_gradient * (s.half_widths < 0 ? -1.0 : 1.0), 2) + " h of it the gradient's";
+      missed += ")";
+    }
+  }
   return missed.empty() ? "covered" : "MISSED " + missed;
 }
 
@@ -74,10 +92,11 @@ TruthCheck check_truth(const models::Model& model, const Dataset& dataset, const
                    })->size);
   }
   Eigen::MatrixXd B(n, a.scaled.size()), JU(n, eliminated.size());
-  Eigen::VectorXd df(n);
+  Eigen::VectorXd df(n), rw(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double w = dataset.sqrt_weight(i);
     df(i) = w * (r_true[i] - r_hat[i]);
+    rw(i) = w * r_hat[i];
     for (std::size_t k = 0; k < a.scaled.size(); ++k) B(i, k) = w * jac[i * P + scaled_column[k]] * size[k];
     for (std::size_t k = 0; k < eliminated.size(); ++k) JU(i, k) = w * jac[i * P + eliminated[k]];
   }
@@ -86,13 +105,20 @@ TruthCheck check_truth(const models::Model& model, const Dataset& dataset, const
     const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(n, eliminated.size());
     B -= Q * (Q.transpose() * B);
     df -= Q * (Q.transpose() * df);
+    rw -= Q * (Q.transpose() * rw);
   }
-  const Eigen::VectorXd g = B.transpose() * df;
+  const Eigen::VectorXd g = B.transpose() * df, gradient = B.transpose() * rw;
   for (const std::size_t i : all_identified) {
     const Combination& c = a.combinations[i - 1];
-    double shift = 0.0;
-    for (std::size_t k = 0; k < c.coefficients.size(); ++k) shift += c.coefficients[k] * g(static_cast<Eigen::Index>(k));
-    shift /= c.singular_value * c.singular_value;
+    double shift = 0.0, from_gradient = 0.0;
+    for (std::size_t k = 0; k < c.coefficients.size(); ++k) {
+      shift += c.coefficients[k] * g(static_cast<Eigen::Index>(k));
+      from_gradient -= c.coefficients[k] * gradient(static_cast<Eigen::Index>(k));
+    }
+    const double s2 = c.singular_value * c.singular_value;
+    shift /= s2;
+    from_gradient /= s2;
+    out.shifts.push_back({i, shift / *c.half_width, from_gradient / *c.half_width});
     if (!(std::abs(shift) <= *c.half_width)) out.combinations_missed.push_back(i);
   }
   return out;

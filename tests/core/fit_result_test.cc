@@ -15,6 +15,7 @@
 #include "fitbench/models/registry.h"
 
 #include "../support/example_data.h"
+#include "../support/shipped_fit.h"
 #include "../support/common.h"
 
 namespace fitbench::core {
@@ -158,6 +159,44 @@ TEST(FitResultReport, CorrelationsAndDerivedQuantitiesWithPlusMinus) {
   // The diagonal of the correlation table.
   EXPECT_CONTAINS(text, "+1.000");
   EXPECT_CONTAINS(text, "  rmse " + printf_g(r.metrics.rmse, 6) + " m,");
+}
+
+// Rows from several channels: each channel's rmse and largest error from its own rows, in its unit,
+// in the report and the JSON; with one unit for all (here rad) the overall rmse is printed too, with
+// units that differ (the swimmer's) only the channels'.
+TEST(FitResultReport, RowsFromSeveralChannelsGetEachChannelsRmseInItsUnit) {
+  const testing_support::ShippedFit f = testing_support::fit_shipped("links_004_table2");
+  FitResult r = f.result;
+  ASSERT_TRUE(r.converged());
+  ASSERT_EQ(r.residuals.size(), 300u);  // channel after channel, 100 rows each
+  ASSERT_EQ(r.metrics.channels.size(), 3u);
+  const json j = r.to_json()["metrics"]["channels"];
+  ASSERT_EQ(j.size(), 3u);
+  for (std::size_t c = 0; c < 3; ++c) {
+    double ss = 0.0, largest = 0.0;
+    for (std::size_t i = 100 * c; i < 100 * (c + 1); ++i) {
+      ss += r.residuals[i] * r.residuals[i];
+      largest = std::max(largest, std::abs(r.residuals[i]));
+    }
+    const FitMetrics::Channel& k = r.metrics.channels[c];
+    EXPECT_EQ(k.name, "p" + std::to_string(c + 1));
+    EXPECT_EQ(k.unit, "rad");
+    EXPECT_EQ(k.n, 100u);
+    EXPECT_NEAR(k.rmse, std::sqrt(ss / 100.0), 1e-14 * k.rmse);
+    EXPECT_EQ(k.max_abs_error, largest);
+    EXPECT_EQ(j[c], json({{"name", k.name}, {"unit", "rad"}, {"n", 100}, {"rmse", k.rmse}, {"max_abs_error", largest}}));
+    EXPECT_CONTAINS(r.report(), "  channel " + k.name + ": 100 rows, rmse " + printf_g(k.rmse, 6) + " rad, max |error| " +
+                                    printf_g(largest, 6) + " rad\n");
+  }
+  EXPECT_EQ(r.output_unit, "rad");
+  EXPECT_CONTAINS(r.report(), "  rmse " + printf_g(r.metrics.rmse, 6) + " rad, max |error| ");
+  r.output_unit.clear();  // as for channels in different units
+  EXPECT_NOT_CONTAINS(r.report(), "  rmse ");
+  EXPECT_CONTAINS(r.report(), "  R^2 " + printf_g(r.metrics.r2, 8) + ", reduced chi^2 ");
+  EXPECT_CONTAINS(r.report(), "  channel p3: 100 rows, rmse ");
+  // A single response has no channel entries.
+  EXPECT_TRUE(drag_fit().metrics.channels.empty());
+  EXPECT_FALSE(drag_fit().to_json()["metrics"].contains("channels"));
 }
 
 TEST(FitResultReport, WarningsSectionListsEveryWarning) {

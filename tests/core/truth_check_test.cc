@@ -3,12 +3,14 @@
 // truth's predictions; the swimmer over seeds measures the coverage of its combinations.
 #include "fitbench/core/truth_check.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -95,11 +97,41 @@ TEST(TruthCheck, ATruthTheDataContradictIsNamed) {
   const FitResult fitted = fit(sum_slope(), ds, table);
   ASSERT_TRUE(fitted.converged());
   const TruthCheck check = check_truth(sum_slope(), ds, fitted, {{"a", 3.0}, {"b", 4.0}, {"c", 0.5}});
-  EXPECT_EQ(check.verdict(), "MISSED combination 1");
+  // Its distance: the slope difference along the combination (see the next test), in half-widths;
+  // at this interior optimum none of it is the gradient's.
+  const double a = fitted.values()[0], b = fitted.values()[1];
+  const double h = *fitted.identifiability->combinations[0].half_width;
+  ASSERT_EQ(check.shifts.size(), 1u);
+  EXPECT_NEAR(check.shifts[0].half_widths, (7.0 - a - b) / std::hypot(a, b) / h, 1e-6 * check.shifts[0].half_widths);
+  EXPECT_LT(std::abs(check.shifts[0].from_gradient), 1e-6);
+  std::ostringstream expected;
+  expected.precision(3);
+  expected << "MISSED combination 1 (" << std::abs(check.shifts[0].half_widths) << " h)";
+  EXPECT_EQ(check.verdict(), expected.str());
   // A truth without one of the scaled parameters: the combinations are not checked.
   const TruthCheck partial = check_truth(sum_slope(), ds, fitted, {{"a", 3.0}, {"c", 0.5}});
   EXPECT_EQ(partial.combinations_checked, 0u);
   EXPECT_EQ(partial.verdict(), "covered");
+}
+
+// With a and b held below the data's slope by their bounds (a ≤ 2, b ≤ 1: slope 3 for 6), the fit
+// stops where its gradient is not zero, and a truth the data agree with (a = b = 3) is missed: all of
+// the miss is the gradient's, which the verdict says.
+TEST(TruthCheck, AMissCausedByParametersAtBoundsIsTheGradients) {
+  const Dataset ds = sum_slope_data(0.01);
+  ParameterTable table = testing_support::default_table(sum_slope());
+  table[0].upper = 2.0;
+  table[1].upper = 1.0;
+  table[0].initial = table[0].value = 1.0;
+  table[1].initial = table[1].value = 0.5;
+  const FitResult fitted = fit(sum_slope(), ds, table);
+  ASSERT_TRUE(fitted.identifiability.has_value()) << fitted.report();
+  const TruthCheck check = check_truth(sum_slope(), ds, fitted, {{"a", 3.0}, {"b", 3.0}, {"c", 0.5}});
+  ASSERT_FALSE(check.shifts.empty()) << fitted.report();
+  const TruthCheck::Shift& s = check.shifts[0];
+  EXPECT_GT(std::abs(s.half_widths), 1.0);
+  EXPECT_NEAR(s.from_gradient, s.half_widths, 0.05 * std::abs(s.half_widths));  // the rest is the noise's: small
+  EXPECT_CONTAINS(check.verdict(), " h of it the gradient's)");
 }
 
 // The shift is exact for this model: a truth whose slope differs from the fit's by δ moves the
@@ -141,6 +173,7 @@ TEST_F(TruthCheckSwimmer, IdentifiedCombinationsCoverTheTruthOverSeeds) {
   for (std::size_t k = 0; k < p.size(); ++k) truth[model.spec.parameters[k].name] = p[k];
   std::size_t checked = 0, covered = 0;
   int not_converged = 0;
+  double gradient_part = 0.0;  // the largest part of a shift the fit's own gradient made, in h
   for (int s = 1; s <= seeds; ++s) {
     const sim::SimulatedSwim sim = sim::simulate_swim(spec, 1000 + s, "swim.csv", "truth.json");
     std::ofstream((dir_ / "swim.csv").string()) << sim.csv;
@@ -164,10 +197,12 @@ TEST_F(TruthCheckSwimmer, IdentifiedCombinationsCoverTheTruthOverSeeds) {
                check.parameters_missed.size();
     std::cout << "seed " << 1000 + s << ": " << check.combinations_checked << " combinations, "
               << check.parameters_checked << " parameters checked: " << check.verdict() << "\n";
+    for (const TruthCheck::Shift& x : check.shifts) gradient_part = std::max(gradient_part, std::abs(x.from_gradient));
   }
   const double coverage = static_cast<double>(covered) / static_cast<double>(checked);
   std::cout << "coverage " << covered << " of " << checked << " = " << coverage << " (" << not_converged
-            << " of " << seeds << " fits did not converge)\n";
+            << " of " << seeds << " fits did not converge); largest part of a shift from the fit's gradient "
+            << gradient_part << " h\n";
   // A flat valley can keep the polish creeping until its budget (1 seed in the first 31 of 100); a
   // tenth of the seeds would be a defect of the fit, not of the data.
   EXPECT_LE(not_converged, seeds / 10);

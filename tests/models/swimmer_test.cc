@@ -4,12 +4,16 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <ceres/cost_function.h>
 #include <gtest/gtest.h>
 
+#include "fitbench/core/dataset.h"
 #include "fitbench/errors.h"
+#include "fitbench/io/card.h"
 #include "fitbench/models/registry.h"
 #include "fitbench/models/row_threads.h"
 #include "fitbench/models/swimmer.h"
@@ -233,6 +237,17 @@ TEST(SwimmerModel, ProposesEveryChannelAtTheDatasSettingsAndNewAmplitudes) {
     EXPECT_DOUBLE_EQ(c.rows.variable("w").back(), 14.0) << c.name;
     const std::vector<double> y = m.predict(c.rows, truth(), nullptr);
     for (const double v : y) EXPECT_TRUE(std::isfinite(v) && v > 0.0) << c.name;
+  }
+}
+
+// The residuals' unit: the one the measured channels share (speed alone: m/s), none when they differ
+// (the fit report then gives each channel's rmse in its own unit, core/fit.h FitMetrics::channels).
+TEST(SwimmerModel, TheResidualUnitIsTheChannelsWhenTheyShareOne) {
+  const std::string dir = std::string(FITBENCH_SOURCE_DIR) + "/datasets/";
+  const models::Model& m = *models::Registry::instance().find("swimmer");
+  for (const auto& [stem, unit] : {std::pair<std::string, std::string>{"swim_002_speed", "m/s"}, {"swim_002_rich", ""}}) {
+    const core::Dataset ds = core::load_dataset(io::read_card(dir + stem + ".json", dir + stem + ".csv"), m);
+    EXPECT_EQ(ds.output_unit(m), unit) << stem;
   }
 }
 

@@ -160,13 +160,24 @@ struct FitMetrics {
   double ssr = 0.0, chi2 = 0.0, rmse = 0.0, max_abs_error = 0.0, r2 = 0.0;
   double reduced_chi2 = 0.0, aic = 0.0, aicc = 0.0, bic = 0.0;
   bool weighted = false;
+  // One entry per channel when the rows come from more than one (models::ModelSpec::channels), in the
+  // spec's order: the channel's rows, and the rmse and largest |residual| of its residuals in the
+  // channel's own residual unit ("1" for a logarithmic channel). Empty for a single response. Read
+  // these when the channels' units differ: the overall rmse then mixes units (FitResult::output_unit
+  // is empty).
+  struct Channel {
+    std::string name, unit;
+    std::size_t n = 0;
+    double rmse = 0.0, max_abs_error = 0.0;
+  };
+  std::vector<Channel> channels;
 };
 
 struct FitResult {
   std::string model;
   std::string title;
   std::string output_variable;  // e.g. "F"
-  std::string output_unit;      // SI unit of the output, residuals and rmse, e.g. "N"
+  std::string output_unit;      // SI unit of the output, residuals and rmse, e.g. "N"; empty when channels differ
   FitStatus status = FitStatus::kFailed;
   std::string solver_message;
   int iterations = 0;            // of the run reported

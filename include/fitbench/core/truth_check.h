@@ -35,8 +35,18 @@ struct TruthCheck {
   std::size_t parameters_checked = 0, combinations_checked = 0;  // identified ones with an interval
   std::vector<std::string> parameters_missed;
   std::vector<std::size_t> combinations_missed;  // 1-based positions in identifiability.combinations
+  // Each combination checked: c_i(truth) − c_i(θ̂) in its half-widths h_i, and the part of it that is
+  // −v_iᵀ Bᵀ W^½ r(θ̂) / (s_i² h_i), the fit's own scaled gradient: zero at an interior optimum, so
+  // non-zero only through parameters at bounds (or a polish that stopped short). The rest,
+  // v_iᵀ Bᵀ W^½ r(truth) / (s_i² h_i) = −u_iᵀ W^½ ε / (s_i h_i), is the noise's, within ±1 in 95 %.
+  struct Shift {
+    std::size_t combination = 0;  // 1-based, as in combinations_missed
+    double half_widths = 0.0, from_gradient = 0.0;
+  };
+  std::vector<Shift> shifts;
   bool covered() const { return parameters_missed.empty() && combinations_missed.empty(); }
-  // "covered" or "MISSED c_d,combination 2".
+  // "covered", or "MISSED c_d,combination 2 (1.31 h)": a missed combination with its distance in
+  // half-widths, and, when the gradient's part is at least 0.1 h, "(1.31 h, 1.2 h of it the gradient's)".
   std::string verdict() const;
 };
 
