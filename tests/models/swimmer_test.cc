@@ -194,7 +194,8 @@ TEST(SwimmerModel, RowsGiveTheSameBitsOnOneAndTwoThreads) {
       data.variables["y"].push_back(0.0);
     }
   }
-  const std::unique_ptr<ceres::CostFunction> cost(m.make_batch_cost(data));
+  // Two blocks, so that the second evaluation does not find the first's orbits kept at its points.
+  const std::unique_ptr<ceres::CostFunction> one(m.make_batch_cost(data)), two(m.make_batch_cost(data));
   const std::vector<double> p = truth();
   const double* params[1] = {p.data()};
   const std::size_t n = data.size();
@@ -203,12 +204,53 @@ TEST(SwimmerModel, RowsGiveTheSameBitsOnOneAndTwoThreads) {
   double* j2[1] = {J2.data()};
   const int before = row_threads();
   set_row_threads(1);
-  ASSERT_TRUE(cost->Evaluate(params, r1.data(), j1));
+  ASSERT_TRUE(one->Evaluate(params, r1.data(), j1));
   set_row_threads(2);
-  ASSERT_TRUE(cost->Evaluate(params, r2.data(), j2));
+  ASSERT_TRUE(two->Evaluate(params, r2.data(), j2));
   set_row_threads(before);
   EXPECT_EQ(r1, r2);
   EXPECT_EQ(J1, J2);
+}
+
+// The batch block keeps each point's orbit for the coefficients it last met (swimmer::PointCache):
+// whatever came before (values at the same coefficients, other coefficients), an evaluation gives
+// the bits of a fresh block's.
+TEST(SwimmerModel, KeptOrbitsGiveTheBitsOfAFreshEvaluation) {
+  const Model& m = *Registry::instance().find("swimmer");
+  Observations data = example_constants();
+  for (const double w : {4.0, 9.0}) {
+    for (const int q : {1, 2, 3, 4, 5}) {  // every channel at each point: one orbit, one tethered period
+      data.variables["d"].push_back(0.10);
+      data.variables["a"].push_back(0.0325);
+      data.variables["w"].push_back(w);
+      data.variables["quantity"].push_back(q);
+      data.variables["y"].push_back(0.01 * q);
+    }
+  }
+  const std::size_t n = data.size();
+  const std::vector<double> p = truth();
+  std::vector<double> other = p;
+  for (double& v : other) v *= 1.1;
+  const auto evaluate = [&](ceres::CostFunction& cost, const std::vector<double>& at, bool with_jacobian) {
+    std::vector<double> r(n), J(n * 15);
+    const double* params[1] = {at.data()};
+    double* jac[1] = {J.data()};
+    EXPECT_TRUE(cost.Evaluate(params, r.data(), with_jacobian ? jac : nullptr));
+    r.insert(r.end(), J.begin(), J.end());
+    return r;
+  };
+  const auto fresh = [&](const std::vector<double>& at, bool with_jacobian) {
+    const std::unique_ptr<ceres::CostFunction> cost(m.make_batch_cost(data));
+    return evaluate(*cost, at, with_jacobian);
+  };
+  const std::unique_ptr<ceres::CostFunction> kept(m.make_batch_cost(data));
+  const auto values_at_p = fresh(p, false), jacobian_at_p = fresh(p, true), jacobian_at_other = fresh(other, true);
+  EXPECT_EQ(evaluate(*kept, p, false), values_at_p);
+  EXPECT_EQ(evaluate(*kept, p, true), jacobian_at_p);       // the orbits of the values above reused
+  EXPECT_EQ(evaluate(*kept, other, true), jacobian_at_other);
+  EXPECT_EQ(evaluate(*kept, p, false), values_at_p);        // the cache follows the coefficients
+  EXPECT_EQ(evaluate(*kept, p, true), jacobian_at_p);
+  EXPECT_NE(jacobian_at_p, jacobian_at_other);              // the comparison can fail
 }
 
 // The experiments the model proposes for 002's 22 speeds: every channel at both settings over the

@@ -43,6 +43,12 @@ template <typename M>
 struct has_residual_and_jacobian<M, std::void_t<decltype(std::declval<const M&>().residual_and_jacobian(
                                          std::declval<const double*>(), std::declval<double*>(), std::declval<double*>()))>>
     : std::true_type {};
+template <typename M, typename = void>
+struct has_evaluate_rows : std::false_type {};
+template <typename M>
+struct has_evaluate_rows<M, std::void_t<decltype(M::evaluate_rows(std::declval<const std::vector<M>&>(),
+                                                                  std::declval<const double*>(), std::declval<double*>(),
+                                                                  std::declval<double*>()))>> : std::true_type {};
 }  // namespace detail
 
 // All rows of a dataset as ONE residual block: residual i is row i's functor, its Jacobian row
@@ -65,6 +71,9 @@ class BatchCost final : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     constexpr int P = M::kNumParameters;
     const double* p = parameters[0];
+    if constexpr (detail::has_evaluate_rows<M>::value) {  // the model evaluates its rows together
+      return M::evaluate_rows(rows_, p, residuals, jacobians == nullptr ? nullptr : jacobians[0]);
+    }
     if (jacobians == nullptr || jacobians[0] == nullptr) {
       return for_row_chunks(rows_.size(), [&](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) {

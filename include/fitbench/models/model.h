@@ -20,6 +20,11 @@
 //         // the residual (equal to operator()'s with doubles) and its Jacobian row in closed form,
 //         // which the batch residual block then uses instead of Jets where speed matters (decay);
 //         // the conformance test holds it to the Jets
+//     static bool evaluate_rows(const std::vector<M>& rows, const double* p, double* residuals,
+//                               double* jacobian);
+//         // all rows of the batch block at once (jacobian: rows × parameters, row-major, or null),
+//         // for rows that share costly work (the swimmer's rows at one operating point share an
+//         // orbit); every row's values must equal operator()'s, which the conformance test checks
 // One line in src/models/registry.cc registers it (`registry.add<Drag>()`); the conformance test
 // then covers it automatically.
 //

@@ -51,7 +51,10 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -64,6 +67,7 @@
 #include "fitbench/models/kinematics.h"
 #include "fitbench/models/model.h"
 #include "fitbench/models/periodic_orbit.h"
+#include "fitbench/models/row_threads.h"
 #include "fitbench/models/swimmer_physics.h"
 
 namespace fitbench::models {
@@ -82,12 +86,6 @@ inline constexpr double kProposedSigmaSway_m = 0.002;
 inline constexpr double kProposedSigmaForce_N = 0.1;
 inline constexpr double kProposedSigmaMoment_N_m = 0.05;
 
-// One operating point with the body: what every row there shares.
-struct OperatingPoint {
-  Body body;
-  Schedule schedule;
-};
-
 // The steady state at double coefficients: the periodic momentum, the outputs, and the derivatives
 // the implicit function theorem needs (∂G/∂x0 for the four outputs, (I − Φ_x)⁻¹).
 struct SteadyState {
@@ -95,6 +93,37 @@ struct SteadyState {
   Outputs<double> outputs{};
   Eigen::Matrix<double, 4, 3> d_outputs_d_x0 = Eigen::Matrix<double, 4, 3>::Zero();
   Eigen::Matrix3d resolvent = Eigen::Matrix3d::Zero();  // (I − Φ_x)⁻¹
+};
+
+inline constexpr int kNumCoefficients = 3 * kGroups;
+using CoefficientJet = ceres::Jet<double, kNumCoefficients>;  // derivatives in all fifteen coefficients
+
+// What the batch evaluation (Swimmer::evaluate_rows) keeps of the last coefficients it met at an
+// operating point: the speed, yaw and sway rows there come from one periodic orbit, the side force
+// and moment rows from one tethered period, and a Jacobian evaluation at the coefficients of the
+// value evaluation before it reuses that orbit. Each member is a pure function of the coefficients
+// and the point, computed the same way whichever row or evaluation asks first: the values do not
+// depend on which did.
+struct PointCache {
+  std::array<double, kNumCoefficients> p{};
+  bool valid = false;  // p holds the coefficients of everything below
+  bool steady_done = false, steady_ok = false;
+  SteadyState steady;
+  bool steady_jet_done = false, steady_jet_ok = false;
+  CoefficientJet steady_jet[3];  // speed, yaw, sway with their derivatives through the orbit
+  bool tether_done = false, tether_jet_done = false;
+  TetherLoads<double> tether{};
+  TetherLoads<CoefficientJet> tether_jet{};
+};
+
+// One operating point with the body: what every row there shares. The cache is guarded by the mutex
+// (one thread evaluates a point at a time).
+struct OperatingPoint {
+  Body body;
+  Schedule schedule;
+  double d_m = 0.0, a_m = 0.0, w_rad_s = 0.0;  // the setting, which identifies the point among rows
+  mutable std::mutex mutex;
+  mutable PointCache cache;
 };
 
 inline bool steady_state(const OperatingPoint& op, const Coefficients<double>& c, SteadyState& out) {
@@ -159,23 +188,33 @@ struct Swimmer {
       const double values[3] = {steady.outputs.speed, steady.outputs.yaw, steady.outputs.sway};
       residual[0] = values[q] - observed;
     } else {
-      // One period in T from the converged state (held fixed), then the implicit function theorem.
-      T x0[3], xT[3];
-      for (int k = 0; k < 3; ++k) x0[k] = T(steady.orbit.x0(k));
-      Outputs<T> o{};
-      if (!integrate_period(point->body, point->schedule, coefficients_from(p), x0, xT, &o)) return false;
-      T change[3];  // ∂x(T)/∂p · dp: the scalar part (the orbit's residual, ≤ 1e-10) dropped
-      for (int k = 0; k < 3; ++k) change[k] = xT[k] - T(scalar_value(xT[k]));
-      const T values[3] = {o.speed, o.yaw, o.sway};
-      T out = values[q];
-      for (int k = 0; k < 3; ++k) {
-        T dx0 = T(0.0);
-        for (int j = 0; j < 3; ++j) dx0 += steady.resolvent(k, j) * change[j];
-        out += steady.d_outputs_d_x0(q, k) * dx0;
-      }
-      residual[0] = out - observed;
+      T out[3];
+      if (!orbit_derivatives(*point, steady, p, out)) return false;
+      residual[0] = out[q] - observed;
     }
     return true;
+  }
+
+  // The batch block's evaluation (make_model.h): rows grouped by operating point (d, a, w), each
+  // point's orbit or tethered period computed once for all its rows, and kept for a Jacobian
+  // evaluation at the same coefficients (swimmer::PointCache); points split over threads
+  // (row_threads.h), one thread per point. Every row's residual and Jacobian row equal operator()'s
+  // with doubles and with Jets in the fifteen coefficients. `jacobian`: rows × 15, row-major, or null.
+  static bool evaluate_rows(const std::vector<Swimmer>& rows, const double* p, double* residuals, double* jacobian) {
+    std::vector<std::vector<std::size_t>> points;  // rows by point, in order of first appearance
+    std::map<std::array<double, 3>, std::size_t> index;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const swimmer::OperatingPoint& op = *rows[i].point;
+      const auto [it, added] = index.emplace(std::array<double, 3>{op.d_m, op.a_m, op.w_rad_s}, points.size());
+      if (added) points.emplace_back();
+      points[it->second].push_back(i);
+    }
+    return for_row_chunks(points.size(), [&](std::size_t begin, std::size_t end) {
+      for (std::size_t k = begin; k < end; ++k) {
+        if (!evaluate_point(rows, points[k], p, residuals, jacobian)) return false;
+      }
+      return true;
+    }, 1);
   }
 
   static swimmer::SwimmerChoices choices(const Observations& data) {
@@ -220,6 +259,9 @@ struct Swimmer {
   static std::shared_ptr<const swimmer::OperatingPoint> operating_point(const Observations& data, double d_m,
                                                                          double a_m, double w_rad_s) {
     auto op = std::make_shared<swimmer::OperatingPoint>();
+    op->d_m = d_m;
+    op->a_m = a_m;
+    op->w_rad_s = w_rad_s;
     op->body = swimmer::make_body(choices(data));
     const int steps = static_cast<int>(std::lround(data.constant("steps_per_period")));
     op->schedule = swimmer::make_schedule(
@@ -361,6 +403,84 @@ struct Swimmer {
       sweep(swimmer::kYaw, dd, aa, range + " (a new amplitude setting)");
     }
     return out;
+  }
+
+  // The rows `at` of one operating point (that of rows[at[0]]), under its mutex.
+  static bool evaluate_point(const std::vector<Swimmer>& rows, const std::vector<std::size_t>& at, const double* p,
+                             double* residuals, double* jacobian) {
+    using namespace swimmer;
+    using Jet = CoefficientJet;
+    const OperatingPoint& op = *rows[at.front()].point;
+    const std::lock_guard<std::mutex> lock(op.mutex);
+    PointCache& c = op.cache;
+    if (!c.valid || std::memcmp(c.p.data(), p, sizeof(double) * kNumCoefficients) != 0) {
+      c = PointCache{};
+      std::copy(p, p + kNumCoefficients, c.p.begin());
+      c.valid = true;
+    }
+    Jet pj[kNumCoefficients];
+    for (int k = 0; k < kNumCoefficients; ++k) pj[k] = Jet(p[k], k);
+    for (const std::size_t i : at) {
+      const Swimmer& row = rows[i];
+      const Jet* value = nullptr;  // the row's output with derivatives (Jacobian evaluations)
+      double plain = 0.0;          // its output (value evaluations)
+      if (row.quantity >= kSideForce) {  // the head held still: no steady state to solve
+        if (jacobian == nullptr) {
+          if (!c.tether_done) c.tether = tether_loads(op.body, op.schedule, coefficients_from(p));
+          c.tether_done = true;
+          plain = row.quantity == kSideForce ? c.tether.side_force : c.tether.moment;
+        } else {
+          if (!c.tether_jet_done) c.tether_jet = tether_loads(op.body, op.schedule, coefficients_from(pj));
+          c.tether_jet_done = true;
+          value = row.quantity == kSideForce ? &c.tether_jet.side_force : &c.tether_jet.moment;
+        }
+      } else {
+        if (!c.steady_done) c.steady_ok = steady_state(op, coefficients_from(p), c.steady);
+        c.steady_done = true;
+        if (!c.steady_ok) return false;
+        const int q = row.quantity - 1;
+        if (jacobian == nullptr) {
+          const double values[3] = {c.steady.outputs.speed, c.steady.outputs.yaw, c.steady.outputs.sway};
+          plain = values[q];
+        } else {
+          if (!c.steady_jet_done) c.steady_jet_ok = orbit_derivatives(op, c.steady, pj, c.steady_jet);
+          c.steady_jet_done = true;
+          if (!c.steady_jet_ok) return false;
+          value = &c.steady_jet[q];
+        }
+      }
+      if (jacobian == nullptr) {
+        residuals[i] = plain - row.observed;
+      } else {
+        residuals[i] = value->a - row.observed;
+        for (int k = 0; k < kNumCoefficients; ++k) jacobian[i * kNumCoefficients + k] = value->v[k];
+      }
+    }
+    return true;
+  }
+
+  // Speed, yaw and sway with derivatives in `p` (Jets), as operator() forms them: one period in Jets
+  // from the converged state (held fixed), then the implicit function theorem.
+  template <typename T>
+  static bool orbit_derivatives(const swimmer::OperatingPoint& op, const swimmer::SteadyState& steady, const T* p,
+                                T out[3]) {
+    using namespace swimmer;
+    T x0[3], xT[3];
+    for (int k = 0; k < 3; ++k) x0[k] = T(steady.orbit.x0(k));
+    Outputs<T> o{};
+    if (!integrate_period(op.body, op.schedule, coefficients_from(p), x0, xT, &o)) return false;
+    T change[3];  // ∂x(T)/∂p · dp: the scalar part (the orbit's residual, ≤ 1e-10) dropped
+    for (int k = 0; k < 3; ++k) change[k] = xT[k] - T(scalar_value(xT[k]));
+    const T values[3] = {o.speed, o.yaw, o.sway};
+    for (int q = 0; q < 3; ++q) {
+      out[q] = values[q];
+      for (int k = 0; k < 3; ++k) {
+        T dx0 = T(0.0);
+        for (int j = 0; j < 3; ++j) dx0 += steady.resolvent(k, j) * change[j];
+        out[q] += steady.d_outputs_d_x0(q, k) * dx0;
+      }
+    }
+    return true;
   }
 
   // The shipped cards' choices (documented in README.md, "The swimmer model").
