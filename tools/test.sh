@@ -17,6 +17,12 @@ python=/usr/bin/python3
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$python" >/dev/null
 cmake --build build -j"$jobs"
 stage "optimised build done"
+# CTest starts the tests it knows to be long first, from the costs of its earlier runs; a fresh clone
+# has none, and its longest tests (a few of the 1400) then start late and run alone at the end. So a
+# build without its own cost data starts from tools/ctest_costs.txt: the tests of 0.5 s or more, with
+# their seconds as measured here (name, runs, seconds; the order only, nothing is skipped or judged).
+mkdir -p build/Testing/Temporary
+[ -f build/Testing/Temporary/CTestCostData.txt ] || cp tools/ctest_costs.txt build/Testing/Temporary/CTestCostData.txt
 ctest --test-dir build --output-on-failure -j"$jobs"
 stage "optimised tests passed"
 
@@ -83,26 +89,26 @@ slow="$slow:*ShippedUndeclaredEffect.*/decay_*:ShippedFreeDecay.*:ShippedOutside
 slow="$slow:ShippedHardeningSpring.*:AttributionGuards.*:ShippedForcedStart.CardSwitchesTheCheckOff"
 slow="$slow:EffectsUnderTheNoiseModel.*:*AdversarialRefine.*:TruthCheckSwimmer.*"
 
-# The tests run in one process per core (GoogleTest's sharding: test k goes to shard k mod jobs), not
-# one process per test: an instrumented process takes about 0.25 s to start, which over a thousand
-# tests was a quarter of the stage.
+# The tests run in 4 x cores processes (GoogleTest's sharding: test k goes to shard k mod shards), at
+# most one per core at a time, not one process per test: an instrumented process takes about 0.25 s to
+# start, which over a thousand tests was a quarter of the stage. Shards more than cores, because the
+# long tests do not fall evenly: with one shard per core one ran 418 s and the other 187 s. Each shard
+# also writes its tests' times (shard-K.json).
 logs="build-sanitize/test-logs"
 rm -rf "$logs"
 mkdir -p "$logs"
-pids=""
-shard=0
-while [ "$shard" -lt "$jobs" ]; do
-  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    GTEST_TOTAL_SHARDS="$jobs" GTEST_SHARD_INDEX="$shard" \
-    build-sanitize/fitbench_tests --gtest_filter="-$slow" --gtest_brief=1 >"$logs/shard-$shard.log" 2>&1 &
-  pids="$pids $!"
-  shard=$((shard + 1))
-done
+shards=$((4 * jobs))
 failed=0
+(
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  export GTEST_TOTAL_SHARDS="$shards" FITBENCH_SLOW_FILTER="-$slow" FITBENCH_TEST_LOGS="$logs"
+  seq 0 $((shards - 1)) | xargs -P "$jobs" -n 1 sh -c 'GTEST_SHARD_INDEX="$1" build-sanitize/fitbench_tests \
+    --gtest_filter="$FITBENCH_SLOW_FILTER" --gtest_brief=1 --gtest_output="json:$FITBENCH_TEST_LOGS/shard-$1.json" \
+    >"$FITBENCH_TEST_LOGS/shard-$1.log" 2>&1' shard
+) || failed=1
 shard=0
-for pid in $pids; do
-  if ! wait "$pid"; then failed=1; fi
-  echo "--- instrumented shard $shard of $jobs ($logs/shard-$shard.log):"
+while [ "$shard" -lt "$shards" ]; do
+  echo "--- instrumented shard $shard of $shards ($logs/shard-$shard.log):"
   cat "$logs/shard-$shard.log"
   shard=$((shard + 1))
 done
