@@ -4,75 +4,21 @@
 #include <string>
 
 #include "fitbench/errors.h"
-#include "fitbench/models/cam_joint.h"
-#include "fitbench/models/decay.h"
-#include "fitbench/models/drag.h"
-#include "fitbench/models/effects/bode_back_relaxation.h"
-#include "fitbench/models/effects/bode_delay.h"
-#include "fitbench/models/effects/bode_extra_pole.h"
-#include "fitbench/models/effects/bode_second_mode.h"
-#include "fitbench/models/effects/decay_amplitude_stiffness.h"
-#include "fitbench/models/effects/decay_coulomb_friction.h"
-#include "fitbench/models/effects/decay_drift.h"
-#include "fitbench/models/effects/decay_quadratic_damping.h"
-#include "fitbench/models/effects/decay_second_mode.h"
-#include "fitbench/models/effects/drag_laminar.h"
-#include "fitbench/models/effects/drag_linear.h"
-#include "fitbench/models/effects/drag_offset.h"
-#include "fitbench/models/effects/link_bias.h"
-#include "fitbench/models/effects/link_cam_law.h"
-#include "fitbench/models/effects/link_harmonic.h"
-#include "fitbench/models/effects/link_saturation.h"
-#include "fitbench/models/effects/tail_bias.h"
-#include "fitbench/models/effects/tail_cam_law.h"
-#include "fitbench/models/effects/tail_harmonic.h"
-#include "fitbench/models/effects/tail_saturation.h"
-#include "fitbench/models/ipmc.h"
-#include "fitbench/models/ipmc_fin.h"
-#include "fitbench/models/link_harmonics.h"
-#include "fitbench/models/swimmer.h"
-#include "fitbench/models/tail_sine.h"
+#include "registry_parts.h"
 
 namespace fitbench::models {
 
 const Registry& Registry::instance() {
   static const Registry registry = [] {
     Registry r;
-    // One line per model.
-    r.add<Drag>();
-    r.add<Decay>();
-    r.add<TailSine>();
-    r.add<LinkHarmonics>();
-    r.add<CamJoint>();
-    r.add<Ipmc>();
-    r.add<IpmcFin>();
-    r.add<Swimmer>();
-    // One line per effect.
-    r.add_effect<DragOffset>();
-    r.add_effect<DragLinear>();
-    r.add_effect<DragLaminar>();
-    r.add_effect<DecayDrift>();
-    r.add_effect<DecayQuadraticDamping>();
-    r.add_effect<DecayCoulombFriction>();
-    r.add_effect<DecaySecondMode>();
-    r.add_effect<DecayAmplitudeStiffness>();
-    r.add_effect<TailBias>();
-    r.add_effect<TailHarmonic<2>>();
-    r.add_effect<TailHarmonic<3>>();
-    r.add_effect<TailCamLaw>();
-    r.add_effect<TailSaturation>();
-    r.add_effect<LinkBias>();
-    r.add_effect<LinkHarmonic<2>>();
-    r.add_effect<LinkHarmonic<3>>();
-    r.add_effect<LinkCamLaw>();
-    r.add_effect<LinkSaturation>();
-    r.add_effect<BodeDelay<Ipmc>>();
-    r.add_effect<BodeDelay<IpmcFin>>();
-    r.add_effect<BodeExtraPole<Ipmc>>();
-    r.add_effect<BodeExtraPole<IpmcFin>>();
-    r.add_effect<BodeBackRelaxation<Ipmc>>();
-    r.add_effect<BodeBackRelaxation<IpmcFin>>();
-    r.add_effect<BodeSecondMode<Ipmc>>();
+    // The models first, then their effects (an effect needs its model), part by part: the order of
+    // both lists (fitbench models) is the parts' order below.
+    for (const auto phase : {registry_parts::Phase::kModels, registry_parts::Phase::kEffects}) {
+      registry_parts::drag_and_decay(r, phase);
+      registry_parts::tail_and_links(r, phase);
+      registry_parts::ipmc(r, phase);
+      registry_parts::swimmer(r, phase);
+    }
     return r;
   }();
   return registry;

@@ -156,7 +156,7 @@ TEST(TruthCheck, TheShiftIsTheSlopeDifferenceAlongTheCombination) {
 // ----------------------------------------------------------------------------------------------
 // The swimmer over seeds: swim_002_speed_yaw regenerated with other noise, fitted from the truth
 // with the model's defaults (three friction coefficients held), its identified combinations checked
-// through the truth's predictions. Seeds: FITBENCH_COVERAGE_SEEDS, default 12 (about 14 s each; README,
+// through the truth's predictions. Seeds: FITBENCH_COVERAGE_SEEDS, default 12 (about 6 s each; README,
 // "The swimmer model", gives a run of 100). With three identified combinations per seed, 12 seeds
 // give 36 checks; a 95 % coverage leaves fewer than 85 % of them inside (6 misses or more) with
 // probability 0.8 %; a coverage of 85 % fails it in 46 % of runs, one of 80 % in 75 %.
@@ -203,8 +203,8 @@ TEST_F(TruthCheckSwimmer, IdentifiedCombinationsCoverTheTruthOverSeeds) {
   std::cout << "coverage " << covered << " of " << checked << " = " << coverage << " (" << not_converged
             << " of " << seeds << " fits did not converge); largest part of a shift from the fit's gradient "
             << gradient_part << " h\n";
-  // A flat valley can keep the polish creeping until its budget (1 seed in the first 31 of 100); a
-  // tenth of the seeds would be a defect of the fit, not of the data.
+  // A flat valley can keep the polish creeping until its budget (9 of seeds 1001-1100, none of
+  // 1001-1012); more than a tenth of the seeds would be a defect of the fit, not of the data.
   EXPECT_LE(not_converged, seeds / 10);
   EXPECT_GE(checked, static_cast<std::size_t>(2 * (seeds - not_converged)));
   EXPECT_GE(coverage, 0.85);

@@ -29,7 +29,7 @@
 //         // model's residual plus exactly this change (additive_residual<E> below). The composite model adds the change to the
 //         // base residual (one evaluation of the base model per row instead of two), and refine's
 //         // score test takes the effect's columns from it alone (EffectRows::change)
-// One line in src/models/registry.cc registers it (`registry.add_effect<DragOffset>()`); the
+// One line in its model's src/models/registry_<family>.cc registers it (`registry.add_effect<DragOffset>()`); the
 // conformance test then covers it (nesting, Jacobian, recovery) with no further code.
 //
 // Nesting (checked by the conformance test): with the effect's parameters at their null values,

@@ -25,7 +25,7 @@
 //         // all rows of the batch block at once (jacobian: rows × parameters, row-major, or null),
 //         // for rows that share costly work (the swimmer's rows at one operating point share an
 //         // orbit); every row's values must equal operator()'s, which the conformance test checks
-// One line in src/models/registry.cc registers it (`registry.add<Drag>()`); the conformance test
+// One line in its family's src/models/registry_<family>.cc registers it (`registry.add<Drag>()`); the conformance test
 // then covers it automatically.
 //
 // Physics only: a residual functor knows nothing of weights, sigmas, robust losses or solvers.

@@ -1,6 +1,6 @@
 #pragma once
-// The registry of models: name -> Model. Every model registers with one line in
-// src/models/registry.cc; cards name a model by its registry name.
+// The registry of models: name -> Model. Every model registers with one line in its family's
+// src/models/registry_<family>.cc (src/models/registry_parts.h); cards name a model by its registry name.
 #include <string>
 #include <vector>
 
