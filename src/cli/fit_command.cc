@@ -88,7 +88,7 @@ CLI::App* add_fit_command(CLI::App& app) {
   auto* card_option = fit->add_option("--card", o.card, "card file (default: DATA with extension .json)");
   fit->add_option("-o,--output", o.output, "write the JSON parameter set here (atomically)");
   fit->add_option("--plot", o.plot, "write an SVG plot (data and fit, residuals) here; needs gnuplot");
-  auto* global_flag = fit->add_flag(
+  fit->add_flag(
       "--global", o.use_global,
       "global stage first (NLopt population search within the card's bounds), then Ceres polish; reports basins");
   fit->add_option("--from", o.from_fit,
@@ -97,8 +97,7 @@ CLI::App* add_fit_command(CLI::App& app) {
                   "joint fit of several datasets A B ... (data files or cards): parameters matched by name, shared or per experiment")
       ->expected(2, -1)
       ->excludes(data_option)
-      ->excludes(card_option)
-      ->excludes(global_flag);
+      ->excludes(card_option);
   fit->add_option("--method", o.global_options.method,
                   "global method: multistart (Ceres polishes from scrambled Sobol starts, stops when the lowest basin "
                   "is reached by --basin-hits starts), crs2 (controlled random search, DE-like), isres, mlsl")
@@ -124,9 +123,12 @@ int run_fit_command() {
   if (!o.joint_inputs.empty() && !o.from_fit.empty()) {
     throw InputError("fit --from", "not applied to joint fits: fix the parameters in the cards instead");
   }
-  if (!o.joint_inputs.empty()) return run_joint_fit(o.joint_inputs, o.output, o.plot, o.quiet, solver_options());
-  if (o.data.empty()) throw InputError("fit", "DATA is required (a data file or a card), or --joint A B ... for a joint fit");
   o.global_options.progress = !o.quiet;
+  if (!o.joint_inputs.empty()) {
+    return run_joint_fit(o.joint_inputs, o.output, o.plot, o.quiet, solver_options(),
+                         o.use_global ? &o.global_options : nullptr);
+  }
+  if (o.data.empty()) throw InputError("fit", "DATA is required (a data file or a card), or --joint A B ... for a joint fit");
   return cmd_fit(o.data, o.card, o.output, o.plot, o.quiet, solver_options(), o.use_global ? &o.global_options : nullptr,
                  o.from_fit);
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "fitbench/core/joint.h"
@@ -54,7 +55,7 @@ std::string experiments_report(const core::JointProblem& problem) {
 }  // namespace
 
 int run_joint_fit(const std::vector<std::string>& inputs, const std::string& output, const std::string& plot, bool quiet,
-                  const core::FitOptions& options) {
+                  const core::FitOptions& options, const core::GlobalOptions* global) {
   if (!plot.empty()) {
     throw InputError("fit --plot " + plot, "not available with --joint yet: the plot draws one model's curve over one "
                                            "input, and a joint fit has one curve per experiment (plot an experiment "
@@ -69,8 +70,18 @@ int run_joint_fit(const std::vector<std::string>& inputs, const std::string& out
   }
   io::check_outputs(read, {{"-o", output}});
   const core::JointProblem problem = core::make_joint_problem(cards);
-  const core::FitResult result = core::fit_joint(problem, options);
-  const std::string json_text = result.to_json().dump(2) + "\n";
+  std::optional<core::GlobalResult> stage;
+  if (global) stage = core::fit_joint_global(problem, *global, options);
+  core::FitResult result = stage ? stage->best : core::fit_joint(problem, options);
+  for (const auto& c : cards) {
+    if (c.global) {
+      result.warnings.push_back("card " + c.path + ": global: not used by a joint fit (give fit --joint --global " +
+                                "for a global stage over all the experiments' parameters)");
+    }
+  }
+  nlohmann::json document = result.to_json();
+  if (stage) core::add_global_members(document, *stage, *global);
+  const std::string json_text = document.dump(2) + "\n";
   if (!output.empty()) io::write_output(output, json_text);
   if (!quiet) {
     // The report's "data" and "card" lines name every experiment's file (the JSON lists them in
@@ -85,7 +96,7 @@ int run_joint_fit(const std::vector<std::string>& inputs, const std::string& out
     shown.provenance["card"] = join(card_paths);
     // With -o - the JSON alone is on standard output; the report goes to standard error.
     const bool to_stdout = io::is_standard_output(output);
-    (to_stdout ? std::cerr : std::cout) << experiments_report(problem) << shown.report();
+    (to_stdout ? std::cerr : std::cout) << experiments_report(problem) << shown.report() << (stage ? stage->report() : "");
     if (!output.empty() && !to_stdout) std::cout << "\nwrote " << output << "\n";
   }
   if (!result.converged()) {

@@ -43,12 +43,7 @@ CardFit fit_card(const io::Card& card, const FitOptions& options, const GlobalOp
   out.result.provenance = make_provenance(out.dataset, options);
   if (!taken.is_null()) out.result.provenance["from"] = taken;
   out.document = out.result.to_json();
-  if (out.global) {
-    out.document["global"] = out.global->to_json();
-    out.document["basins"] = out.document["global"]["basins"];
-    out.document["global"]["settings"] = global_options->to_json();
-    out.document["provenance"]["global"] = global_options->to_json();
-  }
+  if (out.global) add_global_members(out.document, *out.global, *global_options);
   return out;
 }
 

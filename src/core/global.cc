@@ -677,4 +677,11 @@ GlobalResult fit_global(const models::Model& model, const Dataset& ds, const Par
   return result;
 }
 
+void add_global_members(nlohmann::json& document, const GlobalResult& global, const GlobalOptions& options) {
+  document["global"] = global.to_json();
+  document["basins"] = document["global"]["basins"];
+  document["global"]["settings"] = options.to_json();
+  document["provenance"]["global"] = options.to_json();
+}
+
 }  // namespace fitbench::core

@@ -564,4 +564,10 @@ FitResult fit_joint(const JointProblem& problem, const FitOptions& options) {
   return result;
 }
 
+GlobalResult fit_joint_global(const JointProblem& problem, const GlobalOptions& global_options, const FitOptions& options) {
+  GlobalResult out = fit_global(problem.model, problem.dataset, problem.table, global_options, options);
+  out.best.provenance = make_joint_provenance(problem, options);
+  return out;
+}
+
 }  // namespace fitbench::core

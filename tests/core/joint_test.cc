@@ -2,12 +2,14 @@
 // precision against single fits, the exact errors, subsets of rows, and the command line.
 #include "fitbench/core/joint.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <ceres/cost_function.h>
@@ -393,6 +395,47 @@ TEST_F(JointFit, RejectsAParameterPerExperimentInOneModelAndSharedInAnother) {
   EXPECT_EQ(input_error([&] { make_joint_problem(std::move(xs)); }),
             "card " + b + ": parameters.x0: x0 is per experiment in model decay but shared in model decay (card " +
                 (dir_ / "tap_a.json").string() + "): a parameter matched by name must be one or the other in every model");
+}
+
+// fit --joint --global: the global stage over the joint parameters, then the polish. On this one-
+// minimum problem it ends where the plain joint fit does; the JSON gets the stage's members and the
+// joint provenance; a card's own global block is named in a warning (a joint fit does not use it).
+TEST_F(JointFit, CommandLineRunsTheGlobalStageOverTheJointParameters) {
+  const fs::path work = dir_ / "work", io_dir = dir_ / "io";
+  fs::create_directories(io_dir);
+  for (const auto& [stem, S, seed] : {std::tuple{"body_small", 218.0, 1}, std::tuple{"body_large", 400.0, 2}}) {
+    write_drag(work, stem, S, seed);
+    json card = json::parse(testing_support::read_bytes(work / (std::string(stem) + ".json")));
+    card["parameters"]["C_D"] = {{"min", 0.01}, {"max", 2.0}};  // the global stage searches within bounds
+    if (std::string(stem) == "body_large") card["global"] = {{"max_evaluations", 50}};
+    write_bytes(work / (std::string(stem) + ".json"), card.dump(2));
+  }
+  const auto plain = testing_support::run_fitbench({"fit", "--joint", "body_small.csv", "body_large.csv", "-q", "-o", "plain.json"},
+                                                   work, io_dir);
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const auto r = testing_support::run_fitbench(
+      {"fit", "--joint", "body_small.csv", "body_large.csv", "--global", "--max-evaluations", "200", "--seed", "7", "-o", "g.json"},
+      work, io_dir);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("fitbench fit: model joint(drag, drag)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Global stage"), std::string::npos) << r.out;
+  const json g = json::parse(testing_support::read_bytes(work / "g.json"));
+  const json p = json::parse(testing_support::read_bytes(work / "plain.json"));
+  ASSERT_TRUE(g.contains("global")) << g.dump(2);
+  EXPECT_EQ(g.at("global").at("seed"), 7);
+  EXPECT_EQ(g.at("global").at("settings").at("max_evaluations"), 200);
+  EXPECT_EQ(g.at("provenance").at("global"), g.at("global").at("settings"));
+  EXPECT_EQ(g.at("basins"), g.at("global").at("basins"));
+  EXPECT_EQ(g.at("provenance").at("joint").at("shared"), json({"C_D"}));
+  const double cd = g.at("parameters").at("C_D").at("value").get<double>();
+  const double cd_plain = p.at("parameters").at("C_D").at("value").get<double>();
+  EXPECT_NEAR(cd, cd_plain, 1e-9 * cd_plain);
+  const std::string warning = "card body_large.json: global: not used by a joint fit (give fit --joint --global for a "
+                              "global stage over all the experiments' parameters)";
+  EXPECT_EQ(std::count(g.at("warnings").begin(), g.at("warnings").end(), warning), 1) << g.at("warnings").dump(2);
+  EXPECT_EQ(std::count(p.at("warnings").begin(), p.at("warnings").end(), warning), 1);
+  // The document reads back (global and basins kept as members of the fit document).
+  EXPECT_EQ(FitResult::from_json(g, "g.json").to_json().dump(2), g.dump(2));
 }
 
 TEST_F(JointFit, CommandLineWritesTheJointFitAndNothingOnBadInput) {

@@ -160,4 +160,10 @@ struct GlobalResult {
 GlobalResult fit_global(const models::Model& model, const Dataset& dataset, const ParameterTable& table,
                         const GlobalOptions& options = {}, const FitOptions& fit_options = {});
 
+// What a fit document (FitResult::to_json of `global.best`, with its provenance) gets from the
+// global stage that found it: `global` (GlobalResult::to_json plus `settings`, the options as run),
+// `basins` (the same list at the top level) and `provenance.global` (the settings). `fitbench fit
+// --global`, a card's global block and `fit --joint --global` write it alike.
+void add_global_members(nlohmann::json& document, const GlobalResult& global, const GlobalOptions& options);
+
 }  // namespace fitbench::core

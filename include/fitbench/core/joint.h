@@ -93,6 +93,7 @@
 
 #include "fitbench/core/dataset.h"
 #include "fitbench/core/fit.h"
+#include "fitbench/core/global.h"
 #include "fitbench/core/parameter_table.h"
 #include "fitbench/io/card.h"
 #include "fitbench/models/model.h"
@@ -143,5 +144,10 @@ nlohmann::json make_joint_provenance(const JointProblem& problem, const FitOptio
 
 // core::fit of the composite with make_joint_provenance attached.
 FitResult fit_joint(const JointProblem& problem, const FitOptions& options = {});
+// The global stage (core/global.h) on the joint problem's composite model, dataset and table, then
+// the polish; `best` gets the joint provenance as fit_joint's result does. Every free parameter,
+// shared or per experiment, needs finite bounds (the models' or the cards').
+GlobalResult fit_joint_global(const JointProblem& problem, const GlobalOptions& global_options,
+                              const FitOptions& options = {});
 
 }  // namespace fitbench::core
