@@ -162,8 +162,11 @@ if(BUILD_TESTING)
     FITBENCH_EXECUTABLE="$<TARGET_FILE:fitbench>")
   add_dependencies(fitbench_tests fitbench)
   include(GoogleTest)
+  # NO_PRETTY_VALUES: a parameterised test is named by its parameter's name ("…/ipmc_101"), without
+  # GoogleTest's "  # GetParam() = …" comment, so that no CTest name holds a space: CTest reads its
+  # cost data (the long tests first, tools/test.sh) split at spaces, and missed every such test.
   gtest_discover_tests(fitbench_tests WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                       DISCOVERY_TIMEOUT 60)
+                       DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES)
 endif()
 
 # Benchmarks (Google Benchmark, Debian libbenchmark-dev): speed and memory are measured here, never

@@ -20,7 +20,8 @@ stage "optimised build done"
 # CTest starts the tests it knows to be long first, from the costs of its earlier runs; a fresh clone
 # has none, and its longest tests (a few of the 1400) then start late and run alone at the end. So a
 # build without its own cost data starts from tools/ctest_costs.txt: the tests of 0.5 s or more, with
-# their seconds as measured here (name, runs, seconds; the order only, nothing is skipped or judged).
+# their seconds as measured here, two at a time (name, runs, seconds; the order only, nothing is
+# skipped or judged).
 mkdir -p build/Testing/Temporary
 [ -f build/Testing/Temporary/CTestCostData.txt ] || cp tools/ctest_costs.txt build/Testing/Temporary/CTestCostData.txt
 ctest --test-dir build --output-on-failure -j"$jobs"
